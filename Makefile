@@ -1,0 +1,84 @@
+# vigil — the two commands users need are `make demo` and `make test`.
+# `make setup` is idempotent: it installs the Debian and PyPI packages vigil needs, then builds
+# the Python extension into .venv. A re-run on a set-up machine takes seconds.
+
+SHELL := /bin/bash
+.SHELLFLAGS := -eu -o pipefail -c
+.DEFAULT_GOAL := help
+
+VENV    := .venv
+PY      := $(VENV)/bin/python
+PIP     := $(VENV)/bin/pip
+STAMPS  := .stamps
+export MUJOCO_GL ?= egl
+export PYOPENGL_PLATFORM ?= egl
+
+APT_PACKAGES := libapriltag-dev libvisp-dev pkg-config visp-images-data \
+	libegl1 libegl-mesa0 libgl1-mesa-dri libopengl0 libosmesa6
+PY_PACKAGES := mujoco==4.0.1 opencv-python-headless==5.1.0.95 numpy==2.4.6 \
+	matplotlib==3.11.2 pytest==9.2.0 maturin==1.16.0 ruff==0.17.7
+
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+RUST_SOURCES := $(shell find planner wholebody servo vision tools -name '*.rs' -o -name 'Cargo.toml' -o -name '*.cpp' -o -name '*.h' -o -name 'build.rs' 2>/dev/null) Cargo.toml
+
+.PHONY: help setup apt venv py demo test lint rust-test py-test bench clean
+
+help:
+	@echo "make demo   — set up, check the stack (vigil doctor) and run the demo"
+	@echo "make test   — set up, then lint and run every Rust and Python test"
+	@echo "make setup  — install Debian/PyPI packages and build the Python extension (idempotent)"
+	@echo "make bench  — run the benchmarks (numbers go to bench/README.md)"
+
+setup: apt venv py
+
+# Debian packages: apt-get only runs when one of them is missing.
+apt:
+	@missing=""; for p in $(APT_PACKAGES); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "setup: installing Debian packages:$$missing"; \
+	  $(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get update -qq; \
+	  $(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $$missing >/dev/null; \
+	fi
+
+# The virtual environment, re-installed only when the pinned list changes.
+venv: $(STAMPS)/venv
+$(STAMPS)/venv: Makefile
+	@mkdir -p $(STAMPS)
+	@[ -x $(PY) ] || python3 -m venv $(VENV)
+	@$(PIP) install -q --disable-pip-version-check $(PY_PACKAGES)
+	@touch $@
+
+# The extension module, rebuilt when Rust or Python sources change. flock keeps concurrent
+# builds from installing over each other.
+py: $(STAMPS)/py
+$(STAMPS)/py: $(STAMPS)/venv $(RUST_SOURCES) tools/pyproject.toml $(shell find tools/python -name '*.py')
+	@mkdir -p $(STAMPS)
+	@cd tools && flock /tmp/vigil-maturin.lock env VIRTUAL_ENV=$(CURDIR)/$(VENV) PATH=$(CURDIR)/$(VENV)/bin:$$PATH \
+	  maturin develop --release -q >/dev/null 2>$(CURDIR)/$(STAMPS)/maturin.log \
+	  || { cat $(CURDIR)/$(STAMPS)/maturin.log; exit 1; }
+	@touch $@
+
+demo: setup
+	$(VENV)/bin/vigil doctor
+
+test: setup lint rust-test py-test
+
+lint:
+	cargo fmt --all --check
+	cargo clippy --workspace --all-targets --quiet -- -D warnings
+	$(VENV)/bin/ruff check tools/python tests
+	$(VENV)/bin/ruff format --check tools/python tests
+
+rust-test:
+	cargo test --workspace --quiet
+
+py-test:
+	$(VENV)/bin/pytest -q tests
+
+bench: setup
+	cargo bench --workspace
+
+clean:
+	rm -rf $(STAMPS) target
