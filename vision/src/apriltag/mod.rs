@@ -1,0 +1,14 @@
+//! AprilTag detection over Debian's libapriltag 3.3.
+//!
+//! [`Detector`] wraps libapriltag's detector for one [`Family`] and runs it zero-copy on a
+//! [`crate::GrayView`]; [`tag_image`] renders a family's tags. See [`Detection`] for the pixel
+//! convention and the corner order.
+
+mod detector;
+mod family;
+mod ffi;
+mod tag_image;
+
+pub use detector::{Detection, Detector, DetectorOptions};
+pub use family::{Family, MAX_DECODE_TABLE_BYTES, TagGrid};
+pub use tag_image::tag_image;

@@ -1,0 +1,99 @@
+//! The one error type of vigil-vision.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong in vigil-vision. Messages name the input (file, field, family)
+/// and the reason.
+#[derive(Debug, thiserror::Error)]
+pub enum VisionError {
+    /// The image file does not exist.
+    #[error("image file {path}: no such file")]
+    ImageNotFound {
+        /// The path as given.
+        path: PathBuf,
+    },
+    /// The image file exists but could not be read (permissions, a directory, I/O error).
+    #[error("image file {path}: cannot read: {source}")]
+    ImageRead {
+        /// The path as given.
+        path: PathBuf,
+        /// The operating system's error.
+        source: std::io::Error,
+    },
+    /// The image file is empty (0 bytes).
+    #[error("image file {path}: empty file (0 bytes)")]
+    ImageEmptyFile {
+        /// The path as given.
+        path: PathBuf,
+    },
+    /// The image file's bytes are not a decodable image: unknown format, corrupt or truncated.
+    #[error("image file {path}: cannot decode: {reason}")]
+    ImageDecode {
+        /// The path as given.
+        path: PathBuf,
+        /// The decoder's explanation.
+        reason: String,
+    },
+    /// The image decoded to zero pixels.
+    #[error("image file {path}: zero-size image ({width}×{height} pixels)")]
+    ImageZeroSize {
+        /// The path as given.
+        path: PathBuf,
+        /// Width in pixels.
+        width: u32,
+        /// Height in pixels.
+        height: u32,
+    },
+    /// An in-memory image buffer is inconsistent with its width, height or stride.
+    #[error("image buffer: {field} {reason}")]
+    ImageBuffer {
+        /// The offending field: `width`, `height`, `stride` or `data`.
+        field: &'static str,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A tag family name that is not one of libapriltag 3.3's families.
+    #[error("unknown AprilTag family {name:?}: expected one of {expected}")]
+    UnknownFamily {
+        /// The name as given.
+        name: String,
+        /// The accepted canonical names, comma-separated.
+        expected: String,
+    },
+    /// A detector option outside its valid range.
+    #[error("AprilTag detector option {field} = {value}: {reason}")]
+    InvalidOption {
+        /// The option's field name in [`crate::apriltag::DetectorOptions`].
+        field: &'static str,
+        /// The rejected value, formatted.
+        value: String,
+        /// Why it is rejected.
+        reason: String,
+    },
+    /// A tag id that the family does not have.
+    #[error("AprilTag family {family}: id {id} out of range (the family has ids 0..{count})")]
+    TagIdOutOfRange {
+        /// The family's canonical name.
+        family: &'static str,
+        /// The requested id.
+        id: u32,
+        /// How many codes the family has.
+        count: u32,
+    },
+    /// libapriltag returned no object (allocation failure or a broken installation).
+    #[error("libapriltag: {what} failed")]
+    AprilTag {
+        /// The C call that failed, e.g. `tag36h11_create()`.
+        what: String,
+    },
+    /// The Rust FFI declarations disagree with the installed libapriltag headers.
+    #[error(
+        "libapriltag's struct layout differs from vigil's FFI declarations ({}); \
+         vigil-vision supports libapriltag 3.3",
+        mismatches.join("; ")
+    )]
+    AbiMismatch {
+        /// One line per differing size or offset.
+        mismatches: Vec<String>,
+    },
+}
