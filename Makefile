@@ -10,8 +10,6 @@ VENV    := .venv
 PY      := $(VENV)/bin/python
 PIP     := $(VENV)/bin/pip
 STAMPS  := .stamps
-export MUJOCO_GL ?= egl
-export PYOPENGL_PLATFORM ?= egl
 
 APT_PACKAGES := libapriltag-dev libvisp-dev pkg-config visp-images-data \
 	libegl1 libegl-mesa0 libgl1-mesa-dri libopengl0 libosmesa6

@@ -1,0 +1,219 @@
+//! The scene: where the robot may walk, what hides what, which landmarks it may look at, and
+//! the query to plan.
+//!
+//! Scenes are TOML files (see `datasets/scenes/` for the paper's scenarios). Angles in the file
+//! are in degrees (`fov_deg`, the third element of `start`/`goal`); everything in [`Scene`] is
+//! SI: metres and radians, in the world frame (z up, headings counter-clockwise from world x).
+//!
+//! ```toml
+//! [bounds]                      # the walkable rectangle, metres
+//! min = [-5.0, -4.0]
+//! max = [5.0, 4.0]
+//!
+//! [robot]                       # the reduced model (paper §4.1)
+//! radius = 0.35                 # obstacles are dilated by it
+//! fov_deg = [-30.0, 30.0]       # landmark bearing limits φ−, φ+ (or one number: ±half-angle)
+//! range = [0.5, 8.0]            # sensor distance limits r_min, r_max (optional)
+//! step_length = 0.2
+//! step_width = 0.19             # distance between the feet centres
+//!
+//! [planner]                     # optional; these are the defaults
+//! q_backward = 2.0              # backward motion cost factor Q ≥ 1 (paper eq. 4)
+//! mu = 1.0                      # GVG edge weight min(μ, f)·l/(1 + γc)
+//! gamma = 0.5
+//! shortcut_iterations = 200
+//! seed = 0
+//!
+//! [[landmark]]
+//! name = "tag0"
+//! position = [0.0, 3.0, 1.2]    # metres; z is the height of the landmark's centre
+//! kind = "apriltag"             # or "model" with model = "file.cao" and init = "file.pos"
+//! family = "tag36h11"
+//! id = 0
+//! size = 0.2                    # black-border side, metres
+//!
+//! [[obstacle]]                  # a simple polygon, counter-clockwise or not
+//! polygon = [[1.0, 0.0], [2.0, 0.0], [2.0, 1.0], [1.0, 1.0]]
+//! height = 1.0                  # metres (default 2.0): lower ones hide the floor, not a high landmark
+//!
+//! [query]                       # optional: x, y in metres, heading in degrees
+//! start = [-4.0, -2.0, 45.0]
+//! goal = [4.0, -2.0, 135.0]
+//! ```
+
+mod error;
+mod raw;
+mod spans;
+mod validate;
+
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+
+pub use error::{Diagnostic, SceneError};
+use spans::SpanIndex;
+
+/// Default obstacle height, metres, when the file gives none.
+pub const DEFAULT_OBSTACLE_HEIGHT: f64 = 2.0;
+
+/// AprilTag families a landmark may name (those Debian's libapriltag 3.3 ships).
+pub const APRILTAG_FAMILIES: [&str; 8] = [
+    "tag16h5",
+    "tag25h9",
+    "tag36h11",
+    "tagCircle21h7",
+    "tagCircle49h12",
+    "tagCustom48h12",
+    "tagStandard41h12",
+    "tagStandard52h13",
+];
+
+/// A validated scene, SI units, world frame.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Scene {
+    /// The file it was read from (or the name given to [`Scene::from_toml_str`]).
+    pub source: PathBuf,
+    pub bounds: Bounds,
+    pub robot: ReducedRobot,
+    pub planner: PlannerParams,
+    pub landmarks: Vec<Landmark>,
+    pub obstacles: Vec<Obstacle>,
+    pub query: Option<Query>,
+}
+
+/// The axis-aligned walkable rectangle, metres.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Bounds {
+    pub min: [f64; 2],
+    pub max: [f64; 2],
+}
+
+impl Bounds {
+    /// Whether `p` lies inside or on the rectangle.
+    pub fn contains(&self, p: [f64; 2]) -> bool {
+        (0..2).all(|i| self.min[i] <= p[i] && p[i] <= self.max[i])
+    }
+}
+
+/// The reduced model: a disc-shaped differential-drive robot with a limited field of view.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct ReducedRobot {
+    /// Radius of the disc, metres; obstacles are dilated by it.
+    pub radius: f64,
+    /// Bearing limits (φ−, φ+) of the landmark in the robot frame, radians, counter-clockwise
+    /// from the heading; φ− < 0 < φ+.
+    pub fov: (f64, f64),
+    /// Sensor distance limits (r_min, r_max), metres; (0, ∞) when the file gives none.
+    pub range: (f64, f64),
+    /// Step length, metres.
+    pub step_length: f64,
+    /// Distance between the feet centres, metres.
+    pub step_width: f64,
+}
+
+/// Parameters of the planner among obstacles.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct PlannerParams {
+    /// Cost factor Q ≥ 1 of backward motion (paper eq. 4).
+    pub q_backward: f64,
+    /// μ > 0 in the GVG edge weight min(μ, f)·l/(1 + γc) (paper §4.3).
+    pub mu: f64,
+    /// γ ≥ 0 in the same weight: how much clearance is preferred.
+    pub gamma: f64,
+    /// Failed random shortcuts before shortening stops.
+    pub shortcut_iterations: u32,
+    /// Seed of the planner's random generator.
+    pub seed: u64,
+}
+
+impl Default for PlannerParams {
+    fn default() -> Self {
+        PlannerParams {
+            q_backward: 2.0,
+            mu: 1.0,
+            gamma: 0.5,
+            shortcut_iterations: 200,
+            seed: 0,
+        }
+    }
+}
+
+/// A landmark the robot may keep in view.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Landmark {
+    /// Unique name, used by plans to say which landmark guides each part of the path.
+    pub name: String,
+    /// Centre of the landmark, world frame, metres.
+    pub position: [f64; 3],
+    pub kind: LandmarkKind,
+}
+
+/// How a landmark is seen.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+pub enum LandmarkKind {
+    /// An AprilTag of `family` and `id` whose black border has side `size` metres.
+    Apriltag { family: String, id: u32, size: f64 },
+    /// A CAD model tracked by ViSP: `.cao` file and optional initial pose file, as absolute
+    /// paths (the file gives them relative to the scene file).
+    Model {
+        model: PathBuf,
+        init: Option<PathBuf>,
+    },
+}
+
+/// A prism standing on the floor.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Obstacle {
+    /// Vertices of a simple polygon, metres, counter-clockwise (reordered if given clockwise).
+    pub polygon: Vec<[f64; 2]>,
+    /// Height, metres.
+    pub height: f64,
+}
+
+/// A start and a goal configuration (x, y in metres, θ in radians).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Query {
+    pub start: [f64; 3],
+    pub goal: [f64; 3],
+}
+
+impl Scene {
+    /// Reads and validates a scene file.
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Scene, SceneError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
+            file: path.to_path_buf(),
+            source,
+        })?;
+        Scene::from_toml_str(&text, path)
+    }
+
+    /// Parses and validates scene text; `source` names it in errors, and relative model
+    /// paths are resolved against its folder.
+    pub fn from_toml_str(text: &str, source: impl AsRef<Path>) -> Result<Scene, SceneError> {
+        let source = source.as_ref();
+        let spans = SpanIndex::new(text);
+        let raw: raw::RawScene = toml::from_str(text).map_err(|err| {
+            let offset = err.span().map_or(0, |s| s.start);
+            let field = spans.path_at(offset).unwrap_or("").to_string();
+            let (line, column) = spans.line_col(offset);
+            let reason = err.message().trim().replace('\n', " ");
+            SceneError::Invalid {
+                file: source.to_path_buf(),
+                diagnostics: vec![Diagnostic {
+                    line,
+                    column,
+                    field,
+                    reason,
+                }],
+            }
+        })?;
+        validate::build(raw, source, &spans)
+    }
+
+    /// The landmark called `name`.
+    pub fn landmark(&self, name: &str) -> Option<&Landmark> {
+        self.landmarks.iter().find(|l| l.name == name)
+    }
+}

@@ -1,0 +1,463 @@
+//! From the file as written to a [`Scene`]: every check, every unit conversion.
+
+use std::f64::consts::PI;
+use std::path::Path;
+
+use geo::{Area, Contains, Distance, Euclidean, LineString, Point, Polygon, Validation};
+
+use super::raw::{RawFov, RawLandmarkKind, RawScene};
+use super::{
+    APRILTAG_FAMILIES, Bounds, DEFAULT_OBSTACLE_HEIGHT, Diagnostic, Landmark, LandmarkKind,
+    Obstacle, PlannerParams, Query, ReducedRobot, Scene, SceneError, SpanIndex,
+};
+
+/// Collects problems with the field they belong to.
+struct Checker<'a> {
+    spans: &'a SpanIndex,
+    found: Vec<Diagnostic>,
+}
+
+impl Checker<'_> {
+    fn bad(&mut self, field: &str, reason: impl Into<String>) {
+        let (line, column) = self.spans.line_col(self.spans.offset_of(field));
+        self.found.push(Diagnostic {
+            line,
+            column,
+            field: field.to_string(),
+            reason: reason.into(),
+        });
+    }
+
+    /// Records non-finite elements; true when all are finite.
+    fn finite(&mut self, field: &str, values: &[f64]) -> bool {
+        let mut ok = true;
+        for (i, v) in values.iter().enumerate() {
+            if !v.is_finite() {
+                let path = if values.len() == 1 {
+                    field.to_string()
+                } else {
+                    format!("{field}[{i}]")
+                };
+                self.bad(&path, format!("must be a finite number, got {v}"));
+                ok = false;
+            }
+        }
+        ok
+    }
+
+    fn positive(&mut self, field: &str, v: f64) -> bool {
+        if !self.finite(field, &[v]) {
+            return false;
+        }
+        if v <= 0.0 {
+            self.bad(field, format!("must be positive, got {v}"));
+            return false;
+        }
+        true
+    }
+}
+
+pub(super) fn build(raw: RawScene, source: &Path, spans: &SpanIndex) -> Result<Scene, SceneError> {
+    let mut c = Checker {
+        spans,
+        found: Vec::new(),
+    };
+    let bounds = bounds(&mut c, &raw);
+    let robot = robot(&mut c, &raw);
+    let planner = planner(&mut c, &raw);
+    let landmarks = landmarks(&mut c, &raw, source, bounds);
+    let obstacles = obstacles(&mut c, &raw);
+    let query = raw.query.as_ref().map(|q| {
+        query(
+            &mut c, q.start, q.goal, bounds, &robot, &obstacles, &landmarks,
+        )
+    });
+    if !c.found.is_empty() {
+        c.found.sort_by_key(|d| (d.line, d.column));
+        return Err(SceneError::Invalid {
+            file: source.to_path_buf(),
+            diagnostics: c.found,
+        });
+    }
+    Ok(Scene {
+        source: source.to_path_buf(),
+        bounds,
+        robot,
+        planner,
+        landmarks,
+        obstacles,
+        query,
+    })
+}
+
+fn bounds(c: &mut Checker, raw: &RawScene) -> Bounds {
+    let b = Bounds {
+        min: raw.bounds.min,
+        max: raw.bounds.max,
+    };
+    let finite = c.finite("bounds.min", &b.min) & c.finite("bounds.max", &b.max);
+    if finite && (b.min[0] >= b.max[0] || b.min[1] >= b.max[1]) {
+        c.bad(
+            "bounds.max",
+            format!(
+                "must exceed bounds.min in x and y, got min = {:?}, max = {:?}",
+                b.min, b.max
+            ),
+        );
+    }
+    b
+}
+
+fn robot(c: &mut Checker, raw: &RawScene) -> ReducedRobot {
+    let r = &raw.robot;
+    c.positive("robot.radius", r.radius);
+    c.positive("robot.step_length", r.step_length);
+    c.positive("robot.step_width", r.step_width);
+    let (lo, hi) = match r.fov_deg {
+        RawFov::HalfAngle(h) => {
+            if c.finite("robot.fov_deg", &[h]) && !(h > 0.0 && h < 90.0) {
+                c.bad(
+                    "robot.fov_deg",
+                    format!(
+                        "half-angle must lie in (0°, 90°) so that the aperture lies in (0°, 180°), got {h}°"
+                    ),
+                );
+            }
+            (-h, h)
+        }
+        RawFov::Limits([lo, hi]) => {
+            if c.finite("robot.fov_deg", &[lo, hi]) {
+                if !(lo > -90.0 && hi < 90.0 && lo < hi) {
+                    c.bad(
+                        "robot.fov_deg",
+                        format!(
+                            "bearing limits [φ−, φ+] must satisfy -90° < φ− < φ+ < 90° (aperture in (0°, 180°)), got [{lo}°, {hi}°]"
+                        ),
+                    );
+                } else if !(lo < 0.0 && hi > 0.0) {
+                    c.bad(
+                        "robot.fov_deg",
+                        format!(
+                            "the optical axis must lie inside the field of view (φ− < 0° < φ+), got [{lo}°, {hi}°]"
+                        ),
+                    );
+                }
+            }
+            (lo, hi)
+        }
+    };
+    let range = match r.range {
+        None => (0.0, f64::INFINITY),
+        Some([rmin, rmax]) => {
+            if c.finite("robot.range", &[rmin, rmax]) && !(0.0 <= rmin && rmin < rmax) {
+                c.bad(
+                    "robot.range",
+                    format!("must be [r_min, r_max] with 0 <= r_min < r_max, got [{rmin}, {rmax}]"),
+                );
+            }
+            (rmin, rmax)
+        }
+    };
+    ReducedRobot {
+        radius: r.radius,
+        fov: (lo.to_radians(), hi.to_radians()),
+        range,
+        step_length: r.step_length,
+        step_width: r.step_width,
+    }
+}
+
+fn planner(c: &mut Checker, raw: &RawScene) -> PlannerParams {
+    let p = &raw.planner;
+    if c.finite("planner.q_backward", &[p.q_backward]) && p.q_backward < 1.0 {
+        c.bad(
+            "planner.q_backward",
+            format!("backward penalty Q must be >= 1, got {}", p.q_backward),
+        );
+    }
+    c.positive("planner.mu", p.mu);
+    if c.finite("planner.gamma", &[p.gamma]) && p.gamma < 0.0 {
+        c.bad("planner.gamma", format!("must be >= 0, got {}", p.gamma));
+    }
+    PlannerParams {
+        q_backward: p.q_backward,
+        mu: p.mu,
+        gamma: p.gamma,
+        shortcut_iterations: p.shortcut_iterations,
+        seed: p.seed,
+    }
+}
+
+fn landmarks(c: &mut Checker, raw: &RawScene, source: &Path, bounds: Bounds) -> Vec<Landmark> {
+    if raw.landmark.is_empty() {
+        c.bad("landmark", "a scene needs at least one [[landmark]]");
+    }
+    let base = source.parent().unwrap_or(Path::new(""));
+    let mut out: Vec<Landmark> = Vec::with_capacity(raw.landmark.len());
+    for (i, l) in raw.landmark.iter().enumerate() {
+        let f = |name: &str| format!("landmark[{i}].{name}");
+        if l.name.trim().is_empty() {
+            c.bad(&f("name"), "must not be empty");
+        } else if out.iter().any(|o| o.name == l.name) {
+            c.bad(&f("name"), format!("duplicate landmark name {:?}", l.name));
+        }
+        if c.finite(&f("position"), &l.position) && !bounds.contains([l.position[0], l.position[1]])
+        {
+            c.bad(
+                &f("position"),
+                format!(
+                    "({}, {}) lies outside the bounds {:?}..{:?}",
+                    l.position[0], l.position[1], bounds.min, bounds.max
+                ),
+            );
+        }
+        let kind = match l.kind {
+            RawLandmarkKind::Apriltag => {
+                for (key, given) in [("model", l.model.is_some()), ("init", l.init.is_some())] {
+                    if given {
+                        c.bad(&f(key), "only landmarks of kind \"model\" take this key");
+                    }
+                }
+                let family = match &l.family {
+                    None => {
+                        c.bad(&f("kind"), "an apriltag landmark needs `family`");
+                        String::new()
+                    }
+                    Some(fam) if !APRILTAG_FAMILIES.contains(&fam.as_str()) => {
+                        c.bad(
+                            &f("family"),
+                            format!(
+                                "unknown AprilTag family {fam:?}; expected one of {}",
+                                APRILTAG_FAMILIES.join(", ")
+                            ),
+                        );
+                        fam.clone()
+                    }
+                    Some(fam) => fam.clone(),
+                };
+                let id = l.id.unwrap_or_else(|| {
+                    c.bad(&f("kind"), "an apriltag landmark needs `id`");
+                    0
+                });
+                let size = match l.size {
+                    None => {
+                        c.bad(&f("kind"), "an apriltag landmark needs `size` (metres)");
+                        0.0
+                    }
+                    Some(s) => {
+                        c.positive(&f("size"), s);
+                        s
+                    }
+                };
+                LandmarkKind::Apriltag { family, id, size }
+            }
+            RawLandmarkKind::Model => {
+                for (key, given) in [
+                    ("family", l.family.is_some()),
+                    ("id", l.id.is_some()),
+                    ("size", l.size.is_some()),
+                ] {
+                    if given {
+                        c.bad(&f(key), "only landmarks of kind \"apriltag\" take this key");
+                    }
+                }
+                let file = |c: &mut Checker, key: &str, rel: &str| {
+                    let p = base.join(rel);
+                    if !p.is_file() {
+                        c.bad(
+                            &f(key),
+                            format!(
+                                "file {rel:?} does not exist (paths are relative to the scene file's folder)"
+                            ),
+                        );
+                    }
+                    p
+                };
+                let model = match &l.model {
+                    None => {
+                        c.bad(&f("kind"), "a model landmark needs `model` (a .cao file)");
+                        Default::default()
+                    }
+                    Some(m) => file(c, "model", m),
+                };
+                let init = l.init.as_ref().map(|i| file(c, "init", i));
+                LandmarkKind::Model { model, init }
+            }
+        };
+        out.push(Landmark {
+            name: l.name.clone(),
+            position: l.position,
+            kind,
+        });
+    }
+    out
+}
+
+fn obstacles(c: &mut Checker, raw: &RawScene) -> Vec<Obstacle> {
+    let mut out = Vec::with_capacity(raw.obstacle.len());
+    for (i, o) in raw.obstacle.iter().enumerate() {
+        let field = format!("obstacle[{i}].polygon");
+        let height = o.height.unwrap_or(DEFAULT_OBSTACLE_HEIGHT);
+        if o.height.is_some() {
+            c.positive(&format!("obstacle[{i}].height"), height);
+        }
+        let mut polygon = o.polygon.clone();
+        let mut finite = true;
+        for (j, v) in polygon.iter().enumerate() {
+            finite &= c.finite(&format!("{field}[{j}]"), v);
+        }
+        if !finite {
+            out.push(Obstacle { polygon, height });
+            continue;
+        }
+        if let Some(reason) = polygon_problem(&polygon) {
+            c.bad(&field, reason);
+        } else if signed_area(&polygon) < 0.0 {
+            polygon.reverse();
+        }
+        out.push(Obstacle { polygon, height });
+    }
+    out
+}
+
+fn to_geo(points: &[[f64; 2]]) -> Polygon<f64> {
+    Polygon::new(
+        LineString::from(points.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>()),
+        vec![],
+    )
+}
+
+fn signed_area(points: &[[f64; 2]]) -> f64 {
+    to_geo(points).signed_area()
+}
+
+/// Why `points` is not a simple polygon with positive area, if it is not.
+fn polygon_problem(points: &[[f64; 2]]) -> Option<String> {
+    if points.len() < 3 {
+        return Some(format!(
+            "a polygon needs at least 3 vertices, got {}",
+            points.len()
+        ));
+    }
+    for (i, w) in points.windows(2).enumerate() {
+        if w[0] == w[1] {
+            return Some(format!(
+                "vertices {i} and {} are the same point {:?}",
+                i + 1,
+                w[0]
+            ));
+        }
+    }
+    if points.first() == points.last() {
+        return Some(
+            "the first vertex is repeated as the last: polygons close themselves, give each vertex once"
+                .into(),
+        );
+    }
+    let (p0, p1) = (points[0], points[1]);
+    let scale = (p1[0] - p0[0]).hypot(p1[1] - p0[1]);
+    let collinear = points.iter().all(|p| {
+        let cross = (p1[0] - p0[0]) * (p[1] - p0[1]) - (p1[1] - p0[1]) * (p[0] - p0[0]);
+        cross.abs() <= 1e-12 * scale * scale.max((p[0] - p0[0]).hypot(p[1] - p0[1]))
+    });
+    if collinear {
+        return Some("degenerate polygon: its vertices are collinear (zero area)".into());
+    }
+    let poly = to_geo(points);
+    if let Some(err) = poly.validation_errors().first() {
+        let text = err.to_string();
+        let text = text.replace("exterior ring", "the polygon");
+        return Some(if text.contains("self-intersection") {
+            "the polygon intersects itself: give the vertices in order around its boundary".into()
+        } else {
+            text
+        });
+    }
+    None
+}
+
+/// Shortest signed angle from `a` to `b`, radians in (−π, π].
+fn wrap(a: f64) -> f64 {
+    let r = (a + PI).rem_euclid(2.0 * PI) - PI;
+    if r == -PI { PI } else { r }
+}
+
+fn query(
+    c: &mut Checker,
+    start: [f64; 3],
+    goal: [f64; 3],
+    bounds: Bounds,
+    robot: &ReducedRobot,
+    obstacles: &[Obstacle],
+    landmarks: &[Landmark],
+) -> Query {
+    for (name, cfg) in [("query.start", start), ("query.goal", goal)] {
+        if !c.finite(name, &cfg) {
+            continue;
+        }
+        let p = [cfg[0], cfg[1]];
+        if !bounds.contains(p) {
+            c.bad(
+                name,
+                format!(
+                    "({}, {}) lies outside the bounds {:?}..{:?}",
+                    p[0], p[1], bounds.min, bounds.max
+                ),
+            );
+            continue;
+        }
+        for (i, o) in obstacles.iter().enumerate() {
+            if polygon_problem(&o.polygon).is_some() {
+                continue;
+            }
+            let poly = to_geo(&o.polygon);
+            let point = Point::new(p[0], p[1]);
+            if poly.contains(&point) {
+                c.bad(
+                    name,
+                    format!("({}, {}) lies inside obstacle[{i}]", p[0], p[1]),
+                );
+            } else {
+                let d = Euclidean.distance(&point, &poly);
+                if d < robot.radius {
+                    c.bad(
+                        name,
+                        format!(
+                            "({}, {}) lies inside obstacle[{i}] dilated by the robot radius {} m (clearance {d:.3} m)",
+                            p[0], p[1], robot.radius
+                        ),
+                    );
+                }
+            }
+        }
+        let theta = cfg[2].to_radians();
+        let (lo, hi) = robot.fov;
+        let bearings: Vec<(String, f64)> = landmarks
+            .iter()
+            .map(|l| {
+                let phi = wrap((l.position[1] - p[1]).atan2(l.position[0] - p[0]) - theta);
+                (l.name.clone(), phi)
+            })
+            .collect();
+        if !bearings.is_empty() && !bearings.iter().any(|(_, phi)| (lo..=hi).contains(phi)) {
+            let seen: Vec<String> = bearings
+                .iter()
+                .map(|(n, phi)| format!("{n} at {:.1}°", phi.to_degrees()))
+                .collect();
+            c.bad(
+                name,
+                format!(
+                    "heading {}° keeps no landmark in the field of view [{:.1}°, {:.1}°] (bearings: {})",
+                    cfg[2],
+                    lo.to_degrees(),
+                    hi.to_degrees(),
+                    seen.join(", ")
+                ),
+            );
+        }
+    }
+    Query {
+        start: [start[0], start[1], start[2].to_radians()],
+        goal: [goal[0], goal[1], goal[2].to_radians()],
+    }
+}

@@ -1,0 +1,237 @@
+"""``vigil doctor``: prove that each real component of the stack works on this machine.
+
+Every check performs a real operation on real data (Debian's ``visp-images-data``) and is
+timed. A check returns a :class:`Result`; :func:`run_all` runs them in order.
+"""
+
+from __future__ import annotations
+
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+VISP_IMAGES = Path("/usr/share/visp-images-data/ViSP-images")
+APRILTAG_BENCH = VISP_IMAGES / "AprilTag" / "benchmark" / "640x480"
+MBT = VISP_IMAGES / "mbt"
+FIX_SETUP = "run `make setup` (installs the Debian and PyPI packages and rebuilds vigil._core)"
+
+
+@dataclass
+class Result:
+    name: str
+    ok: bool
+    detail: str
+    seconds: float
+    fix: str = ""
+
+
+def read_corners(path: Path) -> dict[int, np.ndarray]:
+    """Ground-truth corners of ViSP's AprilTag benchmark: an id line, then four ``u v`` lines."""
+    lines = [ln.split() for ln in path.read_text().splitlines() if ln.strip()]
+    out: dict[int, np.ndarray] = {}
+    for k in range(0, len(lines), 5):
+        tag_id = int(lines[k][0])
+        out[tag_id] = np.array([[float(u), float(v)] for u, v in lines[k + 1 : k + 5]])
+    return out
+
+
+def corner_error(detected: np.ndarray, truth: np.ndarray) -> float:
+    """Mean distance, pixels, from each detected corner to the nearest true corner."""
+    d = np.linalg.norm(detected[:, None, :] - truth[None, :, :], axis=2)
+    return float(d.min(axis=1).mean())
+
+
+def check_apriltag() -> Result:
+    from vigil._core import vision
+
+    image_path = APRILTAG_BENCH / "tag36_11_640x480.png"
+    truth = read_corners(APRILTAG_BENCH / "corners_tag36_11.txt")
+    t0 = time.perf_counter()
+    image = vision.load_gray(str(image_path))
+    detections = vision.detect_apriltags(image, family="tag36h11", decimate=1.0)
+    seconds = time.perf_counter() - t0
+    found = {d["id"]: np.asarray(d["corners"], dtype=float) for d in detections}
+    name = "libapriltag (Rust FFI)"
+    if sorted(found) != sorted(truth):
+        return Result(
+            name,
+            False,
+            f"found ids {sorted(found)} in {image_path.name}, expected {sorted(truth)}",
+            seconds,
+            FIX_SETUP,
+        )
+    errors = [corner_error(found[i], truth[i]) for i in truth]
+    worst = max(errors)
+    ok = worst < 0.01
+    return Result(
+        name,
+        ok,
+        f"{len(found)} tag36h11 tags in {image_path.name}, corner error mean "
+        f"{np.mean(errors):.4f} px, worst tag {worst:.4f} px (limit 0.01)",
+        seconds,
+        "" if ok else "the detector disagrees with ViSP's ground truth: a regression in vigil-vision",
+    )
+
+
+def check_visp() -> Result:
+    from vigil._core import visp
+
+    t0 = time.perf_counter()
+    tracker = visp.ModelTracker(str(MBT / "cube.xml"), str(MBT / "cube.cao"))
+    tracker.init_from_pose_file(str(MBT / "cube.0.pos"))
+    from vigil._core import vision
+
+    errors = []
+    lost = 0
+    for i in range(10):
+        image = vision.load_gray(str(MBT / "cube" / f"image{i:04d}.pgm"))
+        result = tracker.track(image)
+        errors.append(result["projection_error"])
+        lost += bool(result["lost"])
+    seconds = time.perf_counter() - t0
+    ok = lost == 0
+    return Result(
+        "ViSP model-based tracker (cxx bridge)",
+        ok,
+        f"cube.cao tracked over 10 frames of mbt/cube, {lost} lost, projection error "
+        f"mean {np.mean(errors):.2f}°, max {np.max(errors):.2f}°",
+        seconds,
+        "" if ok else "the tracker lost the cube: a regression in vigil-visp",
+    )
+
+
+TAG_SCENE = """
+<mujoco model="doctor-tag">
+  <visual>
+    <global offwidth="{w}" offheight="{h}"/>
+    <quality shadowsize="0"/>
+    <headlight ambient="0.6 0.6 0.6" diffuse="0.4 0.4 0.4" specular="0 0 0"/>
+  </visual>
+  <asset>
+    <texture name="tag" type="2d" file="{texture}"/>
+    <material name="tag" texture="tag" rgba="1 1 1 1" specular="0" shininess="0"/>
+  </asset>
+  <worldbody>
+    <geom name="tag" type="box" size="{half} {half} 0.001" material="tag" rgba="1 1 1 1"/>
+    <camera name="eye" pos="0.03 -0.02 {distance}" fovy="{fovy}"/>
+  </worldbody>
+</mujoco>
+"""
+
+
+def project(model, data, camera: str, points: np.ndarray, width: int, height: int) -> np.ndarray:
+    """Pixel coordinates (pixel-centre convention) of world points seen by a MuJoCo camera."""
+    cam = model.camera(camera).id
+    f = (height / 2) / np.tan(np.radians(model.cam_fovy[cam]) / 2)
+    rot = data.cam_xmat[cam].reshape(3, 3)
+    pc = (points - data.cam_xpos[cam]) @ rot
+    u = width / 2 + f * pc[:, 0] / -pc[:, 2] - 0.5
+    v = height / 2 - f * pc[:, 1] / -pc[:, 2] - 0.5
+    return np.stack([u, v], axis=1)
+
+
+def check_mujoco() -> Result:
+    from vigil.gl import select_backend
+
+    t0 = time.perf_counter()
+    backend, renderer_name = select_backend()
+    import cv2
+    import mujoco
+
+    from vigil._core import vision
+
+    width, height, half, distance = 320, 240, 0.1, 0.6
+    tag = vision.tag_image("tag36h11", 7)
+    cells = tag.shape[0]
+    black_cells = cells - 2  # libapriltag's image has one white cell around the black border
+    with tempfile.TemporaryDirectory() as tmp:
+        texture = Path(tmp) / "tag.png"
+        big = cv2.resize(tag, (cells * 32, cells * 32), interpolation=cv2.INTER_NEAREST)
+        cv2.imwrite(str(texture), cv2.cvtColor(big, cv2.COLOR_GRAY2RGB))
+        xml = TAG_SCENE.format(
+            w=width, h=height, texture=texture, half=half, distance=distance, fovy=60
+        )
+        model = mujoco.MjModel.from_xml_string(xml)
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    renderer = mujoco.Renderer(model, height=height, width=width)
+    try:
+        t1 = time.perf_counter()
+        renderer.update_scene(data, camera="eye")
+        rgb = renderer.render()
+        render_ms = (time.perf_counter() - t1) * 1e3
+    finally:
+        renderer.close()
+    gray = np.ascontiguousarray(cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY))
+    detections = vision.detect_apriltags(gray, family="tag36h11")
+    seconds = time.perf_counter() - t0
+    b = half * black_cells / cells
+    corners3d = np.array([[-b, -b, 0.001], [b, -b, 0.001], [b, b, 0.001], [-b, b, 0.001]])
+    truth = project(model, data, "eye", corners3d, width, height)
+    name = f"MuJoCo {mujoco.__version__} headless render ({backend}: {renderer_name})"
+    ids = [d["id"] for d in detections]
+    if ids != [7]:
+        return Result(
+            name,
+            False,
+            f"rendered a {width}x{height} frame of tag36h11 id 7 but the detector found ids {ids}",
+            seconds,
+            "check the texture mapping and lighting of the doctor scene",
+        )
+    err = corner_error(np.asarray(detections[0]["corners"], dtype=float), truth)
+    ok = err < 1.0
+    return Result(
+        name,
+        ok,
+        f"{width}x{height} frame in {render_ms:.1f} ms; tag36h11 id 7 detected, corner error "
+        f"vs projected ground truth {err:.3f} px (limit 1 px)",
+        seconds,
+        "" if ok else "rendering or projection conventions changed",
+    )
+
+
+def check_opencv() -> Result:
+    t0 = time.perf_counter()
+    import cv2
+
+    image = np.zeros((64, 64), np.uint8)
+    cv2.rectangle(image, (16, 16), (47, 47), 255, -1)
+    corners = cv2.goodFeaturesToTrack(image, 4, 0.1, 10)
+    seconds = time.perf_counter() - t0
+    ok = corners is not None and len(corners) == 4
+    return Result(
+        f"OpenCV {cv2.__version__}",
+        ok,
+        "imported; found the 4 corners of a synthetic square"
+        if ok
+        else "goodFeaturesToTrack did not find the square's corners",
+        seconds,
+        "" if ok else FIX_SETUP,
+    )
+
+
+CHECKS: list[Callable[[], Result]] = [check_apriltag, check_visp, check_mujoco, check_opencv]
+
+
+def run_all() -> list[Result]:
+    results = []
+    for check in CHECKS:
+        t0 = time.perf_counter()
+        try:
+            results.append(check())
+        except Exception as err:  # noqa: BLE001 — a failed check is reported, never raised
+            name = check.__name__.removeprefix("check_")
+            results.append(
+                Result(
+                    name,
+                    False,
+                    f"{type(err).__name__}: {err}",
+                    time.perf_counter() - t0,
+                    FIX_SETUP,
+                )
+            )
+    return results
