@@ -1,0 +1,230 @@
+// The C++ side of vigil-visp's cxx bridge: see include/shim.h.
+
+#include "vigil-visp/include/shim.h"
+#include "vigil-visp/src/ffi.rs.h"
+
+#include <cstring>
+#include <iostream>
+#include <mutex>
+#include <stdexcept>
+#include <streambuf>
+#include <string>
+#include <vector>
+
+#include <visp3/core/vpHomogeneousMatrix.h>
+#include <visp3/core/vpImagePoint.h>
+#include <visp3/core/vpPoint.h>
+#include <visp3/core/vpPoseVector.h>
+#include <visp3/detection/vpDetectorAprilTag.h>
+#include <visp3/visual_features/vpFeaturePoint.h>
+#include <visp3/vs/vpServo.h>
+
+namespace vigil_visp {
+namespace {
+
+// A stream buffer that swallows everything written to it.
+class NullBuffer : public std::streambuf {
+protected:
+  int overflow(int c) override { return traits_type::not_eof(c); }
+  std::streamsize xsputn(const char *, std::streamsize n) override { return n; }
+};
+
+std::mutex &stream_mutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+
+// Sends std::cout and std::cerr to a NullBuffer for its lifetime: ViSP prints progress to
+// std::cout and, for failures it also reports by exception, messages to std::cerr. The mutex
+// keeps concurrent calls from restoring each other's buffers.
+class QuietStreams {
+public:
+  QuietStreams() : lock_(stream_mutex()), saved_out_(std::cout.rdbuf(&sink_)), saved_err_(std::cerr.rdbuf(&sink_)) {}
+  ~QuietStreams() {
+    std::cout.rdbuf(saved_out_);
+    std::cerr.rdbuf(saved_err_);
+  }
+  QuietStreams(const QuietStreams &) = delete;
+  QuietStreams &operator=(const QuietStreams &) = delete;
+
+private:
+  std::lock_guard<std::mutex> lock_;
+  NullBuffer sink_;
+  std::streambuf *saved_out_;
+  std::streambuf *saved_err_;
+};
+
+vpHomogeneousMatrix to_visp(const Matrix4 &m) {
+  vpHomogeneousMatrix h;
+  for (unsigned int r = 0; r < 4; ++r)
+    for (unsigned int c = 0; c < 4; ++c)
+      h[r][c] = m.m[4 * r + c];
+  return h;
+}
+
+Matrix4 from_visp(const vpHomogeneousMatrix &h) {
+  Matrix4 m;
+  for (unsigned int r = 0; r < 4; ++r)
+    for (unsigned int c = 0; c < 4; ++c)
+      m.m[4 * r + c] = h[r][c];
+  return m;
+}
+
+// Copies the caller's pixels (rows `stride` bytes apart) into a contiguous ViSP image.
+void copy_into(const GrayImage &src, vpImage<unsigned char> &dst) {
+  if (src.width == 0 || src.height == 0)
+    throw std::invalid_argument("image is empty (" + std::to_string(src.width) + "x" +
+                                std::to_string(src.height) + ")");
+  if (src.stride < src.width ||
+      src.pixels.size() < std::size_t(src.stride) * (src.height - 1) + src.width)
+    throw std::invalid_argument("pixel buffer too small for the image size and stride");
+  if (dst.getWidth() != src.width || dst.getHeight() != src.height)
+    dst.resize(src.height, src.width);
+  for (std::uint32_t r = 0; r < src.height; ++r)
+    std::memcpy(dst[r], src.pixels.data() + std::size_t(r) * src.stride, src.width);
+}
+
+} // namespace
+
+Tracker::Tracker(bool klt)
+    : tracker_(1, klt ? (vpMbGenericTracker::EDGE_TRACKER | vpMbGenericTracker::KLT_TRACKER)
+                      : vpMbGenericTracker::EDGE_TRACKER) {
+  tracker_.setDisplayFeatures(false);
+}
+
+void Tracker::load_settings(rust::Str path) {
+  QuietStreams quiet;
+  tracker_.loadConfigFile(std::string(path), false);
+  tracker_.getCameraParameters(camera_);
+}
+
+void Tracker::load_model(rust::Str path) {
+  QuietStreams quiet;
+  tracker_.loadModel(std::string(path), false);
+}
+
+Intrinsics Tracker::intrinsics() const {
+  return Intrinsics{camera_.get_px(), camera_.get_py(), camera_.get_u0(), camera_.get_v0()};
+}
+
+Matrix4 Tracker::pose() const {
+  vpHomogeneousMatrix c_m_o;
+  tracker_.getPose(c_m_o);
+  return from_visp(c_m_o);
+}
+
+void Tracker::load(const GrayImage &image) { copy_into(image, image_); }
+
+void Tracker::init_from_pose(const GrayImage &image, const Matrix4 &c_m_o) {
+  QuietStreams quiet;
+  load(image);
+  initialised_ = false;
+  tracker_.initFromPose(image_, to_visp(c_m_o));
+  initialised_ = true;
+}
+
+Matrix4 Tracker::init_from_points(const GrayImage &image, rust::Slice<const Correspondence> points) {
+  QuietStreams quiet;
+  load(image);
+  std::vector<vpImagePoint> image_points;
+  std::vector<vpPoint> object_points;
+  for (const Correspondence &p : points) {
+    image_points.emplace_back(p.v, p.u);
+    object_points.emplace_back(p.x, p.y, p.z);
+  }
+  initialised_ = false;
+  tracker_.initFromPoints(image_, image_points, object_points);
+  initialised_ = true;
+  vpHomogeneousMatrix c_m_o;
+  tracker_.getPose(c_m_o);
+  return from_visp(c_m_o);
+}
+
+TrackOutcome Tracker::track(const GrayImage &image) {
+  if (!initialised_)
+    throw std::logic_error("the tracker is not initialised (call an init method first)");
+  if (image.width != image_.getWidth() || image.height != image_.getHeight())
+    throw std::invalid_argument("image is " + std::to_string(image.width) + "x" + std::to_string(image.height) +
+                                " but the tracker was initialised on " + std::to_string(image_.getWidth()) + "x" +
+                                std::to_string(image_.getHeight()));
+  QuietStreams quiet;
+  load(image);
+  TrackOutcome outcome;
+  try {
+    tracker_.track(image_);
+  } catch (const vpException &e) {
+    outcome.failure = rust::String(e.what());
+  }
+  vpHomogeneousMatrix c_m_o;
+  tracker_.getPose(c_m_o);
+  outcome.c_m_o = from_visp(c_m_o);
+  outcome.projection_error = tracker_.computeCurrentProjectionError(image_, c_m_o, camera_);
+  return outcome;
+}
+
+std::unique_ptr<Tracker> new_tracker(bool klt) { return std::make_unique<Tracker>(klt); }
+
+Matrix4 matrix_from_pose_vector(const std::array<double, 6> &pose) {
+  vpPoseVector p(pose[0], pose[1], pose[2], pose[3], pose[4], pose[5]);
+  return from_visp(vpHomogeneousMatrix(p));
+}
+
+rust::Vec<TagCorners> detect_apriltags(const GrayImage &image, std::uint32_t family, float decimate) {
+  if (family > vpDetectorAprilTag::TAG_STANDARD52h13)
+    throw std::invalid_argument("unknown vpDetectorAprilTag family " + std::to_string(family));
+  QuietStreams quiet;
+  vpImage<unsigned char> I;
+  copy_into(image, I);
+  vpDetectorAprilTag detector(static_cast<vpDetectorAprilTag::vpAprilTagFamily>(family));
+  detector.setAprilTagQuadDecimate(decimate);
+  detector.setAprilTagNbThreads(1);
+  detector.detect(I);
+  const std::vector<std::vector<vpImagePoint>> corners = detector.getTagsCorners();
+  const std::vector<int> ids = detector.getTagsId();
+  rust::Vec<TagCorners> tags;
+  for (std::size_t k = 0; k < ids.size(); ++k) {
+    TagCorners tag;
+    tag.id = ids[k];
+    for (std::size_t c = 0; c < 4; ++c) {
+      tag.corners[2 * c] = corners[k][c].get_u();
+      tag.corners[2 * c + 1] = corners[k][c].get_v();
+    }
+    tags.push_back(tag);
+  }
+  return tags;
+}
+
+ServoOutput servo_control_law(rust::Slice<const PointFeature> current, rust::Slice<const PointFeature> desired,
+                              std::uint32_t interaction, double gain) {
+  if (current.size() != desired.size() || current.empty())
+    throw std::invalid_argument("need as many current as desired points, at least one (got " +
+                                std::to_string(current.size()) + " and " + std::to_string(desired.size()) + ")");
+  if (interaction > vpServo::MEAN)
+    throw std::invalid_argument("unknown vpServo interaction matrix type " + std::to_string(interaction));
+  QuietStreams quiet;
+  std::vector<vpFeaturePoint> s(current.size()), s_star(desired.size());
+  vpServo task;
+  task.setServo(vpServo::EYEINHAND_CAMERA);
+  task.setInteractionMatrixType(static_cast<vpServo::vpServoIteractionMatrixType>(interaction),
+                                vpServo::PSEUDO_INVERSE);
+  task.setLambda(gain);
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    s[k].buildFrom(current[k].x, current[k].y, current[k].z);
+    s_star[k].buildFrom(desired[k].x, desired[k].y, desired[k].z);
+    task.addFeature(s[k], s_star[k]);
+  }
+  const vpColVector v = task.computeControlLaw();
+  const vpColVector e = task.getError();
+  const vpMatrix L = task.getInteractionMatrix();
+  ServoOutput out;
+  for (unsigned int k = 0; k < 6; ++k)
+    out.velocity[k] = v[k];
+  for (unsigned int k = 0; k < e.getRows(); ++k)
+    out.error.push_back(e[k]);
+  for (unsigned int r = 0; r < L.getRows(); ++r)
+    for (unsigned int c = 0; c < L.getCols(); ++c)
+      out.interaction.push_back(L[r][c]);
+  return out;
+}
+
+} // namespace vigil_visp
