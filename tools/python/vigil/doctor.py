@@ -8,9 +8,9 @@ from __future__ import annotations
 
 import tempfile
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 
@@ -73,7 +73,9 @@ def check_apriltag() -> Result:
         f"{len(found)} tag36h11 tags in {image_path.name}, corner error mean "
         f"{np.mean(errors):.4f} px, worst tag {worst:.4f} px (limit 0.01)",
         seconds,
-        "" if ok else "the detector disagrees with ViSP's ground truth: a regression in vigil-vision",
+        ""
+        if ok
+        else "the detector disagrees with ViSP's ground truth: a regression in vigil-vision",
     )
 
 

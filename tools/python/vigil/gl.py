@@ -30,6 +30,7 @@ def probe(backend: str, timeout: float = 60.0) -> tuple[bool, str]:
     try:
         out = subprocess.run(
             [sys.executable, "-c", _PROBE],
+            check=False,
             env=env,
             capture_output=True,
             text=True,
