@@ -3,7 +3,7 @@
 //! The extension module `vigil._core`, built by maturin into the Python package `vigil`
 //! (source under `tools/python/vigil`). Each submodule of `_core` wraps one crate:
 //! `scene` (vigil-planner's scene format), `synthesis` (free-space optimal paths),
-//! `vision` (AprilTag detection) and, with the `visp` feature, `visp` (ViSP's model-based
+//! `vision` (AprilTag detection), `wholebody` (humanoid kinematics and walking) and, with the `visp` feature, `visp` (ViSP's model-based
 //! tracker). The Python package adds the `vigil` command line, plots and videos on top.
 
 use pyo3::prelude::*;
@@ -11,6 +11,7 @@ use pyo3::prelude::*;
 mod scene;
 mod synthesis;
 mod vision;
+mod wholebody;
 #[cfg(feature = "visp")]
 mod visp;
 
@@ -38,6 +39,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     add_submodule(m, "scene", scene::register)?;
     add_submodule(m, "synthesis", synthesis::register)?;
     add_submodule(m, "vision", vision::register)?;
+    add_submodule(m, "wholebody", wholebody::register)?;
     #[cfg(feature = "visp")]
     add_submodule(m, "visp", visp::register)?;
     Ok(())
