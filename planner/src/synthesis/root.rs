@@ -1,0 +1,37 @@
+//! Monotone 1-D root finding: safeguarded Newton inside a shrinking bracket.
+
+/// The root of `f` in `[lo, hi]`, where `f(x)` returns (value, derivative), `f` is monotone
+/// and changes sign over the bracket (`increasing` says which way). Newton steps that leave
+/// the bracket are replaced by bisection; the result is accurate to a few ulps.
+pub(crate) fn solve(
+    f: impl Fn(f64) -> (f64, f64),
+    lo: f64,
+    hi: f64,
+    x0: f64,
+    increasing: bool,
+) -> f64 {
+    let (mut lo, mut hi) = (lo, hi);
+    let mut x = x0.clamp(lo, hi);
+    for _ in 0..100 {
+        let (value, slope) = f(x);
+        if value == 0.0 {
+            return x;
+        }
+        if (value < 0.0) == increasing {
+            lo = x;
+        } else {
+            hi = x;
+        }
+        let mut next = x - value / slope;
+        if !(next > lo && next < hi) {
+            next = 0.5 * (lo + hi);
+        }
+        if (next - x).abs() <= 4.0 * f64::EPSILON * x.abs().max(f64::MIN_POSITIVE)
+            || hi - lo <= f64::EPSILON * hi.abs()
+        {
+            return next;
+        }
+        x = next;
+    }
+    x
+}
