@@ -20,6 +20,7 @@
 //! ```
 
 pub mod apriltag;
+pub mod camera;
 mod error;
 mod image;
 
