@@ -1,0 +1,242 @@
+"""Robot models for vigil's whole-body stage: MuJoCo's compiled model exported to JSON.
+
+The Rust crate ``vigil-wholebody`` does not parse MJCF: it reads the JSON written here from
+MuJoCo's *compiled* model (``mjModel``), so that body frames, inertias (after
+``inertiafromgeom``), joint addresses and limits are exactly MuJoCo's. Regenerate the committed
+file without make::
+
+    .venv/bin/python -m vigil.robot export datasets/robots/hrp2c/hrp2c.xml
+
+and render a picture of the model in its home pose::
+
+    .venv/bin/python -m vigil.robot render datasets/robots/hrp2c/hrp2c.xml -o docs/img/hrp2c.png
+
+Conventions in the JSON (``format`` = ``vigil.robot-model``, ``version`` = 1): SI units and
+radians; positions and quaternions of bodies, sites and cameras are in the parent body's frame;
+quaternions are (w, x, y, z) like MuJoCo's; joint axes and anchors are in the joint's body
+frame; ``qpos``/``qvel`` addresses are MuJoCo's (a free joint takes 7 ``qpos`` entries, position
+then quaternion w, x, y, z, and 6 ``qvel`` entries, linear velocity in the world frame then
+angular velocity in the body frame).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+FORMAT = "vigil.robot-model"
+VERSION = 1
+
+_JOINT_TYPES = {0: "free", 1: "ball", 2: "slide", 3: "hinge"}
+
+
+def _name(model, obj, index: int) -> str:
+    import mujoco
+
+    return mujoco.mj_id2name(model, obj, index) or ""
+
+
+def _floats(values) -> list[float]:
+    return [float(v) for v in values]
+
+
+def _root_body(model) -> int:
+    """The robot's root body: named by the MJCF text ``root_body`` when present, otherwise the
+    first child of the world that carries a free joint."""
+    import mujoco
+
+    text_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_TEXT, "root_body")
+    if text_id >= 0:
+        start = model.text_adr[text_id]
+        name = bytes(model.text_data[start : start + model.text_size[text_id] - 1]).decode()
+        body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
+        if body < 0:
+            raise ValueError(f"custom text root_body names body {name!r}, which does not exist")
+        return body
+    for body in range(1, model.nbody):
+        free = model.body_jntnum[body] > 0 and model.jnt_type[model.body_jntadr[body]] == 0
+        if model.body_parentid[body] == 0 and free:
+            return body
+    raise ValueError("no root body: no custom text root_body and no free joint under the world")
+
+
+def _numeric(model, name: str) -> list[float] | None:
+    import mujoco
+
+    index = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_NUMERIC, name)
+    if index < 0:
+        return None
+    start = model.numeric_adr[index]
+    return _floats(model.numeric_data[start : start + model.numeric_size[index]])
+
+
+def export(mjcf_path: str | Path) -> dict:
+    """The compiled MuJoCo model of ``mjcf_path`` as a JSON-ready dict (see the module doc)."""
+    import mujoco
+
+    path = Path(mjcf_path)
+    model = mujoco.MjModel.from_xml_path(str(path))
+    obj = mujoco.mjtObj
+    bodies = [
+        {
+            "name": _name(model, obj.mjOBJ_BODY, b),
+            "parent": int(model.body_parentid[b]) if b > 0 else None,
+            "pos": _floats(model.body_pos[b]),
+            "quat": _floats(model.body_quat[b]),
+            "mass": float(model.body_mass[b]),
+            "inertia": {
+                "com": _floats(model.body_ipos[b]),
+                "quat": _floats(model.body_iquat[b]),
+                "diagonal": _floats(model.body_inertia[b]),
+            },
+        }
+        for b in range(model.nbody)
+    ]
+    joints = []
+    for j in range(model.njnt):
+        kind = _JOINT_TYPES[int(model.jnt_type[j])]
+        limited = bool(model.jnt_limited[j])
+        joints.append(
+            {
+                "name": _name(model, obj.mjOBJ_JOINT, j),
+                "type": kind,
+                "body": int(model.jnt_bodyid[j]),
+                "pos": _floats(model.jnt_pos[j]),
+                "axis": _floats(model.jnt_axis[j]),
+                "range": _floats(model.jnt_range[j]) if limited else None,
+                "qposadr": int(model.jnt_qposadr[j]),
+                "dofadr": int(model.jnt_dofadr[j]),
+            }
+        )
+    sites = [
+        {
+            "name": _name(model, obj.mjOBJ_SITE, s),
+            "body": int(model.site_bodyid[s]),
+            "pos": _floats(model.site_pos[s]),
+            "quat": _floats(model.site_quat[s]),
+        }
+        for s in range(model.nsite)
+    ]
+    cameras = []
+    for c in range(model.ncam):
+        name = _name(model, obj.mjOBJ_CAMERA, c)
+        if int(model.cam_mode[c]) != int(mujoco.mjtCamLight.mjCAMLIGHT_FIXED):
+            raise ValueError(f"{path}: camera {name!r}: only fixed cameras are supported")
+        cameras.append(
+            {
+                "name": name,
+                "body": int(model.cam_bodyid[c]),
+                "pos": _floats(model.cam_pos[c]),
+                "quat": _floats(model.cam_quat[c]),
+                "fovy_deg": float(model.cam_fovy[c]),
+                "resolution": [int(v) for v in model.cam_resolution[c]],
+            }
+        )
+    actuators = [
+        {
+            "name": _name(model, obj.mjOBJ_ACTUATOR, a),
+            "joint": int(model.actuator_trnid[a][0]),
+            "kp": float(model.actuator_gainprm[a][0]),
+            "ctrlrange": _floats(model.actuator_ctrlrange[a]),
+        }
+        for a in range(model.nu)
+    ]
+    keyframes = {
+        _name(model, obj.mjOBJ_KEY, k) or f"key{k}": _floats(model.key_qpos[k])
+        for k in range(model.nkey)
+    }
+    root = _root_body(model)
+    return {
+        "format": FORMAT,
+        "version": VERSION,
+        "source": path.name,
+        "mujoco_version": mujoco.__version__,
+        "name": model.names[: model.names.index(b"\0")].decode() if model.names else "",
+        "root_body": root,
+        "sole": _numeric(model, "sole_size"),
+        "nq": int(model.nq),
+        "nv": int(model.nv),
+        "qpos0": _floats(model.qpos0),
+        "bodies": bodies,
+        "joints": joints,
+        "sites": sites,
+        "cameras": cameras,
+        "actuators": actuators,
+        "keyframes": keyframes,
+    }
+
+
+def to_json(model: dict) -> str:
+    """``model`` as the text committed next to the MJCF: one line per key, and per body, joint,
+    site, camera, actuator and keyframe (floats round-trip exactly)."""
+    lines = []
+    for key, value in model.items():
+        if isinstance(value, list) and value and isinstance(value[0], dict):
+            items = ",\n".join(f"  {json.dumps(item)}" for item in value)
+            lines.append(f"{json.dumps(key)}: [\n{items}\n ]")
+        elif isinstance(value, dict) and value:
+            items = ",\n".join(f"  {json.dumps(k)}: {json.dumps(v)}" for k, v in value.items())
+            lines.append(f"{json.dumps(key)}: {{\n{items}\n }}")
+        else:
+            lines.append(f"{json.dumps(key)}: {json.dumps(value)}")
+    return "{\n " + ",\n ".join(lines) + "\n}\n"
+
+
+def json_path(mjcf_path: str | Path) -> Path:
+    """Where the exported JSON of ``mjcf_path`` lives: ``NAME.model.json`` beside it."""
+    path = Path(mjcf_path)
+    return path.with_name(path.stem + ".model.json")
+
+
+def render(mjcf_path: str | Path, out: str | Path, width: int = 640, height: int = 480) -> Path:
+    """Renders the model in its first keyframe from a camera looking at the root body, as PNG."""
+    from .gl import select_backend
+
+    select_backend()
+    import matplotlib.image
+    import mujoco
+
+    model = mujoco.MjModel.from_xml_path(str(mjcf_path))
+    data = mujoco.MjData(model)
+    if model.nkey:
+        mujoco.mj_resetDataKeyframe(model, data, 0)
+    mujoco.mj_forward(model, data)
+    camera = mujoco.MjvCamera()
+    camera.lookat[:] = data.xpos[_root_body(model)] + [0.0, 0.0, 0.1]
+    camera.distance, camera.azimuth, camera.elevation = 2.6, 150.0, -12.0
+    renderer = mujoco.Renderer(model, height, width)
+    try:
+        renderer.update_scene(data, camera)
+        pixels = renderer.render()
+    finally:
+        renderer.close()
+    out = Path(out)
+    matplotlib.image.imsave(out, pixels)
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m vigil.robot", description=__doc__.split("\n")[0]
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("export", help="write NAME.model.json beside the MJCF (or -o PATH)")
+    p.add_argument("mjcf")
+    p.add_argument("-o", "--output")
+    p = sub.add_parser("render", help="render the home pose as a PNG")
+    p.add_argument("mjcf")
+    p.add_argument("-o", "--output", required=True)
+    args = parser.parse_args(argv)
+    if args.command == "export":
+        out = Path(args.output) if args.output else json_path(args.mjcf)
+        out.write_text(to_json(export(args.mjcf)))
+    else:
+        out = render(args.mjcf, args.output)
+    print(out)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
