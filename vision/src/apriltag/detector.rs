@@ -107,15 +107,20 @@ impl DetectorOptions {
     }
 }
 
+/// The smallest quad-search image, in pixels, handed to libapriltag (see [`Detector::detect`]).
+const MIN_SEARCH_SIDE: f32 = 8.0;
+
 /// One decoded tag.
 ///
 /// Pixel coordinates are libapriltag's, unchanged, in pixels of the full-resolution image: x to
-/// the right, y down, and **the top-left pixel spans [0, 1] × [0, 1], its centre at (0.5, 0.5)**.
-/// Measured on rendered tags with sharp edges (tests `apriltag_pixel_convention`): without edge
-/// refinement corners land on the true pixel boundary in that convention (±0.02 px); with it
-/// (the default) they land 0.125 px up-left of it. To convert to vigil's convention (pixel (0, 0)
-/// is the *centre* of the top-left pixel, ARCHITECTURE.md) subtract 0.5 from x and y. The
-/// ground-truth corners shipped with ViSP's AprilTag benchmark are in libapriltag's convention.
+/// the right, y down, and **pixel (i, j) spans [i, i + 1] × [j, j + 1]**, i.e. integer
+/// coordinates are pixel boundaries and the top-left pixel's centre is (0.5, 0.5). Measured on
+/// rendered tags whose true edges are known (tests/tag_image.rs, `apriltag_pixel_convention`):
+/// without edge refinement, corners of pixel-aligned edges land on the boundary within 0.02 px;
+/// with refinement (the default), corners of anti-aliased edges at any sub-pixel position land
+/// within 0.27 px of it, mean bias −0.09 px. vigil's convention (ARCHITECTURE.md) puts pixel
+/// (0, 0)'s *centre* at (0, 0): subtract 0.5 from x and y to convert. The ground-truth corners of
+/// ViSP's AprilTag benchmark are in libapriltag's convention (they match to 0.001 px).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Detection {
     /// The family the tag belongs to.
@@ -230,7 +235,15 @@ impl Detector {
     /// the stack. One exception: with `sigma ≠ 0` and `decimate == 1`, libapriltag 3.3 blurs
     /// (or sharpens) the image it is given *in place*, so the detector first copies the image
     /// into a buffer it owns and reuses; the caller's pixels are never modified.
+    ///
+    /// Images whose quad-search image (after decimation) is under 8 pixels wide or high hold no
+    /// detectable tag and return no detections without calling libapriltag, which crashes on
+    /// search images of fewer than 3 rows.
     pub fn detect(&mut self, image: GrayView<'_>) -> Vec<Detection> {
+        let min_side = MIN_SEARCH_SIDE * self.options.decimate;
+        if (image.width() as f32) < min_side || (image.height() as f32) < min_side {
+            return Vec::new();
+        }
         let len = image.stride() as usize * image.height() as usize;
         let blurs_in_place = self.options.sigma != 0.0 && self.options.decimate <= 1.0;
         let buf = if blurs_in_place {
@@ -258,10 +271,13 @@ impl Detector {
         // SAFETY: `found` is a zarray of `apriltag_detection_t*` owned by us until destroyed.
         let mut detections: Vec<Detection> = unsafe {
             let array = &*found;
-            let pointers = std::slice::from_raw_parts(
-                array.data as *const *const ffi::apriltag_detection_t,
-                array.size.max(0) as usize,
-            );
+            // An empty zarray has no storage (`data` is NULL).
+            let pointers: &[*const ffi::apriltag_detection_t] =
+                if array.size <= 0 || array.data.is_null() {
+                    &[]
+                } else {
+                    std::slice::from_raw_parts(array.data.cast(), array.size as usize)
+                };
             let out = pointers.iter().map(|&d| convert(family, &*d)).collect();
             ffi::apriltag_detections_destroy(found);
             out

@@ -246,7 +246,7 @@ pub const MAX_DECODE_TABLE_BYTES: u64 = 1 << 30;
 
 impl fmt::Display for Family {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
+        f.pad(self.name())
     }
 }
 
