@@ -21,6 +21,7 @@
 
 pub mod apriltag;
 pub mod camera;
+pub mod sequence;
 mod error;
 mod image;
 
