@@ -1,0 +1,144 @@
+"""``vigil._core.vision``: AprilTag detection and image loading from Python, checked against
+the ground truth of ViSP's AprilTag benchmark (Debian ``visp-images-data``)."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+from vigil._core import vision
+
+BENCH = Path("/usr/share/visp-images-data/ViSP-images/AprilTag/benchmark/640x480")
+TAG36_11 = BENCH / "tag36_11_640x480.png"
+
+
+def ground_truth(path: Path) -> dict[int, np.ndarray]:
+    """``corners_*.txt``: an id line, then four ``u v`` lines in libapriltag's corner order."""
+    rows = [line.split() for line in path.read_text().splitlines() if line.strip()]
+    return {
+        int(rows[k][0]): np.array(rows[k + 1 : k + 5], dtype=float) for k in range(0, len(rows), 5)
+    }
+
+
+@pytest.fixture(scope="module")
+def benchmark_image() -> np.ndarray:
+    return vision.load_gray(str(TAG36_11))
+
+
+def test_load_gray_gives_a_height_by_width_uint8_array(benchmark_image):
+    assert benchmark_image.shape == (480, 640)
+    assert benchmark_image.dtype == np.uint8
+    assert benchmark_image.flags["C_CONTIGUOUS"]
+
+
+def test_detected_corners_match_the_ground_truth_in_order(benchmark_image):
+    truth = ground_truth(BENCH / "corners_tag36_11.txt")
+    found = vision.detect_apriltags(benchmark_image)
+    assert [d["id"] for d in found] == sorted(truth)
+    errors = [np.linalg.norm(np.asarray(d["corners"]) - truth[d["id"]], axis=1) for d in found]
+    assert float(np.mean(errors)) < 0.01
+    for d in found:
+        assert d["family"] == "tag36h11"
+        assert d["hamming"] == 0
+        assert d["decision_margin"] > 50
+        assert np.allclose(d["center"], np.asarray(d["homography"])[:2, 2])
+
+
+def test_every_benchmark_family_is_found_from_python():
+    names = {
+        "tag16_05": "tag16h5",
+        "tag21_07": "tagCircle21h7",
+        "tag25_09": "tag25h9",
+        "tag41_12": "tagStandard41h12",
+        "tag48_12": "tagCustom48h12",
+    }
+    for stem, family in names.items():
+        image = vision.load_gray(str(BENCH / f"{stem}_640x480.png"))
+        found = vision.detect_apriltags(image, family=stem)
+        assert [d["id"] for d in found] == [0, 1, 2, 3, 4], stem
+        assert {d["family"] for d in found} == {family}
+
+
+def test_detection_does_not_copy_or_modify_the_array(benchmark_image):
+    before = benchmark_image.copy()
+    vision.detect_apriltags(benchmark_image, sigma=0.8)
+    assert np.array_equal(benchmark_image, before)
+
+
+def test_options_change_the_result_as_libapriltag_documents(benchmark_image):
+    full = vision.detect_apriltags(benchmark_image, decimate=1.0)
+    half = vision.detect_apriltags(benchmark_image, decimate=2.0, threads=2)
+    assert [d["id"] for d in half] == [d["id"] for d in full]
+    shift = np.abs(np.asarray(half[0]["corners"]) - np.asarray(full[0]["corners"])).max()
+    assert 0 < shift < 0.5
+
+
+@pytest.mark.parametrize(
+    ("array", "error", "message"),
+    [
+        (np.zeros((48, 64), dtype=np.float32), ValueError, "dtype must be uint8, got float32"),
+        (np.zeros((48, 64, 3), dtype=np.uint8), ValueError, "must be 2-D (height, width)"),
+        (np.zeros((64, 48), dtype=np.uint8).T, ValueError, "must be C-contiguous"),
+        ([[0, 1], [2, 3]], TypeError, "expected a numpy.ndarray of dtype uint8, got list"),
+    ],
+)
+def test_wrong_arrays_are_rejected_with_a_clear_message(array, error, message):
+    with pytest.raises(error, match=re.escape("image: " + message)):
+        vision.detect_apriltags(array)
+
+
+def test_wrong_family_and_options_are_value_errors(benchmark_image):
+    with pytest.raises(ValueError, match='unknown AprilTag family "tag99h1"'):
+        vision.detect_apriltags(benchmark_image, family="tag99h1")
+    with pytest.raises(ValueError, match="option decimate = 0.5"):
+        vision.detect_apriltags(benchmark_image, decimate=0.5)
+
+
+def test_rendered_tag_reads_back_from_python():
+    grid = vision.family_grid("tag36h11")
+    tag = vision.tag_image("tag36h11", 42)
+    assert tag.shape == (grid["total_width"], grid["total_width"])
+    scale, pad = 12, 24
+    image = np.pad(np.kron(tag, np.ones((scale, scale), dtype=np.uint8)), pad, constant_values=255)
+    found = vision.detect_apriltags(np.ascontiguousarray(image), refine_edges=False)
+    assert [d["id"] for d in found] == [42]
+    near = pad + grid["border_start"] * scale
+    far = near + grid["width_at_border"] * scale
+    expected = [[near, far], [far, far], [far, near], [near, near]]
+    assert np.abs(np.asarray(found[0]["corners"]) - expected).max() < 0.02
+
+
+def test_families_lists_all_nine():
+    assert vision.families() == [
+        "tag16h5",
+        "tag25h9",
+        "tag36h10",
+        "tag36h11",
+        "tagCircle21h7",
+        "tagCircle49h12",
+        "tagCustom48h12",
+        "tagStandard41h12",
+        "tagStandard52h13",
+    ]
+
+
+def test_load_gray_errors_name_the_file_and_reason(tmp_path):
+    missing = tmp_path / "missing.png"
+    with pytest.raises(FileNotFoundError, match=re.escape(f"image file {missing}: no such file")):
+        vision.load_gray(str(missing))
+    empty = tmp_path / "empty.pgm"
+    empty.write_bytes(b"")
+    with pytest.raises(ValueError, match=re.escape(f"image file {empty}: empty file")):
+        vision.load_gray(str(empty))
+    truncated = tmp_path / "truncated.png"
+    truncated.write_bytes(TAG36_11.read_bytes()[:200])
+    with pytest.raises(ValueError, match=re.escape(f"image file {truncated}: cannot decode")):
+        vision.load_gray(str(truncated))
+    zero = tmp_path / "zero.pgm"
+    zero.write_bytes(b"P5\n0 4\n255\n")
+    with pytest.raises(ValueError, match=re.escape(f"image file {zero}: zero-size image")):
+        vision.load_gray(str(zero))
+    with pytest.raises(OSError, match=re.escape(f"image file {tmp_path}: cannot read")):
+        vision.load_gray(str(tmp_path))
