@@ -60,6 +60,7 @@ $(STAMPS)/py: $(STAMPS)/venv $(RUST_SOURCES) tools/pyproject.toml $(shell find t
 
 demo: setup
 	$(VENV)/bin/vigil doctor
+	$(VENV)/bin/vigil check-scene datasets/scenes/*.toml
 
 test: setup lint rust-test py-test
 
