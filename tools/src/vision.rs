@@ -53,7 +53,10 @@ fn gray_array<'py>(image: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<u8
     let untyped = image.cast::<PyUntypedArray>().map_err(|_| {
         PyTypeError::new_err(format!(
             "image: expected a numpy.ndarray of dtype uint8, got {}",
-            image.get_type().name().map_or("?".to_string(), |n| n.to_string())
+            image
+                .get_type()
+                .name()
+                .map_or("?".to_string(), |n| n.to_string())
         ))
     })?;
     let py = image.py();
@@ -131,7 +134,8 @@ fn detect_apriltags<'py>(
     let shape = readonly.shape();
     let (height, width) = (shape[0], shape[1]);
     let as_u32 = |n: usize, what: &str| {
-        u32::try_from(n).map_err(|_| PyValueError::new_err(format!("image: {what} {n} is too large")))
+        u32::try_from(n)
+            .map_err(|_| PyValueError::new_err(format!("image: {what} {n} is too large")))
     };
     let (width, height) = (as_u32(width, "width")?, as_u32(height, "height")?);
     let view = GrayView::new(data, width, height, width).map_err(to_py)?;
