@@ -65,3 +65,11 @@ def test_a_missing_file_is_named(vigil):
     out = vigil("check-scene", "no/such/scene.toml")
     assert out.returncode == 2
     assert out.stderr.startswith("no/such/scene.toml: cannot read scene file:")
+
+
+def test_the_scene_format_doc_lists_every_bad_scene_message(repo):
+    doc = (repo / "docs/scene-format.md").read_text()
+    for path in BAD:
+        for line in expected_lines(path):
+            cell = line.removeprefix("tests/data/bad_scenes/").replace("|", "\\|")
+            assert f"`{cell}`" in doc, f"docs/scene-format.md is missing: {cell}"
