@@ -91,6 +91,20 @@ pub fn shortest(query: &Query) -> Result<Path, SynthesisError> {
         (false, Constants::new(fov.max, -fov.min, q), g.psi),
         (true, Constants::new(-fov.min, fov.max, q), -g.psi),
     ];
+    for (mirror, c, beta) in &orientations {
+        let gk = Polar { r: g.r, psi: *beta };
+        if *beta >= 0.0
+            && let Some(shape) = words::w1_line_forward::candidate(c, gk)
+        {
+            // The straight line is the Euclidean shortest path: optimal for every Q.
+            let plan = Plan {
+                kind: PlanKind::Shape(shape),
+                mirror: *mirror,
+                g: gk,
+            };
+            return Ok(finish(segments_of(&plan), query, Optimality::Optimal));
+        }
+    }
     let mut best_all: Option<(f64, Plan)> = None;
     let mut best_ok: Option<(f64, Plan)> = None;
     for (mirror, c, beta) in &orientations {

@@ -22,13 +22,15 @@ pub(crate) fn solve(
         } else {
             hi = x;
         }
-        let mut next = x - value / slope;
+        let step = value / slope;
+        let mut next = x - step;
         if !(next > lo && next < hi) {
             next = 0.5 * (lo + hi);
+        } else if step.abs() <= 1e-9 * x.abs().max(1e-3) {
+            // Newton converges quadratically: the error after this step is ~step².
+            return next;
         }
-        if (next - x).abs() <= 4.0 * f64::EPSILON * x.abs().max(f64::MIN_POSITIVE)
-            || hi - lo <= f64::EPSILON * hi.abs()
-        {
+        if hi - lo <= f64::EPSILON * hi.abs() {
             return next;
         }
         x = next;

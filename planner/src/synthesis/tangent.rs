@@ -13,12 +13,10 @@ pub(crate) fn solve_opposed(phi: f64, k: f64, rhs: f64) -> f64 {
     if rhs <= 0.0 {
         return 0.0;
     }
+    let sin_phi = phi.sin();
     let f = |t: f64| {
-        let y = phi - t;
-        (
-            t - k * (y.sin() / phi.sin()).ln() - rhs,
-            1.0 + k * y.cos() / y.sin(),
-        )
+        let (sin, cos) = (phi - t).sin_cos();
+        (t - k * (sin / sin_phi).ln() - rhs, 1.0 + k * cos / sin)
     };
     let x0 = rhs / (1.0 + k / phi.tan());
     solve(f, 0.0, phi, x0, true)
@@ -31,12 +29,10 @@ pub(crate) fn solve_aligned(phi: f64, k: f64, rhs: f64) -> f64 {
     if rhs >= 0.0 {
         return 0.0;
     }
+    let sin_phi = phi.sin();
     let f = |t: f64| {
-        let y = phi - t;
-        (
-            t + k * (y.sin() / phi.sin()).ln() - rhs,
-            1.0 - k * y.cos() / y.sin(),
-        )
+        let (sin, cos) = (phi - t).sin_cos();
+        (t + k * (sin / sin_phi).ln() - rhs, 1.0 - k * cos / sin)
     };
     let x0 = (-2.0 * rhs * phi.sin() * phi.cos()).sqrt().min(0.5 * phi);
     solve(f, 0.0, phi, x0, false)

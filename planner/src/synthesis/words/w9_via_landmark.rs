@@ -16,9 +16,9 @@
 use super::{Constants, Polar};
 
 /// Largest number of chatter cores.
-const MAX_CORES: usize = 32;
+const MAX_CORES: usize = 16;
 /// Target log-radius depth of one chatter core.
-const CORE_DEPTH: f64 = 0.02;
+const CORE_DEPTH: f64 = 0.05;
 
 /// The ε-optimal W9 path of one orientation (normalised frame).
 #[derive(Clone, Copy, Debug)]
