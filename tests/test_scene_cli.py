@@ -7,6 +7,7 @@ import math
 from pathlib import Path
 
 import pytest
+
 from vigil import scene
 
 REPO = Path(__file__).resolve().parent.parent

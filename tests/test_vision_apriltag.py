@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 from vigil._core import vision
 
 BENCH = Path("/usr/share/visp-images-data/ViSP-images/AprilTag/benchmark/640x480")
