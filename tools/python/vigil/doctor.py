@@ -148,8 +148,10 @@ def check_mujoco() -> Result:
 
     width, height, half, distance = 320, 240, 0.1, 0.6
     tag = vision.tag_image("tag36h11", 7)
-    cells = tag.shape[0]
-    black_cells = cells - 2  # libapriltag's image has one white cell around the black border
+    grid = vision.family_grid("tag36h11")
+    cells, black_cells = grid["total_width"], grid["width_at_border"]
+    if tag.shape != (cells, cells) or grid["border_start"] * 2 + black_cells != cells:
+        raise RuntimeError(f"unexpected tag36h11 image layout {grid} for an image of {tag.shape}")
     with tempfile.TemporaryDirectory() as tmp:
         texture = Path(tmp) / "tag.png"
         big = cv2.resize(tag, (cells * 32, cells * 32), interpolation=cv2.INTER_NEAREST)
@@ -184,13 +186,16 @@ def check_mujoco() -> Result:
             seconds,
             "check the texture mapping and lighting of the doctor scene",
         )
-    err = corner_error(np.asarray(detections[0]["corners"], dtype=float), truth)
-    ok = err < 1.0
+    # libapriltag puts pixel (i, j)'s centre at (i + 0.5, j + 0.5); `project` uses vigil's
+    # pixel-centre convention (centre at (i, j)), hence the half-pixel shift.
+    detected = np.asarray(detections[0]["corners"], dtype=float) - 0.5
+    err = corner_error(detected, truth)
+    ok = err < 0.5
     return Result(
         name,
         ok,
         f"{width}x{height} frame in {render_ms:.1f} ms; tag36h11 id 7 detected, corner error "
-        f"vs projected ground truth {err:.3f} px (limit 1 px)",
+        f"vs projected ground truth {err:.3f} px (limit 0.5 px)",
         seconds,
         "" if ok else "rendering or projection conventions changed",
     )
