@@ -1,0 +1,156 @@
+//! The synthesis against its independent oracle (`vigil_planner::oracle`, issue 3 item 3):
+//! for ≥ 60 random goals per (Φ, Q), the synthesis never costs more than the lattice's upper
+//! bound (+1e-6), the median relative gap to the lattice is below 0.05 %, and the direct family
+//! optimiser agrees with the synthesis to 1e-9 (relative). Where the synthesis reports an
+//! ε-optimal path (behind the landmark, PLANNER.md W9) the direct optimiser's value is the
+//! infimum, and the synthesis must lie within its own `excess_bound` above it.
+//!
+//! Run with `--nocapture` to print one table row per (Φ, Q) (the table in docs/oracle.md).
+
+use std::f64::consts::PI;
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use vigil_planner::oracle::{LatticeParams, direct, lattice_costs};
+use vigil_planner::synthesis::{Fov, Optimality, Pose, Query, shortest};
+
+/// Goals of the unit frame (landmark at the origin, start at (1, 0)): r log-uniform in
+/// [0.15, 3], polar angle uniform.
+fn random_goals(seed: u64, count: usize) -> Vec<[f64; 2]> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    (0..count)
+        .map(|_| {
+            let r = rng.random_range(0.15f64.ln()..3.0f64.ln()).exp();
+            let beta = rng.random_range(-PI..PI);
+            [r * beta.cos(), r * beta.sin()]
+        })
+        .collect()
+}
+
+/// The synthesis query from (1, 0) to `goal`, both headings facing the landmark (φ = 0).
+fn query(goal: [f64; 2], fov: Fov, q: f64) -> Query {
+    Query::new(
+        Pose::new(1.0, 0.0, PI),
+        Pose::new(goal[0], goal[1], (-goal[1]).atan2(-goal[0])),
+        [0.0, 0.0],
+        fov,
+        q,
+    )
+}
+
+fn median(values: &mut [f64]) -> f64 {
+    values.sort_by(f64::total_cmp);
+    values[values.len() / 2]
+}
+
+/// Compares the synthesis with both oracles on `count` random goals; prints the table row and
+/// panics with every disagreement found.
+fn compare(fov_deg: (f64, f64), q: f64, seed: u64, count: usize) {
+    let fov = Fov::new(fov_deg.0.to_radians(), fov_deg.1.to_radians()).unwrap();
+    let goals = random_goals(seed, count);
+    let lattice = lattice_costs(fov.min, fov.max, q, &goals, &LatticeParams::default());
+    let mut failures = Vec::new();
+    let mut gaps = Vec::new();
+    let mut worst_direct = 0.0_f64;
+    let mut epsilon_optimal = 0;
+    for (goal, bound) in goals.iter().zip(&lattice) {
+        let path = match shortest(&query(*goal, fov, q)) {
+            Ok(path) => path,
+            Err(error) => {
+                failures.push(format!("goal {goal:?}: synthesis error {error}"));
+                continue;
+            }
+        };
+        let cost = path.cost();
+        let oracle = direct(fov.min, fov.max, q, *goal);
+        let describe = || {
+            format!(
+                "goal {goal:?} (r {:.4}, β {:.3}°): synthesis {} {cost:.15} ({:?}), direct {:.15} ({:?}, apex {:?}), lattice {bound:.15}",
+                goal[0].hypot(goal[1]),
+                goal[1].atan2(goal[0]).to_degrees(),
+                path.word(),
+                path.optimality(),
+                oracle.cost,
+                oracle.family,
+                oracle.apex,
+            )
+        };
+        if cost > bound + 1e-6 {
+            failures.push(format!("above the lattice: {}", describe()));
+        }
+        gaps.push((bound - cost) / cost);
+        match path.optimality() {
+            Optimality::Optimal => {
+                let relative = (cost - oracle.cost).abs() / oracle.cost;
+                worst_direct = worst_direct.max(relative);
+                if relative > 1e-9 {
+                    failures.push(format!("direct disagrees ({relative:.2e}): {}", describe()));
+                }
+            }
+            Optimality::EpsilonOptimal { excess_bound, .. } => {
+                epsilon_optimal += 1;
+                let above = cost - oracle.cost;
+                if above < -1e-9 * cost || above > excess_bound + 1e-9 * cost {
+                    failures.push(format!(
+                        "ε-optimal outside [infimum, infimum + {excess_bound:.3e}]: {}",
+                        describe()
+                    ));
+                }
+            }
+        }
+    }
+    let max_gap = gaps.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let median_gap = median(&mut gaps);
+    println!(
+        "| ({:.0}°, {:.0}°) | {q} | {count} | {:.3} % | {:.4} % | {worst_direct:.1e} | {epsilon_optimal} |",
+        fov_deg.0,
+        fov_deg.1,
+        100.0 * max_gap,
+        100.0 * median_gap,
+    );
+    if median_gap >= 5e-4 {
+        failures.push(format!(
+            "median gap to the lattice {median_gap:.3e} ≥ 0.05 %"
+        ));
+    }
+    assert!(
+        failures.is_empty(),
+        "fov {fov_deg:?}, q {q}: {} finding(s):\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+}
+
+fn compare_all_q(half_angle_deg: f64, seed: u64) {
+    for (k, q) in [1.0, 2.3, 5.0].into_iter().enumerate() {
+        compare((-half_angle_deg, half_angle_deg), q, seed + k as u64, 60);
+    }
+}
+
+#[test]
+fn synthesis_matches_the_oracle_at_20_degrees() {
+    compare_all_q(20.0, 20);
+}
+
+#[test]
+fn synthesis_matches_the_oracle_at_30_degrees() {
+    compare_all_q(30.0, 30);
+}
+
+#[test]
+fn synthesis_matches_the_oracle_at_45_degrees() {
+    compare_all_q(45.0, 45);
+}
+
+#[test]
+fn synthesis_matches_the_oracle_at_60_degrees() {
+    compare_all_q(60.0, 60);
+}
+
+#[test]
+fn synthesis_matches_the_oracle_for_asymmetric_fields_of_view() {
+    compare((-20.0, 35.0), 1.0, 70, 60);
+    compare((-20.0, 35.0), 2.3, 71, 60);
+    compare((-40.0, 25.0), 1.0, 72, 60);
+    compare((-40.0, 25.0), 5.0, 73, 60);
+}
