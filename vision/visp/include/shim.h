@@ -49,6 +49,7 @@ private:
   bool initialised_ = false;
 };
 
+bool klt_available();
 std::unique_ptr<Tracker> new_tracker(bool klt);
 Matrix4 matrix_from_pose_vector(const std::array<double, 6> &pose);
 rust::Vec<TagCorners> detect_apriltags(const GrayImage &image, std::uint32_t family, float decimate);

@@ -71,7 +71,8 @@ pub(crate) mod bridge {
 
         type Tracker;
 
-        fn new_tracker(klt: bool) -> UniquePtr<Tracker>;
+        fn klt_available() -> bool;
+        fn new_tracker(klt: bool) -> Result<UniquePtr<Tracker>>;
         fn load_settings(self: Pin<&mut Tracker>, path: &str) -> Result<()>;
         fn load_model(self: Pin<&mut Tracker>, path: &str) -> Result<()>;
         fn intrinsics(self: &Tracker) -> Intrinsics;

@@ -8,20 +8,21 @@
 //! pose `ᶜMₒ` of a CAD-modelled landmark (object frame → camera optical frame, metres), with a
 //! "lost" verdict, for the servo task.
 //!
-//! ```no_run
+//! ```
 //! use std::path::Path;
 //! use vigil_visp::{Features, GrayImage, MbtTracker};
 //!
 //! let data = Path::new("/usr/share/visp-images-data/ViSP-images/mbt");
 //! let mut tracker =
-//!     MbtTracker::new(&data.join("cube.xml"), &data.join("cube.cao"), Features::Edges)?;
-//! let (width, height) = (640, 480);
-//! let pixels = vec![0u8; width * height]; // a frame from the camera
-//! let image = GrayImage::packed(&pixels, width as u32, height as u32)?;
+//!     MbtTracker::new(&data.join("cube.xml"), &data.join("cube.cao"), Features::EdgesAndKlt)?;
+//! // The first frame of Debian's cube sequence: a binary PGM, 640x480, pixels at the end.
+//! let pgm = std::fs::read(data.join("cube/image0000.pgm"))?;
+//! let image = GrayImage::packed(&pgm[pgm.len() - 640 * 480..], 640, 480)?;
 //! tracker.init_from_pose_file(&image, &data.join("cube.0.pos"))?;
 //! let result = tracker.track(&image)?;
-//! println!("cMo = {:?}, error {:.1}°, lost: {}", result.c_m_o, result.projection_error, result.lost);
-//! # Ok::<(), vigil_visp::Error>(())
+//! assert!(!result.lost);
+//! println!("cMo = {:?}, error {:.1}°", result.c_m_o, result.projection_error);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
 mod apriltag;
@@ -39,4 +40,5 @@ pub use pose::{Transform, read_pose_file, transform_from_pose_vector};
 pub use servo::{InteractionMatrix, ServoPoint, ServoStep, servo_control_law};
 pub use tracker::{
     DEFAULT_LOST_THRESHOLD_DEG, Features, Intrinsics, MbtTracker, PointCorrespondence, TrackResult,
+    klt_available,
 };

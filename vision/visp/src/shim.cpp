@@ -11,12 +11,14 @@
 #include <string>
 #include <vector>
 
+#include <visp3/core/vpConfig.h>
 #include <visp3/core/vpHomogeneousMatrix.h>
 #include <visp3/core/vpImagePoint.h>
 #include <visp3/core/vpPoint.h>
 #include <visp3/core/vpPoseVector.h>
 #include <visp3/detection/vpDetectorAprilTag.h>
 #include <visp3/visual_features/vpFeaturePoint.h>
+#include <visp3/visp_modules.h>
 #include <visp3/vs/vpServo.h>
 
 namespace vigil_visp {
@@ -162,7 +164,19 @@ TrackOutcome Tracker::track(const GrayImage &image) {
   return outcome;
 }
 
-std::unique_ptr<Tracker> new_tracker(bool klt) { return std::make_unique<Tracker>(klt); }
+bool klt_available() {
+#if defined(VISP_HAVE_MODULE_KLT) && defined(VISP_HAVE_OPENCV)
+  return true;
+#else
+  return false;
+#endif
+}
+
+std::unique_ptr<Tracker> new_tracker(bool klt) {
+  if (klt && !klt_available())
+    throw std::invalid_argument("this ViSP build has no KLT tracker (needs VISP_HAVE_MODULE_KLT and OpenCV)");
+  return std::make_unique<Tracker>(klt);
+}
 
 Matrix4 matrix_from_pose_vector(const std::array<double, 6> &pose) {
   vpPoseVector p(pose[0], pose[1], pose[2], pose[3], pose[4], pose[5]);

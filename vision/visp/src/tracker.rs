@@ -24,9 +24,15 @@ pub const DEFAULT_LOST_THRESHOLD_DEG: f64 = 22.0;
 pub enum Features {
     /// Moving edges along the model's visible lines (`EDGE_TRACKER`).
     Edges,
-    /// Moving edges plus KLT points on the visible faces (`EDGE_TRACKER | KLT_TRACKER`);
-    /// Debian's ViSP 3.5 is built with OpenCV, so KLT is available.
+    /// Moving edges plus KLT points on the visible faces (`EDGE_TRACKER | KLT_TRACKER`), when
+    /// ViSP has its KLT module ([`klt_available`]; Debian's ViSP 3.5 has).
     EdgesAndKlt,
+}
+
+/// Whether the ViSP this crate was built against has the KLT tracker (`VISP_HAVE_MODULE_KLT`
+/// and OpenCV), needed for [`Features::EdgesAndKlt`].
+pub fn klt_available() -> bool {
+    bridge::klt_available()
 }
 
 /// Pinhole intrinsics without distortion, ViSP convention, in pixels: u = u0 + px·x, v = v0 + py·y
@@ -129,7 +135,8 @@ impl MbtTracker {
     pub fn new(settings: &Path, model: &Path, features: Features) -> Result<Self> {
         let settings_str = utf8_path(settings, "settings path")?;
         let model_str = utf8_path(model, "model path")?;
-        let mut inner = bridge::new_tracker(features == Features::EdgesAndKlt);
+        let mut inner = bridge::new_tracker(features == Features::EdgesAndKlt)
+            .map_err(Error::visp("vpMbGenericTracker"))?;
         inner
             .pin_mut()
             .load_settings(settings_str)

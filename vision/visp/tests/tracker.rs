@@ -305,3 +305,58 @@ fn a_wrong_initial_pose_is_reported_lost_on_every_frame() {
         }
     }
 }
+
+#[test]
+fn degenerate_initial_poses_give_lost_frames_not_crashes() {
+    let frames = cube_frames(3);
+    let start = cube_init_pose();
+    let identity = rotation([1.0, 0.0, 0.0], 0.0);
+    for (name, shift) in [
+        ("behind the camera", [0.0, 0.0, -1.0]),
+        ("at the camera centre", [0.0, 0.0, -start[2][3]]),
+        ("100 m away", [0.0, 0.0, 100.0]),
+        ("far off to the side", [5.0, 0.0, 0.0]),
+    ] {
+        for features in [Features::Edges, Features::EdgesAndKlt] {
+            let mut tracker = cube_tracker(features);
+            let pose = perturb(&start, identity, shift);
+            tracker.init_from_pose(&frames[0].view(), &pose).unwrap();
+            for frame in &frames {
+                let r = tracker.track(&frame.view()).unwrap();
+                assert!(r.lost && r.failure.is_some(), "{name}, {features:?}: {r:?}");
+            }
+        }
+    }
+}
+
+#[test]
+fn a_frame_with_row_padding_is_tracked_like_the_packed_frame() {
+    let frame = cube_frame(0);
+    let stride = frame.width as usize + 17;
+    let mut padded = vec![0u8; stride * frame.height as usize];
+    for (row, src) in padded
+        .chunks_mut(stride)
+        .zip(frame.pixels.chunks(frame.width as usize))
+    {
+        row[..src.len()].copy_from_slice(src);
+    }
+    let padded_view =
+        vigil_visp::GrayImage::new(&padded, frame.width, frame.height, stride as u32).unwrap();
+    let mut packed_tracker = cube_tracker(Features::Edges);
+    let mut padded_tracker = cube_tracker(Features::Edges);
+    packed_tracker
+        .init_from_pose(&frame.view(), &cube_init_pose())
+        .unwrap();
+    padded_tracker
+        .init_from_pose(&padded_view, &cube_init_pose())
+        .unwrap();
+    assert_eq!(
+        packed_tracker.track(&frame.view()).unwrap(),
+        padded_tracker.track(&padded_view).unwrap()
+    );
+}
+
+#[test]
+fn debians_visp_has_the_klt_tracker() {
+    assert!(vigil_visp::klt_available());
+}
