@@ -80,6 +80,18 @@ pub enum VisionError {
         /// How many codes the family has.
         count: u32,
     },
+    /// A tag size that is not a positive number of metres.
+    #[error("tag pose: tag size {size} m must be a positive finite number")]
+    TagSize {
+        /// The rejected size.
+        size: f64,
+    },
+    /// Four corners from which no pose can be computed.
+    #[error("tag pose: degenerate corners: {reason}")]
+    DegenerateCorners {
+        /// What is wrong with them.
+        reason: String,
+    },
     /// libapriltag returned no object (allocation failure or a broken installation).
     #[error("libapriltag: {what} failed")]
     AprilTag {

@@ -1,14 +1,17 @@
 //! AprilTag detection over Debian's libapriltag 3.3.
 //!
 //! [`Detector`] wraps libapriltag's detector for one [`Family`] and runs it zero-copy on a
-//! [`crate::GrayView`]; [`tag_image`] renders a family's tags. See [`Detection`] for the pixel
+//! [`crate::GrayView`]; [`estimate_pose`] turns a detection's corners into both planar poses
+//! (ViSP's tag frame); [`tag_image`] renders a family's tags. See [`Detection`] for the pixel
 //! convention and the corner order.
 
 mod detector;
 mod family;
 mod ffi;
+mod pose;
 mod tag_image;
 
 pub use detector::{Detection, Detector, DetectorOptions};
 pub use family::{Family, MAX_DECODE_TABLE_BYTES, TagGrid};
+pub use pose::{TagPose, TagPoses, estimate_pose, visp_from_apriltag};
 pub use tag_image::tag_image;
