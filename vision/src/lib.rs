@@ -21,9 +21,9 @@
 
 pub mod apriltag;
 pub mod camera;
-pub mod sequence;
 mod error;
 mod image;
+pub mod sequence;
 
 pub use error::VisionError;
 pub use image::{GrayImage, GrayView};
