@@ -2,18 +2,20 @@
 //!
 //! The extension module `vigil._core`, built by maturin into the Python package `vigil`
 //! (source under `tools/python/vigil`). Each submodule of `_core` wraps one crate:
-//! `scene` (vigil-planner's scene format), `synthesis` (free-space optimal paths),
+//! `camera` and `sequence` (camera models and image sequences), `scene` (vigil-planner's scene format), `synthesis` (free-space optimal paths),
 //! `vision` (AprilTag detection), `wholebody` (humanoid kinematics and walking) and, with the `visp` feature, `visp` (ViSP's model-based
 //! tracker). The Python package adds the `vigil` command line, plots and videos on top.
 
 use pyo3::prelude::*;
 
+mod camera;
 mod scene;
+mod sequence;
 mod synthesis;
 mod vision;
-mod wholebody;
 #[cfg(feature = "visp")]
 mod visp;
+mod wholebody;
 
 /// Adds `name` as a submodule of `parent`, filled by `fill`, and makes it importable as
 /// `vigil._core.<name>`.
@@ -36,7 +38,9 @@ fn add_submodule(
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    add_submodule(m, "camera", camera::register)?;
     add_submodule(m, "scene", scene::register)?;
+    add_submodule(m, "sequence", sequence::register)?;
     add_submodule(m, "synthesis", synthesis::register)?;
     add_submodule(m, "vision", vision::register)?;
     add_submodule(m, "wholebody", wholebody::register)?;
