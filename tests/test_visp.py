@@ -125,3 +125,15 @@ def test_visp_apriltags_are_found_at_the_benchmark_corners():
     assert sorted(found) == sorted(truth)
     for tag_id, corners in truth.items():
         np.testing.assert_allclose(found[tag_id], corners, atol=0.01)
+
+
+def test_visp_prints_nothing_while_loading_tracking_and_losing(capfd):
+    tracker = cube_tracker()
+    tracker.init_from_pose_file(str(MBT / "cube.0.pos"))
+    tracker.track(frame(0))
+    blank = tracker.track(np.zeros((480, 640), dtype=np.uint8))
+    assert blank["lost"] and "Not enough" in blank["failure"]
+    tracker.track(frame(1))
+    visp.detect_apriltags_visp(frame(0))
+    out, err = capfd.readouterr()
+    assert (out, err) == ("", "")
