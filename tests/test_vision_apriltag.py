@@ -143,3 +143,25 @@ def test_load_gray_errors_name_the_file_and_reason(tmp_path):
         vision.load_gray(str(zero))
     with pytest.raises(OSError, match=re.escape(f"image file {tmp_path}: cannot read")):
         vision.load_gray(str(tmp_path))
+
+
+def test_tag_pose_matches_visps_ground_truth(benchmark_image):
+    """ids 0–2 are 0.2 m tag36h11 squares, ids 3–4 0.1 m; camera 700, 700, 320, 240."""
+    for d in vision.detect_apriltags(benchmark_image):
+        size = 0.2 if d["id"] < 3 else 0.1
+        best, other = vision.estimate_tag_pose(d["corners"], size, 700.0, 700.0, 320.0, 240.0)
+        truth = np.loadtxt(BENCH / f"cMo_{d['id']}.txt")
+        c_m_o = np.asarray(best["cMo"])
+        assert np.allclose(c_m_o[3], [0, 0, 0, 1])
+        assert np.linalg.norm(c_m_o[:3, 3] - truth[:3, 3]) < 0.025
+        rotation_error = np.arccos(
+            np.clip((np.trace(c_m_o[:3, :3].T @ truth[:3, :3]) - 1) / 2, -1, 1)
+        )
+        assert rotation_error < 0.02
+        assert best["error"] < 0.2 < other["error"]
+
+
+def test_tag_pose_rejects_a_bad_size():
+    corners = [[100.0, 100.0], [200.0, 100.0], [200.0, 200.0], [100.0, 200.0]]
+    with pytest.raises(ValueError, match="tag size -1 m must be a positive finite number"):
+        vision.estimate_tag_pose(corners, -1.0, 700.0, 700.0, 320.0, 240.0)

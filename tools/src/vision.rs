@@ -11,7 +11,8 @@ use numpy::{PyArray2, PyUntypedArray};
 use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use vigil_vision::apriltag::{self, Detection, Detector, DetectorOptions, Family};
+use vigil_vision::apriltag::{self, Detection, Detector, DetectorOptions, Family, TagPose};
+use vigil_vision::camera::Camera;
 use vigil_vision::{GrayImage, GrayView, VisionError};
 
 /// The Python exception for a vigil-vision error: `FileNotFoundError` for a missing file,
@@ -189,6 +190,45 @@ fn family_grid<'py>(py: Python<'py>, family: &str) -> PyResult<Bound<'py, PyDict
     Ok(dict)
 }
 
+fn pose_dict<'py>(py: Python<'py>, pose: &TagPose) -> PyResult<Bound<'py, PyDict>> {
+    let m = pose.c_m_o.to_homogeneous();
+    let rows: Vec<Vec<f64>> = (0..4)
+        .map(|i| (0..4).map(|j| m[(i, j)]).collect())
+        .collect();
+    let dict = PyDict::new(py);
+    dict.set_item("cMo", rows)?;
+    dict.set_item("error", pose.error)?;
+    Ok(dict)
+}
+
+/// Both planar poses of a square tag from its four `corners` (pixels, libapriltag's order, in
+/// the camera's pixel convention), its `tag_size` (metres, side of the detected square) and an
+/// ideal pinhole camera `px, py, u0, v0` (pixels).
+///
+/// Returns two dicts, the lower reprojection error first: `cMo` (4×4 row-major, the tag in the
+/// camera's optical frame, ViSP's tag frame: x right, y up, z out of the tag; metres) and
+/// `error` (RMS reprojection error, pixels). Raises `ValueError` for a bad size or degenerate
+/// corners.
+#[pyfunction]
+fn estimate_tag_pose<'py>(
+    python: Python<'py>,
+    corners: [[f64; 2]; 4],
+    tag_size: f64,
+    px: f64,
+    py: f64,
+    u0: f64,
+    v0: f64,
+) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    let camera = Camera::from_visp(px, py, u0, v0, None)
+        .map_err(|e| PyValueError::new_err(format!("camera: {e}")))?;
+    let poses = apriltag::estimate_pose(&corners, tag_size, &camera).map_err(to_py)?;
+    poses
+        .solutions
+        .iter()
+        .map(|p| pose_dict(python, p))
+        .collect()
+}
+
 /// The canonical names of every tag family libapriltag 3.3 ships.
 #[pyfunction]
 fn families() -> Vec<&'static str> {
@@ -201,5 +241,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(tag_image, m)?)?;
     m.add_function(wrap_pyfunction!(family_grid, m)?)?;
     m.add_function(wrap_pyfunction!(families, m)?)?;
+    m.add_function(wrap_pyfunction!(estimate_tag_pose, m)?)?;
     Ok(())
 }
