@@ -1,17 +1,15 @@
 // The C++ side of vigil-visp's cxx bridge (see src/ffi.rs for the Rust side).
 //
 // Every entry point converts between plain data (row-major 4x4 arrays, pixel buffers, small
-// structs) and ViSP's types, silences ViSP's std::cout chatter while it runs, and lets C++
-// exceptions travel to Rust as cxx errors (std::exception::what() becomes the message).
+// structs) and ViSP's types, silences ViSP's std::cout and std::cerr chatter while it runs, and
+// lets C++ exceptions travel to Rust as cxx errors (std::exception::what() is the message).
+// No ViSP header is included here, so that ViSP is compiled in one translation unit only
+// (src/shim.cpp) and not again in cxx's generated bridge code.
 #pragma once
 
 #include <array>
 #include <cstdint>
 #include <memory>
-
-#include <visp3/core/vpCameraParameters.h>
-#include <visp3/core/vpImage.h>
-#include <visp3/mbt/vpMbGenericTracker.h>
 
 #include "rust/cxx.h"
 
@@ -31,6 +29,9 @@ struct ServoOutput;
 class Tracker {
 public:
   explicit Tracker(bool klt);
+  ~Tracker();
+  Tracker(const Tracker &) = delete;
+  Tracker &operator=(const Tracker &) = delete;
 
   void load_settings(rust::Str path);
   void load_model(rust::Str path);
@@ -41,12 +42,8 @@ public:
   TrackOutcome track(const GrayImage &image);
 
 private:
-  void load(const GrayImage &image);
-
-  vpMbGenericTracker tracker_;
-  vpCameraParameters camera_;
-  vpImage<unsigned char> image_;
-  bool initialised_ = false;
+  struct State;
+  std::unique_ptr<State> state_;
 };
 
 bool klt_available();

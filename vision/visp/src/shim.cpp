@@ -11,12 +11,15 @@
 #include <string>
 #include <vector>
 
+#include <visp3/core/vpCameraParameters.h>
 #include <visp3/core/vpConfig.h>
 #include <visp3/core/vpHomogeneousMatrix.h>
 #include <visp3/core/vpImagePoint.h>
 #include <visp3/core/vpPoint.h>
 #include <visp3/core/vpPoseVector.h>
+#include <visp3/core/vpImage.h>
 #include <visp3/detection/vpDetectorAprilTag.h>
+#include <visp3/mbt/vpMbGenericTracker.h>
 #include <visp3/visual_features/vpFeaturePoint.h>
 #include <visp3/visp_modules.h>
 #include <visp3/vs/vpServo.h>
@@ -88,79 +91,88 @@ void copy_into(const GrayImage &src, vpImage<unsigned char> &dst) {
 
 } // namespace
 
-Tracker::Tracker(bool klt)
-    : tracker_(1, klt ? (vpMbGenericTracker::EDGE_TRACKER | vpMbGenericTracker::KLT_TRACKER)
-                      : vpMbGenericTracker::EDGE_TRACKER) {
-  tracker_.setDisplayFeatures(false);
-}
+struct Tracker::State {
+  explicit State(bool klt)
+      : tracker(1, klt ? (vpMbGenericTracker::EDGE_TRACKER | vpMbGenericTracker::KLT_TRACKER)
+                       : vpMbGenericTracker::EDGE_TRACKER) {
+    tracker.setDisplayFeatures(false);
+  }
+
+  vpMbGenericTracker tracker;
+  vpCameraParameters camera;
+  vpImage<unsigned char> image;
+  bool initialised = false;
+};
+
+Tracker::Tracker(bool klt) : state_(std::make_unique<State>(klt)) {}
+
+Tracker::~Tracker() = default;
 
 void Tracker::load_settings(rust::Str path) {
   QuietStreams quiet;
-  tracker_.loadConfigFile(std::string(path), false);
-  tracker_.getCameraParameters(camera_);
+  state_->tracker.loadConfigFile(std::string(path), false);
+  state_->tracker.getCameraParameters(state_->camera);
 }
 
 void Tracker::load_model(rust::Str path) {
   QuietStreams quiet;
-  tracker_.loadModel(std::string(path), false);
+  state_->tracker.loadModel(std::string(path), false);
 }
 
 Intrinsics Tracker::intrinsics() const {
-  return Intrinsics{camera_.get_px(), camera_.get_py(), camera_.get_u0(), camera_.get_v0()};
+  const vpCameraParameters &c = state_->camera;
+  return Intrinsics{c.get_px(), c.get_py(), c.get_u0(), c.get_v0()};
 }
 
 Matrix4 Tracker::pose() const {
   vpHomogeneousMatrix c_m_o;
-  tracker_.getPose(c_m_o);
+  state_->tracker.getPose(c_m_o);
   return from_visp(c_m_o);
 }
 
-void Tracker::load(const GrayImage &image) { copy_into(image, image_); }
-
 void Tracker::init_from_pose(const GrayImage &image, const Matrix4 &c_m_o) {
   QuietStreams quiet;
-  load(image);
-  initialised_ = false;
-  tracker_.initFromPose(image_, to_visp(c_m_o));
-  initialised_ = true;
+  copy_into(image, state_->image);
+  state_->initialised = false;
+  state_->tracker.initFromPose(state_->image, to_visp(c_m_o));
+  state_->initialised = true;
 }
 
 Matrix4 Tracker::init_from_points(const GrayImage &image, rust::Slice<const Correspondence> points) {
   QuietStreams quiet;
-  load(image);
+  copy_into(image, state_->image);
   std::vector<vpImagePoint> image_points;
   std::vector<vpPoint> object_points;
   for (const Correspondence &p : points) {
     image_points.emplace_back(p.v, p.u);
     object_points.emplace_back(p.x, p.y, p.z);
   }
-  initialised_ = false;
-  tracker_.initFromPoints(image_, image_points, object_points);
-  initialised_ = true;
-  vpHomogeneousMatrix c_m_o;
-  tracker_.getPose(c_m_o);
-  return from_visp(c_m_o);
+  state_->initialised = false;
+  state_->tracker.initFromPoints(state_->image, image_points, object_points);
+  state_->initialised = true;
+  return pose();
 }
 
 TrackOutcome Tracker::track(const GrayImage &image) {
-  if (!initialised_)
+  State &s = *state_;
+  if (!s.initialised)
     throw std::logic_error("the tracker is not initialised (call an init method first)");
-  if (image.width != image_.getWidth() || image.height != image_.getHeight())
+  if (image.width != s.image.getWidth() || image.height != s.image.getHeight())
     throw std::invalid_argument("image is " + std::to_string(image.width) + "x" + std::to_string(image.height) +
-                                " but the tracker was initialised on " + std::to_string(image_.getWidth()) + "x" +
-                                std::to_string(image_.getHeight()));
+                                " but the tracker was initialised on " + std::to_string(s.image.getWidth()) + "x" +
+                                std::to_string(s.image.getHeight()));
   QuietStreams quiet;
-  load(image);
+  copy_into(image, s.image);
   TrackOutcome outcome;
   try {
-    tracker_.track(image_);
+    s.tracker.track(s.image);
   } catch (const vpException &e) {
     outcome.failure = rust::String(e.what());
   }
   vpHomogeneousMatrix c_m_o;
-  tracker_.getPose(c_m_o);
+  s.tracker.getPose(c_m_o);
   outcome.c_m_o = from_visp(c_m_o);
-  outcome.projection_error = tracker_.computeCurrentProjectionError(image_, c_m_o, camera_);
+  outcome.projection_error = s.tracker.computeCurrentProjectionError(s.image, c_m_o, s.camera);
   return outcome;
 }
 
