@@ -49,6 +49,24 @@ fn pgm_and_png_of_the_same_pixels_load_identically() {
 }
 
 #[test]
+fn colour_ppm_and_jpeg_load_as_luma() {
+    let dir = scratch("ppm_jpeg");
+    // Uniform colour patches: luma is exact for PPM and within JPEG's rounding for JPEG.
+    let (w, h) = (16u32, 8u32);
+    let rgb: Vec<u8> = (0..w * h).flat_map(|_| [200u8, 100, 50]).collect();
+    for name in ["a.ppm", "a.jpg"] {
+        let path = dir.join(name);
+        image::save_buffer(&path, &rgb, w, h, image::ExtendedColorType::Rgb8).unwrap();
+        let gray = GrayImage::load(&path).unwrap();
+        assert_eq!((gray.width(), gray.height()), (w, h), "{name}");
+        // Rec. 709 luma of (200, 100, 50): 0.2126·200 + 0.7152·100 + 0.0722·50 = 117.6.
+        for &v in gray.data() {
+            assert!((i32::from(v) - 118).abs() <= 2, "{name}: {v}");
+        }
+    }
+}
+
+#[test]
 fn a_missing_file_is_reported_as_missing() {
     let err = GrayImage::load("/nonexistent/frame_0001.png").unwrap_err();
     assert!(matches!(err, VisionError::ImageNotFound { .. }));
