@@ -1,0 +1,181 @@
+"""Rust kinematics (vigil._core.wholebody) against MuJoCo, the oracle, on the hrp2c model.
+
+At 200 random configurations (random free-joint position, uniformly random unit quaternion,
+every hinge uniformly within its limits): body, site and camera positions and orientations
+(``mj_kinematics``, ``mj_camlight`` for cameras), site/body/camera Jacobians (``mj_jacSite``,
+``mj_jacBody``, ``mj_jac``), the robot's CoM (``subtree_com`` of the root body after ``mj_comPos``) and its Jacobian
+(``mj_jacSubtreeCom`` on the root body) agree to 1e-9. Run with ``-s`` to see the max errors.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+
+from vigil import robot
+from vigil._core import wholebody
+
+MJCF = Path(__file__).resolve().parent.parent / "datasets/robots/hrp2c/hrp2c.xml"
+CONFIGS = 200
+TOL = 1e-9
+
+
+@pytest.fixture(scope="module")
+def paths():
+    return MJCF, robot.json_path(MJCF)
+
+
+@pytest.fixture(scope="module")
+def models(paths):
+    mjcf, exported = paths
+    return mujoco.MjModel.from_xml_path(str(mjcf)), wholebody.Model.load(str(exported))
+
+
+def random_configuration(m: mujoco.MjModel, rng: np.random.Generator) -> np.ndarray:
+    q = m.qpos0.copy()
+    for j in range(m.njnt):
+        a = m.jnt_qposadr[j]
+        if m.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE:
+            q[a : a + 3] = rng.uniform(-1.0, 1.0, 3)
+            quat = rng.normal(size=4)
+            q[a + 3 : a + 7] = quat / np.linalg.norm(quat)
+        else:
+            q[a] = rng.uniform(*m.jnt_range[j])
+    return q
+
+
+@pytest.fixture(scope="module")
+def max_errors(models):
+    """Largest absolute difference per quantity over all configurations."""
+    m, ours = models
+    d = mujoco.MjData(m)
+    root = m.body(ours.root_body).id
+    rng = np.random.default_rng(2026)
+    errors: dict[str, float] = {}
+
+    def record(name: str, a, b) -> None:
+        errors[name] = max(errors.get(name, 0.0), float(np.max(np.abs(np.asarray(a) - b))))
+
+    jacp, jacr = np.zeros((3, m.nv)), np.zeros((3, m.nv))
+    for _ in range(CONFIGS):
+        q = random_configuration(m, rng)
+        d.qpos[:] = q
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_comPos(m, d)
+        mujoco.mj_camlight(m, d)
+        fk = ours.fk(q)
+        record("body position", fk["xpos"], d.xpos)
+        record("body rotation", fk["xmat"], d.xmat.reshape(-1, 3, 3))
+        record("body quaternion", fk["xquat"], d.xquat)
+        record("body CoM", fk["xipos"], d.xipos)
+        record("site position", fk["site_xpos"], d.site_xpos)
+        record("site rotation", fk["site_xmat"], d.site_xmat.reshape(-1, 3, 3))
+        record("camera position", fk["cam_xpos"], d.cam_xpos)
+        record("camera rotation", fk["cam_xmat"], d.cam_xmat.reshape(-1, 3, 3))
+        record("robot CoM", fk["com"], d.subtree_com[root])
+        record("robot CoM", ours.com(q), d.subtree_com[root])
+        for s in range(m.nsite):
+            mujoco.mj_jacSite(m, d, jacp, jacr, s)
+            record("site Jacobian", ours.jac_site(q, m.site(s).name), np.vstack([jacp, jacr]))
+        for b in (root, m.body("head").id, m.body("left_foot_link").id):
+            mujoco.mj_jacBody(m, d, jacp, jacr, b)
+            record("body Jacobian", ours.jac_body(q, m.body(b).name), np.vstack([jacp, jacr]))
+        for c in range(m.ncam):
+            mujoco.mj_jac(m, d, jacp, jacr, d.cam_xpos[c], m.cam_bodyid[c])
+            record("camera Jacobian", ours.jac_camera(q, m.cam(c).name), np.vstack([jacp, jacr]))
+        jac_com = np.zeros((3, m.nv))
+        mujoco.mj_jacSubtreeCom(m, d, jac_com, root)
+        record("CoM Jacobian", ours.jac_com(q), jac_com)
+    print("\nmax |Rust - MuJoCo| over", CONFIGS, "random configurations:")
+    for name, value in errors.items():
+        print(f"  {name:16s} {value:.2e}")
+    return errors
+
+
+@pytest.mark.parametrize(
+    "quantity",
+    [
+        "body position",
+        "body rotation",
+        "body quaternion",
+        "body CoM",
+        "site position",
+        "site rotation",
+        "camera position",
+        "camera rotation",
+    ],
+)
+def test_frame_poses_match_mj_kinematics(max_errors, quantity):
+    assert max_errors[quantity] < TOL
+
+
+@pytest.mark.parametrize("quantity", ["site Jacobian", "body Jacobian", "camera Jacobian"])
+def test_frame_jacobians_match_mujoco(max_errors, quantity):
+    assert max_errors[quantity] < TOL
+
+
+def test_robot_com_matches_the_root_subtree_com(max_errors):
+    assert max_errors["robot CoM"] < TOL
+
+
+def test_com_jacobian_matches_mj_jacsubtreecom_on_the_root_body(max_errors):
+    assert max_errors["CoM Jacobian"] < TOL
+
+
+def test_optical_frame_is_the_mujoco_camera_frame_turned_about_x(models):
+    m, ours = models
+    fk = ours.fk(ours.keyframe("home"))
+    c = m.cam("head_camera").id
+    np.testing.assert_allclose(
+        fk["cam_optical_xmat"][c], fk["cam_xmat"][c] @ np.diag([1.0, -1.0, -1.0]), atol=1e-15
+    )
+    # In the home pose the head camera looks ahead (+x) with image "down" towards the floor.
+    np.testing.assert_allclose(fk["cam_optical_xmat"][c][:, 2], [1.0, 0.0, 0.0], atol=1e-9)
+    np.testing.assert_allclose(fk["cam_optical_xmat"][c][:, 1], [0.0, 0.0, -1.0], atol=1e-9)
+
+
+def test_a_non_unit_free_joint_quaternion_is_normalised_as_mujoco_does(models):
+    m, ours = models
+    d = mujoco.MjData(m)
+    q = random_configuration(m, np.random.default_rng(7))
+    q[3:7] *= 3.7
+    d.qpos[:] = q
+    mujoco.mj_kinematics(m, d)
+    np.testing.assert_allclose(ours.fk(q)["site_xpos"], d.site_xpos, rtol=0, atol=TOL)
+
+
+def test_committed_json_is_what_the_exporter_writes_now(paths):
+    mjcf, exported = paths
+    assert json.loads(exported.read_text()) == robot.export(mjcf), (
+        f"{exported} is stale: run `.venv/bin/python -m vigil.robot export {mjcf}`"
+    )
+
+
+def test_model_summary_matches_mujoco(models):
+    m, ours = models
+    assert (ours.nq, ours.nv) == (m.nq, m.nv)
+    assert ours.root_body == "pelvis"
+    assert ours.mass == pytest.approx(m.body_subtreemass[m.body("pelvis").id], abs=1e-12)
+    assert ours.sole == (0.24, 0.14)
+    assert ours.site_names == [m.site(s).name for s in range(m.nsite)]
+
+
+def test_a_missing_model_file_raises_oserror_naming_it(tmp_path):
+    with pytest.raises(OSError, match="nowhere.json: cannot read"):
+        wholebody.Model.load(str(tmp_path / "nowhere.json"))
+
+
+def test_a_configuration_of_the_wrong_length_is_refused(models):
+    _, ours = models
+    with pytest.raises(ValueError, match="q: expected 37, got 30"):
+        ours.fk(np.zeros(30))
+
+
+def test_an_unknown_site_is_named(models):
+    _, ours = models
+    with pytest.raises(ValueError, match='no site named "nose"'):
+        ours.jac_site(ours.keyframe("home"), "nose")
