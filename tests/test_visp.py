@@ -137,3 +137,32 @@ def test_visp_prints_nothing_while_loading_tracking_and_losing(capfd):
     visp.detect_apriltags_visp(frame(0))
     out, err = capfd.readouterr()
     assert (out, err) == ("", "")
+
+
+def point_interaction(x: float, y: float, z: float) -> np.ndarray:
+    return np.array(
+        [
+            [-1 / z, 0, x / z, x * y, -(1 + x * x), y],
+            [0, -1 / z, y / z, 1 + y * y, -x * y, -x],
+        ]
+    )
+
+
+def test_servo_control_law_is_the_ibvs_law_with_the_mean_interaction_matrix():
+    current = np.array(
+        [[-0.12, -0.08, 0.9], [0.15, -0.11, 1.1], [0.13, 0.14, 1.0], [-0.1, 0.12, 0.8]]
+    )
+    desired = np.array([[-0.1, -0.1, 0.5], [0.1, -0.1, 0.5], [0.1, 0.1, 0.5], [-0.1, 0.1, 0.5]])
+    step = visp.servo_control_law(current, desired, interaction="mean", gain=0.7)
+    L = np.vstack(
+        [
+            (point_interaction(*s) + point_interaction(*d)) / 2
+            for s, d in zip(current, desired, strict=True)
+        ]
+    )
+    e = (current[:, :2] - desired[:, :2]).ravel()
+    np.testing.assert_allclose(step["interaction"], L, atol=1e-12)
+    np.testing.assert_allclose(step["error"], e, atol=1e-15)
+    np.testing.assert_allclose(step["velocity"], -0.7 * np.linalg.pinv(L) @ e, atol=1e-9)
+    with pytest.raises(ValueError, match="interaction"):
+        visp.servo_control_law(current, desired, interaction="median")

@@ -1,5 +1,5 @@
-//! Python bindings: `vigil._core.visp`, the ViSP bridge (vigil-visp): the model-based tracker
-//! and `vpDetectorAprilTag`.
+//! Python bindings: `vigil._core.visp`, the ViSP bridge (vigil-visp): the model-based tracker,
+//! `vpDetectorAprilTag` and one step of `vpServo` on point features.
 
 use std::path::Path;
 use std::sync::Mutex;
@@ -10,7 +10,8 @@ use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use vigil_visp::{
-    AprilTagFamily, Error, Features, GrayImage, MbtTracker, PointCorrespondence, Transform,
+    AprilTagFamily, Error, Features, GrayImage, InteractionMatrix, MbtTracker, PointCorrespondence,
+    ServoPoint, Transform,
 };
 
 fn to_py(e: Error) -> PyErr {
@@ -277,9 +278,70 @@ fn detect_apriltags_visp<'py>(
         .collect()
 }
 
+fn servo_points(array: &PyReadonlyArray2<'_, f64>, name: &str) -> PyResult<Vec<ServoPoint>> {
+    let n = array.shape()[0];
+    if array.shape() != [n, 3] {
+        return Err(PyValueError::new_err(format!(
+            "{name} must be N x 3 (x, y, Z), got shape {:?}",
+            array.shape()
+        )));
+    }
+    let a = array.as_array();
+    Ok((0..n)
+        .map(|k| ServoPoint {
+            x: a[[k, 0]],
+            y: a[[k, 1]],
+            z: a[[k, 2]],
+        })
+        .collect())
+}
+
+/// One step of ViSP's `vpServo` (eye-in-hand, pseudo-inverse) on point features.
+///
+/// `current` and `desired` are N x 3 arrays of (x, y, Z): normalised image coordinates and
+/// depth in metres, camera frame. `interaction` is "current", "desired" or "mean" (how L is
+/// formed), `gain` λ in 1/s. Returns `{"velocity": (vx, vy, vz, wx, wy, wz) in m/s and rad/s,
+/// camera frame, "error": s − s* (2N), "interaction": L (2N x 6)}`.
+#[pyfunction]
+#[pyo3(signature = (current, desired, interaction = "current", gain = 0.5))]
+fn servo_control_law<'py>(
+    py: Python<'py>,
+    current: PyReadonlyArray2<'py, f64>,
+    desired: PyReadonlyArray2<'py, f64>,
+    interaction: &str,
+    gain: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let kind = match interaction {
+        "current" => InteractionMatrix::Current,
+        "desired" => InteractionMatrix::Desired,
+        "mean" => InteractionMatrix::Mean,
+        _ => {
+            return Err(PyValueError::new_err(format!(
+                "interaction {interaction:?} is not one of \"current\", \"desired\", \"mean\""
+            )));
+        }
+    };
+    let step = vigil_visp::servo_control_law(
+        &servo_points(&current, "current")?,
+        &servo_points(&desired, "desired")?,
+        kind,
+        gain,
+    )
+    .map_err(to_py)?;
+    let rows = step.error.len();
+    let dict = PyDict::new(py);
+    dict.set_item("velocity", step.velocity.to_vec())?;
+    dict.set_item("error", step.error)?;
+    let l = Array2::from_shape_vec((rows, 6), step.interaction)
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    dict.set_item("interaction", PyArray2::from_owned_array(py, l))?;
+    Ok(dict)
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<ModelTracker>()?;
     m.add_function(wrap_pyfunction!(detect_apriltags_visp, m)?)?;
+    m.add_function(wrap_pyfunction!(servo_control_law, m)?)?;
     m.add(
         "DEFAULT_LOST_THRESHOLD_DEG",
         vigil_visp::DEFAULT_LOST_THRESHOLD_DEG,
