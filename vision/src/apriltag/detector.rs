@@ -299,11 +299,10 @@ unsafe fn convert(family: Family, det: &ffi::apriltag_detection_t) -> Detection 
     let mut homography = [[f64::NAN; 3]; 3];
     // SAFETY: see the function's contract; the size is checked before reading.
     unsafe {
-        if let Some(h) = det.H.as_ref()
-            && h.nrows == 3
-            && h.ncols == 3
-        {
-            let data = std::ptr::addr_of!(h.data).cast::<f64>();
+        let h = det.H;
+        if !h.is_null() && (*h).nrows == 3 && (*h).ncols == 3 {
+            // Derived from the raw pointer (not a `&matd_t`), so it may read past the header.
+            let data = (&raw const (*h).data).cast::<f64>();
             for (k, value) in homography.as_flattened_mut().iter_mut().enumerate() {
                 *value = *data.add(k);
             }
