@@ -165,3 +165,47 @@ def test_tag_pose_rejects_a_bad_size():
     corners = [[100.0, 100.0], [200.0, 100.0], [200.0, 200.0], [100.0, 200.0]]
     with pytest.raises(ValueError, match="tag size -1 m must be a positive finite number"):
         vision.estimate_tag_pose(corners, -1.0, 700.0, 700.0, 320.0, 240.0)
+
+
+def test_both_pose_solutions_match_opencvs_ippe_refined_by_lm():
+    """An independent oracle: OpenCV's IPPE_SQUARE (whose object points are libapriltag's tag
+    frame) refined with solvePnPRefineLM, on noisy projections of random poses. Each of our
+    solutions sits at one of OpenCV's (to 1e-3: the error is flat along depth for a small tag),
+    with a reprojection error no larger (OpenCV's LM stops a little earlier)."""
+    import cv2
+
+    rng = np.random.default_rng(3)
+    k = np.array([[700.0, 0, 320], [0, 700.0, 240], [0, 0, 1]])
+    size = 0.15
+    h = size / 2
+    apriltag_frame = np.array([[-h, h, 0], [h, h, 0], [h, -h, 0], [-h, -h, 0]])
+    flip = np.diag([1.0, -1.0, -1.0])
+    criteria = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_COUNT, 200, 1e-15)
+
+    def rms_error(r, t, corners):
+        reprojected, _ = cv2.projectPoints(apriltag_frame, r, t, k, None)
+        return np.sqrt(np.mean(np.sum((reprojected.reshape(4, 2) - corners) ** 2, axis=1)))
+
+    for _ in range(20):
+        rvec = rng.normal(size=3) * 0.5 + np.array([np.pi, 0, 0])
+        tvec = np.array([rng.uniform(-0.3, 0.3), rng.uniform(-0.2, 0.2), rng.uniform(0.8, 3.0)])
+        pixels, _ = cv2.projectPoints(apriltag_frame, rvec, tvec, k, None)
+        corners = pixels.reshape(4, 2) + rng.normal(scale=0.3, size=(4, 2))
+        ours = vision.estimate_tag_pose(corners.tolist(), size, 700.0, 700.0, 320.0, 240.0)
+        _, rvecs, tvecs, _ = cv2.solvePnPGeneric(
+            apriltag_frame, corners, k, None, flags=cv2.SOLVEPNP_IPPE_SQUARE
+        )
+        refined = [
+            cv2.solvePnPRefineLM(apriltag_frame, corners, k, None, r.copy(), t.copy(), criteria)
+            for r, t in zip(rvecs, tvecs, strict=True)
+        ]
+        for solution in ours:
+            c_m_o = np.asarray(solution["cMo"])
+            distances = [
+                np.abs(cv2.Rodrigues(r)[0] @ flip - c_m_o[:3, :3]).max()
+                + np.abs(t.ravel() - c_m_o[:3, 3]).max()
+                for r, t in refined
+            ]
+            nearest = int(np.argmin(distances))
+            assert distances[nearest] < 1e-3, distances
+            assert solution["error"] <= rms_error(*refined[nearest], corners) + 1e-9
