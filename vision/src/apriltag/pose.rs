@@ -31,7 +31,9 @@ pub struct TagPose {
     pub error: f64,
 }
 
-/// Both planar pose solutions of a tag, the better (lower error) first.
+/// Both planar pose solutions of a tag, the better (lower error) first. When the view has a
+/// single minimum (near fronto-parallel, noisy corners) both refinements can end at the same
+/// pose, and the two solutions are then equal.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TagPoses {
     /// `[best, alternative]`, sorted by [`TagPose::error`].
@@ -78,16 +80,8 @@ pub fn estimate_pose(
             reason: format!("non-finite corner in {corners:?}"),
         });
     }
-    let image: [Vector2<f64>; 4] = corners.map(|uv| Vector2::from(camera.pixel_to_normalized(uv)));
-    let half = tag_size / 2.0;
-    let model: [Vector3<f64>; 4] = [(-1.0, 1.0), (1.0, 1.0), (1.0, -1.0), (-1.0, -1.0)]
-        .map(|(x, y)| Vector3::new(x * half, y * half, 0.0));
-    let scale = Vector2::new(camera.px, camera.py);
-    let problem = Problem {
-        model,
-        image,
-        scale,
-    };
+    let problem = Problem::new(corners, tag_size, camera);
+    let (model, image) = (problem.model, problem.image);
     let h = homography(&model, &image).ok_or_else(|| VisionError::DegenerateCorners {
         reason: format!("no homography maps a square onto {corners:?} (collinear corners?)"),
     })?;
@@ -109,6 +103,39 @@ pub fn estimate_pose(
     }
     solutions.sort_by(|a, b| a.error.total_cmp(&b.error));
     Ok(TagPoses { solutions })
+}
+
+/// The pose of a tag refined from `guess` (`cMo`, ViSP tag frame) instead of from the
+/// homography: while tracking, the prediction can lead to the right one of two planar minima
+/// when noise has merged both homography seeds into the wrong one. Same inputs and errors as
+/// [`estimate_pose`].
+pub fn refine_pose(
+    corners: &[[f64; 2]; 4],
+    tag_size: f64,
+    camera: &Camera,
+    guess: &Isometry3<f64>,
+) -> Result<TagPose, VisionError> {
+    if !(tag_size.is_finite() && tag_size > 0.0) {
+        return Err(VisionError::TagSize { size: tag_size });
+    }
+    if corners.iter().flatten().any(|v| !v.is_finite()) {
+        return Err(VisionError::DegenerateCorners {
+            reason: format!("non-finite corner in {corners:?}"),
+        });
+    }
+    let problem = Problem::new(corners, tag_size, camera);
+    // `visp_from_apriltag` is its own inverse (a rotation of π about x).
+    let refined = problem.refine(visp_from_apriltag(guess));
+    let error = problem.rms_error(&refined);
+    if !error.is_finite() || refined.translation.z <= 0.0 {
+        return Err(VisionError::DegenerateCorners {
+            reason: format!("no pose in front of the camera near the guess explains {corners:?}"),
+        });
+    }
+    Ok(TagPose {
+        c_m_o: visp_from_apriltag(&refined),
+        error,
+    })
 }
 
 /// The homography `H` (with `H[2][2] = 1`) mapping the model's (x, y) to normalized image
@@ -176,6 +203,19 @@ struct Problem {
 }
 
 impl Problem {
+    /// The correspondences of a tag of side `tag_size` seen at `corners` by `camera`.
+    fn new(corners: &[[f64; 2]; 4], tag_size: f64, camera: &Camera) -> Problem {
+        let image = corners.map(|uv| Vector2::from(camera.pixel_to_normalized(uv)));
+        let half = tag_size / 2.0;
+        let model = [(-1.0, 1.0), (1.0, 1.0), (1.0, -1.0), (-1.0, -1.0)]
+            .map(|(x, y)| Vector3::new(x * half, y * half, 0.0));
+        Problem {
+            model,
+            image,
+            scale: Vector2::new(camera.px, camera.py),
+        }
+    }
+
     /// The least-squares translation for a given rotation: each point gives two equations
     /// linear in t, `(R·X + t)_x = x (R·X + t)_z` and the same for y.
     fn translation_for(&self, rotation: &Rotation3<f64>) -> Vector3<f64> {
