@@ -63,8 +63,9 @@ impl Path {
     }
 
     /// Exact samples along the path: both end points included, consecutive samples at most
-    /// `max_ds` metres of travel and `max_dtheta` radians of heading change apart (junction
-    /// poses appear once). Each sample's φ is computed from its pose.
+    /// `max_ds` metres of travel and `max_dtheta` radians of heading change apart (along
+    /// spirals too, whose heading turns with the polar angle); junction poses appear once.
+    /// Each sample's φ is computed from its pose.
     pub fn sample(&self, max_ds: f64, max_dtheta: f64) -> Vec<Sample> {
         let mut out = Vec::new();
         let push = |out: &mut Vec<Sample>, pose: super::Pose, dir: i8| {
@@ -81,12 +82,11 @@ impl Path {
             None => push(&mut out, self.start, 0),
         }
         for segment in &self.segments {
-            let by_length = if segment.kind == Kind::Rotate {
-                0.0
-            } else {
-                segment.length / max_ds
+            let by_length = segment.length / max_ds;
+            let by_turn = match segment.kind {
+                Kind::Rotate => segment.turn().abs() / max_dtheta,
+                _ => segment.length * segment.max_curvature(self.landmark) / max_dtheta,
             };
-            let by_turn = segment.turn().abs() / max_dtheta;
             let n = by_length.max(by_turn).ceil().max(1.0) as usize;
             let dir = match segment.kind {
                 Kind::Rotate => Direction::InPlace.as_i8(),

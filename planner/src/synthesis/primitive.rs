@@ -94,9 +94,23 @@ impl Segment {
         }
     }
 
-    /// Signed heading change of the segment, radians (counter-clockwise positive).
+    /// Signed heading change of a rotation (or of any segment, modulo 2π), radians,
+    /// counter-clockwise positive, in (−π, π].
     pub fn turn(&self) -> f64 {
         wrap(self.end.theta - self.start.theta)
+    }
+
+    /// Largest heading change per metre along the segment (its curvature bound): a spiral
+    /// about `landmark` turns at sin|φ| / r, fastest at its inner end; 0 for lines and
+    /// rotations.
+    pub fn max_curvature(&self, landmark: [f64; 2]) -> f64 {
+        match self.kind {
+            Kind::Spiral(_) => {
+                let r = |p: Pose| (p.x - landmark[0]).hypot(p.y - landmark[1]);
+                bearing(self.start, landmark).sin().abs() / r(self.start).min(r(self.end))
+            }
+            Kind::Line | Kind::Rotate => 0.0,
+        }
     }
 
     /// The exact pose at fraction `u` ∈ [0, 1] of the segment: of its arc length for lines

@@ -26,8 +26,9 @@ pub(crate) fn solve(
         let mut next = x - step;
         if !(next > lo && next < hi) {
             next = 0.5 * (lo + hi);
-        } else if step.abs() <= 1e-9 * x.abs().max(1e-3) {
-            // Newton converges quadratically: the error after this step is ~step².
+        } else if step.abs() <= 1e-8 * x.abs().max(1e-3) {
+            // Newton converges quadratically: the error after this step is ~step², far below
+            // an ulp for the well-conditioned equations solved here.
             return next;
         }
         if hi - lo <= f64::EPSILON * hi.abs() {

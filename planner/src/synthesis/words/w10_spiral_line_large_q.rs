@@ -15,8 +15,8 @@ pub(crate) fn candidate(c: &Constants, g: Polar) -> Option<Shape> {
     if rhs < 0.0 {
         return None;
     }
-    let delta = solve_opposed(refraction.phi_h, c.ka, rhs);
-    let r_x = g.r * (refraction.phi_h - delta).sin() / refraction.sin_phi_h;
+    let lead = solve_opposed(refraction.phi_h, c.ka, rhs);
+    let (delta, r_x) = (lead.t, g.r * lead.ratio);
     if r_x > 1.0 + SLACK {
         return None;
     }

@@ -11,8 +11,8 @@ pub(crate) fn candidate(c: &Constants, g: Polar) -> Option<Shape> {
     if rhs > 0.0 {
         return None;
     }
-    let t = solve_aligned(c.a, c.ka, rhs);
-    let r_t = (c.a - t).sin() / c.sa;
+    let lead = solve_aligned(c.a, c.ka, rhs);
+    let (t, r_t) = (lead.t, lead.ratio);
     if r_t < g.r * (1.0 - SLACK) {
         return None;
     }

@@ -11,8 +11,8 @@ pub(crate) fn candidate(c: &Constants, g: Polar) -> Option<Shape> {
     if rhs > 0.0 {
         return None;
     }
-    let t_g = solve_aligned(c.b, c.kb, rhs);
-    let r_tg = g.r * (c.b - t_g).sin() / c.sb;
+    let lead = solve_aligned(c.b, c.kb, rhs);
+    let (t_g, r_tg) = (lead.t, g.r * lead.ratio);
     if r_tg < 1.0 - SLACK {
         return None;
     }

@@ -12,8 +12,11 @@ pub(crate) fn candidate(c: &Constants, g: Polar) -> Option<Shape> {
         return None;
     }
     let r_x = r_x.min(1.0).min(g.r);
+    // 1 − r_X and r − r_X through expm1: exact even for goals next to the start.
+    let drop_p = -rho_x.min(0.0).exp_m1();
+    let rise_g = -g.r * (rho_x - g.r.ln()).min(0.0).exp_m1();
     Some(Shape {
-        cost: (1.0 - r_x) / c.ca + c.q * (g.r - r_x) / c.cb,
+        cost: drop_p / c.ca + c.q * rise_g / c.cb,
         t: Polar::START,
         x: Polar {
             r: r_x,

@@ -12,8 +12,8 @@ pub(crate) fn candidate(c: &Constants, g: Polar) -> Option<Shape> {
     if rhs <= 0.0 {
         return None;
     }
-    let t = solve_opposed(c.a, c.kb, rhs);
-    let r_t = (c.a - t).sin() / c.sa;
+    let lead = solve_opposed(c.a, c.kb, rhs);
+    let (t, r_t) = (lead.t, lead.ratio);
     let r_x = c.sigma_p * r_t;
     if r_x > g.r * (1.0 + SLACK) {
         return None;

@@ -15,8 +15,8 @@ pub(crate) fn candidate(c: &Constants, g: Polar) -> Option<Shape> {
     if rhs <= 0.0 {
         return None;
     }
-    let t_g = solve_opposed(c.b, c.ka, rhs);
-    let r_tg = g.r * (c.b - t_g).sin() / c.sb;
+    let lead = solve_opposed(c.b, c.ka, rhs);
+    let (t_g, r_tg) = (lead.t, g.r * lead.ratio);
     let r_x = c.sigma_g * r_tg;
     if r_x > 1.0 + SLACK {
         return None;
