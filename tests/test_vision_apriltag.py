@@ -209,3 +209,20 @@ def test_both_pose_solutions_match_opencvs_ippe_refined_by_lm():
             nearest = int(np.argmin(distances))
             assert distances[nearest] < 1e-3, distances
             assert solution["error"] <= rms_error(*refined[nearest], corners) + 1e-9
+
+
+def test_concurrent_calls_from_python_threads_agree(benchmark_image):
+    """The GIL is released during detection; the shared detector is locked, not raced."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    expected = vision.detect_apriltags(benchmark_image)
+    options = [{}, {"decimate": 2.0}, {}, {"family": "tag25h9"}] * 3
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        results = list(pool.map(lambda kw: vision.detect_apriltags(benchmark_image, **kw), options))
+    for kw, found in zip(options, results, strict=True):
+        if kw == {}:
+            assert found == expected
+        elif "family" in kw:
+            assert found == []
+        else:
+            assert [d["id"] for d in found] == [0, 1, 2, 3, 4]
