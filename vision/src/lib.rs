@@ -24,6 +24,7 @@ pub mod camera;
 mod error;
 mod image;
 pub mod sequence;
+pub mod track;
 
 pub use error::VisionError;
 pub use image::{GrayImage, GrayView};

@@ -13,5 +13,5 @@ mod tag_image;
 
 pub use detector::{Detection, Detector, DetectorOptions};
 pub use family::{Family, MAX_DECODE_TABLE_BYTES, TagGrid};
-pub use pose::{TagPose, TagPoses, estimate_pose, visp_from_apriltag};
+pub use pose::{TagPose, TagPoses, estimate_pose, refine_pose, visp_from_apriltag};
 pub use tag_image::tag_image;

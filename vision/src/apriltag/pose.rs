@@ -72,14 +72,7 @@ pub fn estimate_pose(
     tag_size: f64,
     camera: &Camera,
 ) -> Result<TagPoses, VisionError> {
-    if !(tag_size.is_finite() && tag_size > 0.0) {
-        return Err(VisionError::TagSize { size: tag_size });
-    }
-    if corners.iter().flatten().any(|v| !v.is_finite()) {
-        return Err(VisionError::DegenerateCorners {
-            reason: format!("non-finite corner in {corners:?}"),
-        });
-    }
+    check_inputs(corners, tag_size)?;
     let problem = Problem::new(corners, tag_size, camera);
     let (model, image) = (problem.model, problem.image);
     let h = homography(&model, &image).ok_or_else(|| VisionError::DegenerateCorners {
@@ -105,6 +98,19 @@ pub fn estimate_pose(
     Ok(TagPoses { solutions })
 }
 
+/// Rejects a non-positive tag size and non-finite corners.
+fn check_inputs(corners: &[[f64; 2]; 4], tag_size: f64) -> Result<(), VisionError> {
+    if !(tag_size.is_finite() && tag_size > 0.0) {
+        return Err(VisionError::TagSize { size: tag_size });
+    }
+    if corners.iter().flatten().any(|v| !v.is_finite()) {
+        return Err(VisionError::DegenerateCorners {
+            reason: format!("non-finite corner in {corners:?}"),
+        });
+    }
+    Ok(())
+}
+
 /// The pose of a tag refined from `guess` (`cMo`, ViSP tag frame) instead of from the
 /// homography: while tracking, the prediction can lead to the right one of two planar minima
 /// when noise has merged both homography seeds into the wrong one. Same inputs and errors as
@@ -115,14 +121,7 @@ pub fn refine_pose(
     camera: &Camera,
     guess: &Isometry3<f64>,
 ) -> Result<TagPose, VisionError> {
-    if !(tag_size.is_finite() && tag_size > 0.0) {
-        return Err(VisionError::TagSize { size: tag_size });
-    }
-    if corners.iter().flatten().any(|v| !v.is_finite()) {
-        return Err(VisionError::DegenerateCorners {
-            reason: format!("non-finite corner in {corners:?}"),
-        });
-    }
+    check_inputs(corners, tag_size)?;
     let problem = Problem::new(corners, tag_size, camera);
     // `visp_from_apriltag` is its own inverse (a rotation of π about x).
     let refined = problem.refine(visp_from_apriltag(guess));
