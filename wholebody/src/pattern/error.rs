@@ -81,9 +81,7 @@ pub enum PatternError {
         limit: f64,
     },
     /// The discrete algebraic Riccati equation did not converge to a stabilising solution.
-    #[error(
-        "Riccati equation: {reason} after {iterations} doubling iterations (residual {residual:e})"
-    )]
+    #[error("Riccati equation: {reason} after {iterations} iterations (residual {residual:e})")]
     Riccati {
         /// What failed (no convergence, unstable closed loop).
         reason: &'static str,

@@ -204,6 +204,7 @@ impl PatternGenerator {
             steps,
             &phases,
             params.zmp_transfer,
+            params.timing.step_samples(period),
             self.controller.horizon(),
             &mut ref_x,
             &mut ref_y,

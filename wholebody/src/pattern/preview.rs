@@ -3,8 +3,9 @@
 //! the ZMP error and R on the jerk increment; the DARE is solved once and the gains Gi, Gx and
 //! the preview gains Gd(1..N) are precomputed.
 //!
-//! The control law for one axis, with x = (c, ċ, c̈) and e = Cx − p_ref:
-//! u(k) = −Gi Σᵢ₌₀ᵏ e(i) − Gx x(k) − Σⱼ₌₁ᴺ Gd(j) p_ref(k + j).
+//! The control law for one axis, with x = (c, ċ, c̈) and e = Cx − p_ref, starting at rest:
+//! u(k) = −Gi Σᵢ₌₀ᵏ e(i) − Gx (x(k) − x(0)) − Σⱼ₌₁ᴺ Gd(j) (p_ref(k + j) − p_ref(j − 1)),
+//! the sum over time of the optimal increment Δu(k) = −Gi e(k) − Gx Δx(k) − Σⱼ Gd(j) Δp_ref(k + j).
 
 use nalgebra::{Matrix4, RowVector3, Vector3, Vector4};
 use serde::{Deserialize, Serialize};
@@ -220,7 +221,9 @@ impl PreviewController {
         out.jerk.clear();
         let origin = reference[0];
         let gx = &self.gain_state;
-        let offset = origin * (gx[0] + self.gain_preview.iter().sum::<f64>());
+        // Summing the incremental law Δu(k) = −Gi e(k) − Gx Δx(k) − Σⱼ Gd(j) Δp_ref(k + j) from
+        // rest (x(−1) = x(0), u(−1) = 0) leaves this constant.
+        let offset = gx[0] * origin + dot(&self.gain_preview, &reference[..n]);
         let mut x = Vector3::new(origin, 0.0, 0.0);
         let mut error_sum = 0.0;
         for k in 0..samples {

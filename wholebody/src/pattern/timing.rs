@@ -14,22 +14,24 @@ pub struct Timing {
     /// Fraction of `step_period` spent in double support, in (0, 1).
     pub double_support_ratio: f64,
     /// Standing phase before the first step, seconds: the ZMP starts between the feet and moves
-    /// onto the first stance foot during its second half.
+    /// onto the first stance foot during the last `step_period` of the phase. For a smooth start
+    /// from rest the ZMP should stay still for at least the preview time first (the controller
+    /// reacts as soon as the transfer enters its preview window).
     pub initial_double_support: f64,
     /// Standing phase after the last step, seconds: the ZMP moves back between the feet during
-    /// its first half.
+    /// the first `step_period` of the phase.
     pub final_double_support: f64,
 }
 
 impl Default for Timing {
-    /// 0.8 s steps with 20 % double support (0.64 s single, 0.16 s double), 1.0 s standing
-    /// before and 1.2 s after.
+    /// 0.8 s steps with 20 % double support (0.64 s single, 0.16 s double), 2.4 s standing
+    /// before (the 1.6 s preview, then one step period of ZMP transfer) and 1.6 s after.
     fn default() -> Self {
         Self {
             step_period: 0.8,
             double_support_ratio: 0.2,
-            initial_double_support: 1.0,
-            final_double_support: 1.2,
+            initial_double_support: 2.4,
+            final_double_support: 1.6,
         }
     }
 }
@@ -76,6 +78,11 @@ impl Phase {
 }
 
 impl Timing {
+    /// Number of samples of `step_period` at `sample_period` seconds (the end-phase ZMP transfer).
+    pub fn step_samples(&self, sample_period: f64) -> usize {
+        (self.step_period / sample_period).round() as usize
+    }
+
     /// Checks the durations: finite, positive, and `double_support_ratio` in (0, 1).
     pub fn validate(&self) -> Result<(), PatternError> {
         let positive = [

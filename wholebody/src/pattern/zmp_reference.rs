@@ -37,11 +37,14 @@ fn midpoint(a: &Footstep, b: &Footstep) -> [f64; 2] {
 
 /// Writes the reference ZMP (world frame, metres) of every sample of `phases` into `x` and `y`
 /// (cleared first), then appends `tail` copies of the last value (the preview window beyond the
-/// end of the walk sees the robot standing still).
+/// end of the walk sees the robot standing still). In the initial (final) double support the
+/// ZMP moves during the last (first) `end_transfer` samples of the phase (the whole phase if it
+/// is shorter); in the other double supports during the whole phase.
 pub fn zmp_reference(
     steps: &[Footstep],
     phases: &[Phase],
     transfer: ZmpTransfer,
+    end_transfer: usize,
     tail: usize,
     x: &mut Vec<f64>,
     y: &mut Vec<f64>,
@@ -50,29 +53,32 @@ pub fn zmp_reference(
     y.clear();
     let n = steps.len();
     for phase in phases {
-        // The transfer happens during the fraction `window` of the phase.
-        let (from, to, window) = match phase.kind {
+        let ramp = end_transfer.min(phase.len);
+        // The ZMP moves from `from` to `to` during samples `begin .. begin + duration`.
+        let (from, to, begin, duration) = match phase.kind {
             PhaseKind::InitialDouble => (
                 midpoint(&steps[0], &steps[1]),
                 centre(&steps[1]),
-                [0.5, 1.0],
+                phase.len - ramp,
+                ramp,
             ),
             PhaseKind::Single { step } => {
                 let c = centre(&steps[step - 1]);
-                (c, c, [0.0, 1.0])
+                (c, c, 0, phase.len)
             }
             PhaseKind::Double { step } => {
-                (centre(&steps[step - 1]), centre(&steps[step]), [0.0, 1.0])
+                (centre(&steps[step - 1]), centre(&steps[step]), 0, phase.len)
             }
             PhaseKind::FinalDouble => (
                 centre(&steps[n - 2]),
                 midpoint(&steps[n - 2], &steps[n - 1]),
-                [0.0, 0.5],
+                0,
+                ramp,
             ),
         };
         for j in 0..phase.len {
-            let tau = j as f64 / phase.len as f64;
-            let s = transfer.shape((tau - window[0]) / (window[1] - window[0]));
+            let tau = (j as f64 - begin as f64) / duration as f64;
+            let s = transfer.shape(tau);
             x.push(from[0] + s * (to[0] - from[0]));
             y.push(from[1] + s * (to[1] - from[1]));
         }
