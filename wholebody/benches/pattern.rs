@@ -50,8 +50,8 @@ fn track_dynamic(c: &PreviewController, reference: &[f64], samples: usize) -> Ve
     let offset = gx[0] * reference[0] + gd.dot(&r.rows(0, n));
     let mut x = DVector::from_column_slice(&[reference[0], 0.0, 0.0]);
     let (mut error_sum, mut com) = (0.0, Vec::with_capacity(samples));
-    for k in 0..samples {
-        error_sum += (&cz * &x)[0] - reference[k];
+    for (k, target) in reference[..samples].iter().enumerate() {
+        error_sum += (&cz * &x)[0] - target;
         let preview = gd.dot(&r.rows(k + 1, n));
         let u = -c.gain_integral() * error_sum - (&gx * &x)[0] - preview + offset;
         com.push(x[0]);
@@ -81,8 +81,8 @@ fn track_naive(c: &PreviewController, reference: &[f64], samples: usize) -> Vec<
     let offset = gx[0] * reference[0] + preview_sum_shifted(c, reference);
     let mut x = Vector3::new(reference[0], 0.0, 0.0);
     let (mut error_sum, mut com) = (0.0, Vec::with_capacity(samples));
-    for k in 0..samples {
-        error_sum += model.zmp(&x) - reference[k];
+    for (k, target) in reference[..samples].iter().enumerate() {
+        error_sum += model.zmp(&x) - target;
         let u = -c.gain_integral() * error_sum - (gx * x)[0] - preview_sum(k) + offset;
         com.push(x[0]);
         x = model.step(&x, u);
