@@ -12,6 +12,7 @@ mod camera;
 mod scene;
 mod sequence;
 mod synthesis;
+mod track;
 mod vision;
 #[cfg(feature = "visp")]
 mod visp;
@@ -42,6 +43,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     add_submodule(m, "scene", scene::register)?;
     add_submodule(m, "sequence", sequence::register)?;
     add_submodule(m, "synthesis", synthesis::register)?;
+    add_submodule(m, "track", track::register)?;
     add_submodule(m, "vision", vision::register)?;
     add_submodule(m, "wholebody", wholebody::register)?;
     #[cfg(feature = "visp")]

@@ -215,3 +215,42 @@ fn camera_motion_moves_the_prediction() {
     assert!((predicted.translation.z - (measured.translation.z - 0.2)).abs() < 1e-12);
     assert_eq!(obs.verdict, Verdict::NotDetected);
 }
+
+#[test]
+fn the_tag_tracker_follows_every_tag_of_the_family() {
+    use vigil_vision::track::{APRILTAG_TO_PIXEL_CENTRE, TagTracker};
+    let image = GrayImage::load(BENCH).unwrap();
+    let mut tracker = TagTracker::new(
+        Family::Tag36h11,
+        0.2,
+        bench_camera(),
+        DetectorOptions::default(),
+        TrackOptions::default(),
+        APRILTAG_TO_PIXEL_CENTRE,
+    )
+    .unwrap();
+    let first = tracker.process(image.view(), None);
+    assert_eq!(
+        first.iter().map(|(id, _)| *id).collect::<Vec<_>>(),
+        [0, 1, 2, 3, 4]
+    );
+    assert!(first.iter().all(|(_, o)| o.verdict == Verdict::Detected));
+    let raw = Detector::new(Family::Tag36h11, DetectorOptions::default())
+        .unwrap()
+        .detect(image.view());
+    let tag0 = raw.iter().find(|d| d.id == 0).unwrap();
+    let corners = first[0].1.corners.unwrap();
+    assert!(
+        (corners[0][0] - (tag0.corners[0][0] - 0.5)).abs() < 1e-12,
+        "shifted to pixel centres"
+    );
+    let hidden = occluded(&image, tag0);
+    let second = tracker.process(hidden.view(), None);
+    assert_eq!(second.len(), 5, "a lost tag keeps its track");
+    assert_eq!(second[0].1.state, TrackState::Lost);
+    assert!(
+        second[1..]
+            .iter()
+            .all(|(_, o)| o.state == TrackState::Tracking)
+    );
+}

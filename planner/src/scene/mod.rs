@@ -57,9 +57,10 @@ use spans::SpanIndex;
 pub const DEFAULT_OBSTACLE_HEIGHT: f64 = 2.0;
 
 /// AprilTag families a landmark may name (those Debian's libapriltag 3.3 ships).
-pub const APRILTAG_FAMILIES: [&str; 8] = [
+pub const APRILTAG_FAMILIES: [&str; 9] = [
     "tag16h5",
     "tag25h9",
+    "tag36h10",
     "tag36h11",
     "tagCircle21h7",
     "tagCircle49h12",

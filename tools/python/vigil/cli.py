@@ -38,6 +38,9 @@ def main(argv: list[str] | None = None) -> int:
     except UserError as err:
         print(f"vigil {args.command}: error: {err}", file=sys.stderr)
         return err.exit_code
+    except OSError as err:
+        print(f"vigil {args.command}: error: {err}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         print(f"vigil {args.command}: interrupted", file=sys.stderr)
         return 130

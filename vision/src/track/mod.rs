@@ -15,10 +15,16 @@
 //! - **Lost**: not detected (occluded, out of view, blurred). No pose is reported, only the
 //!   prediction, so a consumer never mistakes a guess for a measurement.
 //!
+//! [`TagTracker`] runs the detector and one track per id for a whole sequence.
+//!
 //! Prediction: the last measured pose, moved by the camera's own motion when the caller knows
 //! it (`c_k M_c_{k−1}`, e.g. from the robot's kinematics): `ĉ_k M_o = c_k M_c_{k−1} · c_{k−1} M_o`.
 
+mod tags;
+
 use nalgebra::Isometry3;
+
+pub use tags::{APRILTAG_TO_PIXEL_CENTRE, TagTracker};
 
 use crate::apriltag::{Detection, Family, TagPose, estimate_pose, refine_pose};
 use crate::camera::Camera;

@@ -7,7 +7,6 @@ import sys
 PENDING = {
     "plan": "plan a path, gaze schedule and footprints for a scene (issue: planner II)",
     "walk": "turn footprints into whole-body motion (issue 4)",
-    "track": "track landmarks through an image sequence (issue 5)",
     "simulate": "closed-loop walk with visual servoing in MuJoCo",
 }
 
