@@ -67,6 +67,14 @@ fn expectation(query: &Query) -> Expectation {
     }
 }
 
+/// Number of proptest cases: `ORACLE_PROPTEST_CASES` if set, else 1024.
+fn cases() -> u32 {
+    std::env::var("ORACLE_PROPTEST_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(1024)
+}
+
 /// Samples `path` every 1 mm / 1° as checker rows.
 fn rows_of(path: &vigil_planner::synthesis::Path) -> Vec<[f64; 5]> {
     path.sample(MAX_DS, MAX_DTHETA)
@@ -75,10 +83,11 @@ fn rows_of(path: &vigil_planner::synthesis::Path) -> Vec<[f64; 5]> {
         .collect()
 }
 
-/// Finding (first seen by the proptest below): on spirals whose curvature sin Φ / r varies a
-/// lot along the segment, `Path::sample` spaces samples uniformly in arc length with a count
-/// set by the segment's *total* turn, so near the inner end successive samples turn by more
-/// than the requested `max_dtheta` (here 1.41° for 1°) — an optimal L S− R S+ L path.
+/// Regression of a finding of the proptest below (fixed in the synthesis since): on spirals
+/// whose curvature sin Φ / r varies a lot along the segment, `Path::sample` spaced samples
+/// uniformly in arc length with a count set by the segment's *total* turn, so near the inner
+/// end successive samples turned by more than the requested `max_dtheta` (1.41° for 1° on
+/// this optimal L S− R S+ L path).
 #[test]
 fn samples_of_a_w8_path_turn_at_most_max_dtheta() {
     let query = Query::new(
@@ -100,7 +109,7 @@ fn samples_of_a_w8_path_turn_at_most_max_dtheta() {
 
 proptest! {
     #![proptest_config(ProptestConfig {
-        cases: 256,
+        cases: cases(),
         failure_persistence: None,
         ..ProptestConfig::default()
     })]

@@ -43,14 +43,20 @@ fn median(values: &mut [f64]) -> f64 {
     values[values.len() / 2]
 }
 
-/// Compares the synthesis with both oracles on `count` random goals; prints the table row and
-/// panics with every disagreement found.
+/// Compares the synthesis with both oracles on `count` random goals (see [`compare_goals`]).
 fn compare(fov_deg: (f64, f64), q: f64, seed: u64, count: usize) {
+    compare_goals(fov_deg, q, &random_goals(seed, count));
+}
+
+/// Compares the synthesis with both oracles on `goals`; prints the table row and panics with
+/// every disagreement found.
+fn compare_goals(fov_deg: (f64, f64), q: f64, goals: &[[f64; 2]]) {
+    let count = goals.len();
     let fov = Fov::new(fov_deg.0.to_radians(), fov_deg.1.to_radians()).unwrap();
-    let goals = random_goals(seed, count);
-    let lattice = lattice_costs(fov.min, fov.max, q, &goals, &LatticeParams::default());
+    let lattice = lattice_costs(fov.min, fov.max, q, goals, &LatticeParams::default());
     let mut failures = Vec::new();
     let mut gaps = Vec::new();
+    let mut optimal_gaps = Vec::new();
     let mut worst_direct = 0.0_f64;
     let mut epsilon_optimal = 0;
     for (goal, bound) in goals.iter().zip(&lattice) {
@@ -81,6 +87,7 @@ fn compare(fov_deg: (f64, f64), q: f64, seed: u64, count: usize) {
         gaps.push((bound - cost) / cost);
         match path.optimality() {
             Optimality::Optimal => {
+                optimal_gaps.push((bound - cost) / cost);
                 let relative = (cost - oracle.cost).abs() / oracle.cost;
                 worst_direct = worst_direct.max(relative);
                 if relative > 1e-9 {
@@ -99,16 +106,20 @@ fn compare(fov_deg: (f64, f64), q: f64, seed: u64, count: usize) {
             }
         }
     }
-    let max_gap = gaps.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let max_of = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let min_gap = gaps.iter().copied().fold(f64::INFINITY, f64::min);
+    let (max_gap, max_optimal_gap) = (max_of(&gaps), max_of(&optimal_gaps));
     let median_gap = median(&mut gaps);
     println!(
-        "| ({:.0}°, {:.0}°) | {q} | {count} | {:.3} % | {:.4} % | {worst_direct:.1e} | {epsilon_optimal} |",
+        "| ({:.0}°, {:.0}°) | {q} | {count} | {:.1e} % | {:.4} % | {:.3} % | {:.3} % | {worst_direct:.1e} | {epsilon_optimal} |",
         fov_deg.0,
         fov_deg.1,
-        100.0 * max_gap,
+        100.0 * min_gap,
         100.0 * median_gap,
+        100.0 * max_optimal_gap,
+        100.0 * max_gap,
     );
-    if median_gap >= 5e-4 {
+    if median_gap >= 5e-4 && count >= 60 {
         failures.push(format!(
             "median gap to the lattice {median_gap:.3e} ≥ 0.05 %"
         ));
@@ -153,4 +164,30 @@ fn synthesis_matches_the_oracle_for_asymmetric_fields_of_view() {
     compare((-20.0, 35.0), 2.3, 71, 60);
     compare((-40.0, 25.0), 1.0, 72, 60);
     compare((-40.0, 25.0), 5.0, 73, 60);
+}
+
+/// Goals on and around the region boundaries of PLANNER.md §3 (Φ = 30°, Q = 1): either side of
+/// the W8 | W9 line β_max = 2Φ + 4k ln(1/s), on the start's two spirals, radial, and close to
+/// the start.
+#[test]
+fn synthesis_matches_the_oracle_near_region_boundaries() {
+    let phi = 30f64.to_radians();
+    let (s, k) = (phi.sin(), phi.tan());
+    let beta_max = 2.0 * phi + 4.0 * k * (1.0 / s).ln();
+    let mut goals = Vec::new();
+    let polar = |r: f64, beta: f64| [r * beta.cos(), r * beta.sin()];
+    for r in [0.3, 0.8, 1.5, 2.5] {
+        for offset in [-0.5f64, -0.01, 0.01, 0.5] {
+            goals.push(polar(r, beta_max + offset.to_radians()));
+        }
+    }
+    for rho in [-0.05f64, -0.5, -1.2] {
+        goals.push(polar(rho.exp(), -k * rho));
+        goals.push(polar(rho.exp(), k * rho));
+        goals.push(polar((-rho).exp(), 0.0));
+    }
+    for (dr, dbeta) in [(0.01, 0.0), (-0.01, 0.01), (0.005, -0.02), (-0.02, -0.005)] {
+        goals.push(polar(1.0 + dr, dbeta));
+    }
+    compare_goals((-30.0, 30.0), 1.0, &goals);
 }

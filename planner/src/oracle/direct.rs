@@ -263,6 +263,34 @@ mod tests {
         assert!((cost - (1.0 + r - 2.0 * apex) / c).abs() < 1e-12, "{cost}");
     }
 
+    /// PLANNER.md §4 "Large Q": when 2Q sin²Φ/(1 + Q) ≥ 1 the backward leg has no spiral; it
+    /// is a straight line leaving an apex on the start's S+ spiral at the bearing
+    /// π − Φ − arccos(1/Q) (49.47° for Φ = 60°, Q = 3). The optimiser is not told this.
+    #[test]
+    fn at_large_q_the_backward_leg_refracts_off_the_start_spiral() {
+        let (phi, q): (f64, f64) = (60.0 * DEG, 3.0);
+        assert!(2.0 * q * phi.sin().powi(2) / (1.0 + q) >= 1.0);
+        let goal = polar(1.5, 60.0 * DEG);
+        let solution = direct(-phi, phi, q, goal);
+        assert_eq!(solution.family, Family::InThenOut);
+        let apex = solution.apex;
+        let (r, psi) = (apex[0].hypot(apex[1]), apex[1].atan2(apex[0]));
+        assert!(
+            (psi + phi.tan() * r.ln()).abs() < 1e-9,
+            "apex off the S+ spiral"
+        );
+        let heading = [apex[0] - goal[0], apex[1] - goal[1]];
+        let to_landmark = [-apex[0], -apex[1]];
+        let bearing = (heading[0] * to_landmark[1] - heading[1] * to_landmark[0])
+            .atan2(heading[0] * to_landmark[0] + heading[1] * to_landmark[1]);
+        let expected = std::f64::consts::PI - phi - (1.0 / q).acos();
+        assert!(
+            (bearing.abs() - expected).abs() < 1e-6,
+            "{}°",
+            bearing.to_degrees()
+        );
+    }
+
     #[test]
     fn behind_the_landmark_the_infimum_goes_through_it() {
         let q = 2.0;

@@ -297,7 +297,9 @@ impl LatticeCosts<'_> {
         }
         let strip_node = |i: i64, j: i64| {
             let row = i - j - lattice.first_row;
-            (0..lattice.rows as i64).contains(&row).then_some((i, j, row))
+            (0..lattice.rows as i64)
+                .contains(&row)
+                .then_some((i, j, row))
         };
         let rows = lattice.rows as i64;
         let along_plus = (centre_i - reach..=centre_i + reach).flat_map(|i| {
