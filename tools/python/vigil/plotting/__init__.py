@@ -1,0 +1,1 @@
+"""Plotting helpers (matplotlib, Agg backend) for vigil's figures."""

@@ -1,0 +1,236 @@
+"""Figures of the free-space synthesis: the plane partition by optimal word (paper Fig. 2)
+and the effect of the backward penalty Q on one query, with footprints (paper Fig. 3)."""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from pathlib import Path as FilePath
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.patches import Patch, Polygon
+
+from vigil import synthesis
+
+START = (1.0, 0.0, math.pi)
+LANDMARK = (0.0, 0.0)
+
+
+def save(fig, out: FilePath) -> list[FilePath]:
+    """Writes ``out`` (.png or .svg) or, without a suffix, both; returns the files written."""
+    if out.suffix in (".png", ".svg"):
+        targets = [out]
+    else:
+        targets = [out.with_name(out.name + ".png"), out.with_name(out.name + ".svg")]
+    written = []
+    for target in targets:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(
+            target,
+            dpi=150,
+            bbox_inches="tight",
+            metadata={"Date": None} if target.suffix == ".svg" else None,
+        )
+        written.append(target)
+    plt.close(fig)
+    return written
+
+
+def region_labels(fov, q: float, extent: float, n: int) -> tuple[np.ndarray, list[str]]:
+    """(n, n) integer labels of the optimal word at each goal of the square [−extent, extent]²
+    (start at (1, 0) facing the landmark at the origin) and the word of each label."""
+    xs = np.linspace(-extent, extent, n)
+    gx, gy = np.meshgrid(xs, xs[::-1])
+    goals = np.column_stack([gx.ravel(), gy.ravel()])
+    words = synthesis.partition(START, LANDMARK, fov, q, goals, r_min=1e-9)
+    order = [w for w, _ in Counter(words).most_common()]
+    index = {w: i for i, w in enumerate(order)}
+    return np.array([index[w] for w in words]).reshape(n, n), order
+
+
+FAMILIES = [
+    "L (forward)",
+    "L (backward)",
+    "L S+",
+    "S+ L",
+    "S+ R S-",
+    "L S+ R S-",
+    "S+ R S- L",
+    "L S+ R S- L",
+    "S+ R L",
+    "L S+ R L",
+]
+
+
+def word_colour(word: str) -> tuple[float, float, float]:
+    """One hue per word family, dark for the S+-first word and light for its mirror image;
+    grey for the W9 wedge, white for refused goals, black for anything unexpected."""
+    if word == "W9":
+        return (0.5, 0.5, 0.5)
+    if word == "":
+        return (1.0, 1.0, 1.0)
+    mirror = word.replace("S+", "S?").replace("S-", "S+").replace("S?", "S-")
+    tab20 = plt.get_cmap("tab20").colors
+    # tab20's ten hue pairs without its grey pair (7), plus tab20b's first blue pair.
+    pairs = [(tab20[2 * h], tab20[2 * h + 1]) for h in (0, 1, 2, 3, 4, 5, 6, 8, 9)]
+    tab20b = plt.get_cmap("tab20b").colors
+    pairs.append((tab20b[0], tab20b[2]))
+    for (dark, light), family in zip(pairs, FAMILIES, strict=True):
+        if word == family:
+            return dark
+        if mirror == family:
+            return light
+    return (0.0, 0.0, 0.0)
+
+
+def regions_figure(fov, q: float, extent: float = 3.0, n: int = 700):
+    """The plane partition by optimal word, with legend, landmark and start marked."""
+    labels, words = region_labels(fov, q, extent, n)
+    colours = [word_colour(w) for w in words]
+    rgb = np.array(colours)[labels]
+    edges = np.zeros(labels.shape, bool)
+    edges[:-1, :] |= labels[:-1, :] != labels[1:, :]
+    edges[:, :-1] |= labels[:, :-1] != labels[:, 1:]
+    rgb[edges] = 0.0
+    fig, ax = plt.subplots(figsize=(7.8, 6.2))
+    ax.imshow(
+        rgb, extent=(-extent, extent, -extent, extent), interpolation="nearest", rasterized=True
+    )
+    ax.plot(*LANDMARK, marker="*", color="k", markersize=14, markerfacecolor="gold", zorder=3)
+    ax.annotate("landmark", LANDMARK, xytext=(6, -14), textcoords="offset points", fontsize=8)
+    ax.plot(
+        START[0], START[1], marker="o", color="k", markerfacecolor="white", markersize=8, zorder=3
+    )
+    ax.arrow(
+        START[0],
+        START[1],
+        0.3 * math.cos(START[2]),
+        0.3 * math.sin(START[2]),
+        width=0.015,
+        color="k",
+        zorder=3,
+    )
+    ax.annotate("start", START[:2], xytext=(6, 8), textcoords="offset points", fontsize=8)
+    lo, hi = synthesis.fov_bounds(fov)
+    ax.set_title(
+        f"Optimal word by goal position — FOV [{math.degrees(lo):.0f}°, {math.degrees(hi):.0f}°], Q = {q:g}",
+        fontsize=10,
+    )
+    ax.set_xlabel("x (units of the start distance)")
+    ax.set_ylabel("y")
+    handles = [
+        Patch(
+            facecolor=c,
+            edgecolor="k",
+            label=("W9: no optimum (ε-optimal)" if w == "W9" else w or "refused"),
+        )
+        for w, c in zip(words, colours, strict=True)
+    ]
+    ax.legend(
+        handles=handles, loc="center left", bbox_to_anchor=(1.02, 0.5), fontsize=8, title="word"
+    )
+    return fig
+
+
+def footprints(
+    samples: np.ndarray, step_length: float, step_width: float
+) -> list[tuple[float, float, float, int]]:
+    """Feet (x, y, θ, side: +1 left, −1 right) every ``step_length`` of travel along each
+    motion run of the sampled path, offset by ±step_width/2 across the heading; a run ends at a
+    cusp (a change of direction) or a rotation in place, and the feet restart there."""
+    feet = []
+    run_start = 0
+    rows = samples
+    n = len(rows)
+    while run_start < n - 1:
+        direction = rows[run_start + 1, 4]
+        end = run_start + 1
+        while end + 1 < n and rows[end + 1, 4] == direction:
+            end += 1
+        if direction != 0:
+            seg = rows[run_start : end + 1]
+            ds = np.hypot(np.diff(seg[:, 0]), np.diff(seg[:, 1]))
+            s = np.concatenate([[0.0], np.cumsum(ds)])
+            side = 1
+            for target in np.arange(0.0, s[-1] + 1e-9, step_length):
+                i = min(int(np.searchsorted(s, target)), len(seg) - 1)
+                x, y, th = seg[i, 0], seg[i, 1], seg[i, 2]
+                off = side * step_width / 2
+                feet.append((x - off * math.sin(th), y + off * math.cos(th), th, side))
+                side = -side
+        run_start = end
+    return feet
+
+
+def draw_path(ax, path, step_length: float, step_width: float, colour: str, label: str) -> None:
+    """Forward parts solid, backward parts dashed, rotations as dots, footprints as outlines."""
+    samples = path.sample(0.005, math.radians(1.0))
+    for seg in path.segments:
+        if seg["kind"] == "rotate":
+            ax.plot(seg["start"][0], seg["start"][1], "o", color=colour, markersize=4)
+    dirs = samples[:, 4]
+    for direction, style in ((1, "-"), (-1, "--")):
+        mask = dirs == direction
+        segs = np.where(mask, 0, 1).cumsum()
+        for k in np.unique(segs[mask]):
+            idx = np.where(mask & (segs == k))[0]
+            idx = np.concatenate([[max(idx[0] - 1, 0)], idx])
+            ax.plot(samples[idx, 0], samples[idx, 1], style, color=colour, linewidth=2)
+    for x, y, th, side in footprints(samples, step_length, step_width):
+        foot_l, foot_w = 0.6 * step_length, 0.35 * step_width
+        c, s = math.cos(th), math.sin(th)
+        corners = [
+            (dx * c - dy * s + x, dx * s + dy * c + y)
+            for dx, dy in (
+                (-foot_l / 2, -foot_w / 2),
+                (foot_l / 2, -foot_w / 2),
+                (foot_l / 2, foot_w / 2),
+                (-foot_l / 2, foot_w / 2),
+            )
+        ]
+        ax.add_patch(
+            Polygon(
+                corners,
+                closed=True,
+                fill=False,
+                edgecolor="navy" if side > 0 else "royalblue",
+                linewidth=0.6,
+            )
+        )
+    ax.plot([], [], "-", color=colour, label=f"{label}: forward")
+    ax.plot([], [], "--", color=colour, label=f"{label}: backward")
+
+
+def q_effect_figure(fov, q: float, start, goal, landmark, step_length: float, step_width: float):
+    """The same query at Q = 1 and Q = ``q``, one panel each, with footprints."""
+    fig, axes = plt.subplots(
+        2, 1, figsize=(6.5, 7.6), sharex=True, sharey=True, layout="constrained"
+    )
+    for ax, qq, colour in zip(axes, (1.0, q), ("crimson", "darkorange"), strict=True):
+        path = synthesis.shortest(start, goal, landmark, fov, q=qq)
+        draw_path(ax, path, step_length, step_width, colour, f"Q = {qq:g}")
+        backward = sum(s["length"] for s in path.segments if s["direction"] == "backward")
+        ax.plot(*landmark, marker="*", color="k", markerfacecolor="gold", markersize=14)
+        for pose, name in ((start, "start"), (goal, "goal")):
+            ax.plot(pose[0], pose[1], "o", color="k", markerfacecolor="white")
+            ax.annotate(name, pose[:2], xytext=(6, 6), textcoords="offset points", fontsize=8)
+        ax.set_title(
+            f"Q = {qq:g}: {path.word.strip('R ').strip()} — cost {path.cost:.2f} m, backward {backward:.2f} m",
+            fontsize=9,
+        )
+        ax.set_aspect("equal")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="lower left")
+        ax.set_ylabel("y (m)")
+    axes[-1].set_xlabel("x (m)")
+    lo, hi = synthesis.fov_bounds(fov)
+    fig.suptitle(
+        f"Effect of the backward penalty (FOV [{math.degrees(lo):.0f}°, {math.degrees(hi):.0f}°]); "
+        f"footprints every {step_length:g} m, {step_width:g} m apart",
+        fontsize=9,
+    )
+    return fig
