@@ -2,6 +2,10 @@
 //! bridge (`MbtTracker`) against the same ViSP calls in a plain C++ loop (`benches/mbt_loop.cpp`,
 //! compiled here with the flags of `pkg-config visp`), in the same run, and their ratio.
 //!
+//! Criterion times each side; then, because the machine may be shared, the ratio is also taken
+//! from passes run alternately (bridge, C++, bridge, …), medians and minima per side. Both sides must
+//! report the same mean projection error (same frames, same ViSP calls).
+//!
 //! `cargo bench -p vigil-visp --bench mbt`
 
 use std::cell::RefCell;
@@ -13,6 +17,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use vigil_visp::{Features, GrayImage, MbtTracker, read_pose_file};
 
 const FRAMES: usize = 218;
+const ALTERNATE_PASSES: usize = 15;
 
 fn mbt() -> PathBuf {
     PathBuf::from("/usr/share/visp-images-data/ViSP-images/mbt")
@@ -56,8 +61,9 @@ fn compile_cpp_loop() -> PathBuf {
     out
 }
 
-/// Total time of `passes` passes of the C++ loop, as measured inside the program.
-fn run_cpp_loop(program: &Path, klt: bool, passes: u64) -> Duration {
+/// Total time of `passes` passes of the C++ loop, as measured inside the program, and the mean
+/// projection error (degrees) over all frames it tracked.
+fn run_cpp_loop(program: &Path, klt: bool, passes: u64) -> (Duration, f64) {
     let data = mbt();
     let output = Command::new(program)
         .arg(data.join("cube.xml"))
@@ -72,8 +78,32 @@ fn run_cpp_loop(program: &Path, klt: bool, passes: u64) -> Duration {
     assert!(output.status.success(), "{output:?}");
     let text = String::from_utf8(output.stdout).unwrap();
     let line = text.lines().find(|l| l.starts_with("elapsed_ns ")).unwrap();
-    let ns: u64 = line.split_whitespace().nth(1).unwrap().parse().unwrap();
-    Duration::from_nanos(ns)
+    let words: Vec<&str> = line.split_whitespace().collect();
+    let ns: u64 = words[1].parse().unwrap();
+    (Duration::from_nanos(ns), words[7].parse().unwrap())
+}
+
+/// One bridge pass over `frames` from `init`: its time and mean projection error (degrees).
+fn bridge_pass(
+    frames: &[(u32, u32, Vec<u8>)],
+    init: &vigil_visp::Transform,
+    features: Features,
+) -> (Duration, f64) {
+    let mut tracker =
+        MbtTracker::new(&mbt().join("cube.xml"), &mbt().join("cube.cao"), features).unwrap();
+    let start = Instant::now();
+    tracker.init_from_pose(&view(&frames[0]), init).unwrap();
+    let mut error_sum = 0.0;
+    for frame in frames {
+        error_sum += std::hint::black_box(tracker.track(&view(frame)).unwrap()).projection_error;
+    }
+    (start.elapsed(), error_sum / frames.len() as f64)
+}
+
+/// Median and minimum.
+fn median_min(mut v: Vec<f64>) -> (f64, f64) {
+    v.sort_by(f64::total_cmp);
+    (v[v.len() / 2], v[0])
 }
 
 fn view(frame: &(u32, u32, Vec<u8>)) -> GrayImage<'_> {
@@ -100,18 +130,9 @@ fn bench(c: &mut Criterion) {
             .measurement_time(Duration::from_secs(8));
         group.bench_function("bridge", |b| {
             b.iter_custom(|passes| {
-                let mut elapsed = Duration::ZERO;
-                for _ in 0..passes {
-                    let mut tracker =
-                        MbtTracker::new(&mbt().join("cube.xml"), &mbt().join("cube.cao"), features)
-                            .unwrap();
-                    let start = Instant::now();
-                    tracker.init_from_pose(&view(&frames[0]), &init).unwrap();
-                    for frame in &frames {
-                        std::hint::black_box(tracker.track(&view(frame)).unwrap());
-                    }
-                    elapsed += start.elapsed();
-                }
+                let elapsed: Duration = (0..passes)
+                    .map(|_| bridge_pass(&frames, &init, features).0)
+                    .sum();
                 let mut total = bridge_total.borrow_mut();
                 *total = (total.0 + elapsed, total.1 + passes);
                 elapsed
@@ -119,7 +140,8 @@ fn bench(c: &mut Criterion) {
         });
         group.bench_function("cpp_loop", |b| {
             b.iter_custom(|passes| {
-                let elapsed = run_cpp_loop(&program, features == Features::EdgesAndKlt, passes);
+                let (elapsed, _) =
+                    run_cpp_loop(&program, features == Features::EdgesAndKlt, passes);
                 let mut total = cpp_total.borrow_mut();
                 *total = (total.0 + elapsed, total.1 + passes);
                 elapsed
@@ -133,8 +155,29 @@ fn bench(c: &mut Criterion) {
             per_frame(*cpp_total.borrow()),
         );
         println!(
-            "{label}: bridge {bridge:.3} ms/frame, C++ loop {cpp:.3} ms/frame, ratio {:.3}",
+            "{label}, criterion means: bridge {bridge:.3} ms/frame, C++ loop {cpp:.3} ms/frame, \
+             ratio {:.3}",
             bridge / cpp
+        );
+        let (mut bridge_ms, mut cpp_ms) = (Vec::new(), Vec::new());
+        for _ in 0..ALTERNATE_PASSES {
+            let (t, bridge_error) = bridge_pass(&frames, &init, features);
+            bridge_ms.push(t.as_secs_f64() * 1e3 / FRAMES as f64);
+            let (t, cpp_error) = run_cpp_loop(&program, features == Features::EdgesAndKlt, 1);
+            cpp_ms.push(t.as_secs_f64() * 1e3 / FRAMES as f64);
+            // the C++ program prints 6 significant digits
+            assert!(
+                (bridge_error - cpp_error).abs() < 1e-4 * cpp_error,
+                "{label}: mean projection error {bridge_error} through the bridge, {cpp_error} in C++"
+            );
+        }
+        let ((bridge, bridge_min), (cpp, cpp_min)) = (median_min(bridge_ms), median_min(cpp_ms));
+        println!(
+            "{label}, alternating, {ALTERNATE_PASSES} passes each: bridge median {bridge:.3} \
+             (min {bridge_min:.3}) ms/frame, C++ loop median {cpp:.3} (min {cpp_min:.3}) ms/frame, \
+             ratio of medians {:.3}, of minima {:.3}",
+            bridge / cpp,
+            bridge_min / cpp_min
         );
     }
 }
