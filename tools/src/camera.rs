@@ -3,9 +3,10 @@
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use vigil_vision::camera::{Camera, CameraError, Distortion};
+use vigil_vision::VisionError;
+use vigil_vision::camera::{Camera, Distortion};
 
-pub fn to_py(err: CameraError) -> PyErr {
+pub fn to_py(err: VisionError) -> PyErr {
     PyValueError::new_err(err.to_string())
 }
 

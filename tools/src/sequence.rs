@@ -34,7 +34,7 @@ fn open<'py>(
     spec: &str,
     camera: Option<std::path::PathBuf>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let err = |e: vigil_vision::sequence::SequenceError| PyValueError::new_err(e.to_string());
+    let err = |e: vigil_vision::VisionError| PyValueError::new_err(e.to_string());
     let mut seq = Sequence::open(spec).map_err(err)?;
     if let Some(c) = camera {
         seq = seq.with_camera_file(c).map_err(err)?;

@@ -108,4 +108,103 @@ pub enum VisionError {
         /// One line per differing size or offset.
         mismatches: Vec<String>,
     },
+    /// A camera file could not be read.
+    #[error("camera file {}: cannot read: {source}", path.display())]
+    CameraRead {
+        /// The file as given.
+        path: PathBuf,
+        /// The operating system's error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A camera file is not well-formed XML or YAML.
+    #[error("camera file {}: {reason}", path.display())]
+    CameraSyntax {
+        /// The file as given.
+        path: PathBuf,
+        /// The parser's explanation.
+        reason: String,
+    },
+    /// A field of a camera file is missing, not a number, or out of range.
+    #[error("camera file {}: {field}: {reason}", path.display())]
+    CameraField {
+        /// The file as given.
+        path: PathBuf,
+        /// The element or key, with its line where known.
+        field: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A camera parameter given in code is invalid.
+    #[error("camera parameter {field}: {reason}")]
+    CameraParameter {
+        /// The parameter: `px`, `py`, `u0`, `v0`, `size`, `fovy` or a distortion coefficient.
+        field: &'static str,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A point cannot be projected: it is not in front of the camera.
+    #[error("cannot project a point with z = {z} (it must lie in front of the camera)")]
+    BehindCamera {
+        /// Its depth in the optical frame, metres.
+        z: f64,
+    },
+    /// An image sequence's folder, pattern or glob matched no image file.
+    #[error("image sequence {source_spec:?}: no image files found")]
+    SequenceEmpty {
+        /// The folder, pattern or glob as given.
+        source_spec: String,
+    },
+    /// An image sequence's folder does not exist or cannot be listed.
+    #[error("image sequence {}: cannot list: {source}", path.display())]
+    SequenceList {
+        /// The folder as given.
+        path: PathBuf,
+        /// The operating system's error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A `%d` pattern or glob is malformed.
+    #[error("image sequence {spec:?}: {reason}")]
+    SequencePattern {
+        /// The pattern as given.
+        spec: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A sequence's metadata file (timestamps, ground-truth pose) could not be read.
+    #[error("{}: cannot read: {source}", path.display())]
+    MetadataRead {
+        /// The file.
+        path: PathBuf,
+        /// The operating system's error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A timestamps file is malformed (line 0: the file as a whole).
+    #[error("{}:{line}: {reason}", path.display())]
+    Timestamps {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line, or 0 for the file as a whole.
+        line: usize,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A ground-truth pose file is malformed.
+    #[error("pose file {}: {reason}", path.display())]
+    PoseFile {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A frame index past the end of a sequence.
+    #[error("frame {index} requested from a sequence of {len} frames")]
+    NoSuchFrame {
+        /// The index asked for.
+        index: usize,
+        /// The number of frames.
+        len: usize,
+    },
 }

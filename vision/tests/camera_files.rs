@@ -2,7 +2,8 @@
 
 use std::path::{Path, PathBuf};
 
-use vigil_vision::camera::{Camera, CameraError, Distortion};
+use vigil_vision::VisionError;
+use vigil_vision::camera::{Camera, Distortion};
 
 fn data(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -109,7 +110,7 @@ fn the_old_opencv_yaml_header_is_accepted() {
     assert_eq!(cam.px, 520.0);
 }
 
-fn err_text(r: Result<Camera, CameraError>) -> String {
+fn err_text(r: Result<Camera, VisionError>) -> String {
     r.unwrap_err().to_string()
 }
 

@@ -2,7 +2,8 @@
 
 use std::path::{Path, PathBuf};
 
-use vigil_vision::sequence::{Sequence, SequenceError};
+use vigil_vision::VisionError;
+use vigil_vision::sequence::Sequence;
 
 /// A fresh folder of tiny PGM frames with the given names.
 fn folder(tag: &str, names: &[&str]) -> PathBuf {
@@ -106,7 +107,7 @@ fn empty_missing_and_malformed_specs_are_errors() {
     let dir = folder("empty", &[]);
     assert!(matches!(
         Sequence::open(dir.to_string_lossy()),
-        Err(SequenceError::Empty { .. })
+        Err(VisionError::SequenceEmpty { .. })
     ));
     let err = Sequence::open("/no/such/folder").unwrap_err();
     assert!(
@@ -127,7 +128,7 @@ fn a_corrupt_frame_is_reported_with_its_file() {
     assert!(err.contains("f1.pgm"), "{err}");
     assert!(matches!(
         seq.image(7),
-        Err(SequenceError::NoSuchFrame { index: 7, len: 2 })
+        Err(VisionError::NoSuchFrame { index: 7, len: 2 })
     ));
 }
 

@@ -19,10 +19,8 @@
 //! `vpXmlParserCamera` writes); [`Camera::from_opencv_yaml`] reads OpenCV's calibration YAML
 //! (`camera_matrix`, `distortion_coefficients`, `image_width`, `image_height`).
 
-mod error;
 mod model;
 mod opencv_yaml;
 mod visp_xml;
 
-pub use error::CameraError;
 pub use model::{Camera, Distortion};

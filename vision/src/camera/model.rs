@@ -1,6 +1,6 @@
 //! The pinhole camera with optional lens distortion.
 
-use super::CameraError;
+use crate::VisionError;
 
 /// Lens distortion, applied to normalized coordinates before the intrinsics.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -72,7 +72,7 @@ impl Camera {
         u0: f64,
         v0: f64,
         kud_kdu: Option<(f64, f64)>,
-    ) -> Result<Camera, CameraError> {
+    ) -> Result<Camera, VisionError> {
         let distortion =
             kud_kdu.map_or(Distortion::None, |(kud, kdu)| Distortion::Visp { kud, kdu });
         Camera::new(None, px, py, u0, v0, distortion)
@@ -85,7 +85,7 @@ impl Camera {
         cx: f64,
         cy: f64,
         dist: [f64; 5],
-    ) -> Result<Camera, CameraError> {
+    ) -> Result<Camera, VisionError> {
         let [k1, k2, p1, p2, k3] = dist;
         let distortion = if dist.iter().all(|&k| k == 0.0) {
             Distortion::None
@@ -98,9 +98,9 @@ impl Camera {
     /// An ideal camera of `width × height` pixels with vertical field of view `fovy` (radians),
     /// square pixels and the principal point at the image centre — MuJoCo's camera model, in
     /// the pixel-centre convention.
-    pub fn from_fovy(width: u32, height: u32, fovy: f64) -> Result<Camera, CameraError> {
+    pub fn from_fovy(width: u32, height: u32, fovy: f64) -> Result<Camera, VisionError> {
         if !(fovy > 0.0 && fovy < std::f64::consts::PI) {
-            return Err(CameraError::Parameter {
+            return Err(VisionError::CameraParameter {
                 field: "fovy",
                 reason: format!("must lie in (0, π) radians, got {fovy}"),
             });
@@ -125,10 +125,10 @@ impl Camera {
         u0: f64,
         v0: f64,
         distortion: Distortion,
-    ) -> Result<Camera, CameraError> {
+    ) -> Result<Camera, VisionError> {
         for (field, v) in [("px", px), ("py", py)] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(CameraError::Parameter {
+                return Err(VisionError::CameraParameter {
                     field,
                     reason: format!(
                         "focal length must be a positive finite number of pixels, got {v}"
@@ -138,7 +138,7 @@ impl Camera {
         }
         for (field, v) in [("u0", u0), ("v0", v0)] {
             if !v.is_finite() {
-                return Err(CameraError::Parameter {
+                return Err(VisionError::CameraParameter {
                     field,
                     reason: format!("must be finite, got {v}"),
                 });
@@ -156,7 +156,7 @@ impl Camera {
             ],
         };
         if let Some((field, v)) = coeffs.iter().find(|(_, v)| !v.is_finite()) {
-            return Err(CameraError::Parameter {
+            return Err(VisionError::CameraParameter {
                 field,
                 reason: format!("distortion coefficient must be finite, got {v}"),
             });
@@ -164,7 +164,7 @@ impl Camera {
         if let Some([w, h]) = size
             && (w == 0 || h == 0)
         {
-            return Err(CameraError::Parameter {
+            return Err(VisionError::CameraParameter {
                 field: "size",
                 reason: format!("image size must be positive, got {w}×{h}"),
             });
@@ -235,9 +235,9 @@ impl Camera {
     }
 
     /// Pixel of a point in the camera's optical frame (metres). Errors if z ≤ 0.
-    pub fn project(&self, p: [f64; 3]) -> Result<[f64; 2], CameraError> {
+    pub fn project(&self, p: [f64; 3]) -> Result<[f64; 2], VisionError> {
         if p[2].is_nan() || p[2] <= 0.0 {
-            return Err(CameraError::BehindCamera { z: p[2] });
+            return Err(VisionError::BehindCamera { z: p[2] });
         }
         Ok(self.normalized_to_pixel([p[0] / p[2], p[1] / p[2]]))
     }
@@ -387,7 +387,7 @@ mod tests {
             Camera::from_visp(500.0, 500.0, 320.0, 240.0, None)
                 .unwrap()
                 .project([0.0, 0.0, -1.0]),
-            Err(CameraError::BehindCamera { .. })
+            Err(VisionError::BehindCamera { .. })
         ));
     }
 }

@@ -6,10 +6,11 @@ use std::path::Path;
 
 use yaml_rust2::{Yaml, YamlLoader};
 
-use super::{Camera, CameraError, Distortion};
+use super::{Camera, Distortion};
+use crate::VisionError;
 
-fn field(path: &Path, name: &str, reason: impl Into<String>) -> CameraError {
-    CameraError::Field {
+fn field(path: &Path, name: &str, reason: impl Into<String>) -> VisionError {
+    VisionError::CameraField {
         path: path.to_path_buf(),
         field: name.to_string(),
         reason: reason.into(),
@@ -25,7 +26,7 @@ fn as_number(y: &Yaml) -> Option<f64> {
 }
 
 /// The elements of an `!!opencv-matrix` mapping, checked against its rows × cols.
-fn matrix(path: &Path, doc: &Yaml, name: &str) -> Result<(usize, usize, Vec<f64>), CameraError> {
+fn matrix(path: &Path, doc: &Yaml, name: &str) -> Result<(usize, usize, Vec<f64>), VisionError> {
     let m = &doc[name];
     if m.is_badvalue() {
         return Err(field(path, name, "missing"));
@@ -79,9 +80,9 @@ fn matrix(path: &Path, doc: &Yaml, name: &str) -> Result<(usize, usize, Vec<f64>
 
 impl Camera {
     /// Reads an OpenCV calibration YAML file (as written by `cv::FileStorage`).
-    pub fn from_opencv_yaml(path: impl AsRef<Path>) -> Result<Camera, CameraError> {
+    pub fn from_opencv_yaml(path: impl AsRef<Path>) -> Result<Camera, VisionError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| CameraError::Read {
+        let text = std::fs::read_to_string(path).map_err(|source| VisionError::CameraRead {
             path: path.to_path_buf(),
             source,
         })?;
@@ -92,12 +93,12 @@ impl Camera {
             .filter(|l| !l.starts_with("%YAML"))
             .collect::<Vec<_>>()
             .join("\n");
-        let docs = YamlLoader::load_from_str(&body).map_err(|e| CameraError::Syntax {
+        let docs = YamlLoader::load_from_str(&body).map_err(|e| VisionError::CameraSyntax {
             path: path.to_path_buf(),
             reason: format!("not valid YAML: {e}"),
         })?;
         let Some(doc) = docs.first() else {
-            return Err(CameraError::Syntax {
+            return Err(VisionError::CameraSyntax {
                 path: path.to_path_buf(),
                 reason: "empty document".into(),
             });

@@ -7,11 +7,12 @@ use std::path::Path;
 
 use roxmltree::{Document, Node};
 
-use super::{Camera, CameraError, Distortion};
+use super::{Camera, Distortion};
+use crate::VisionError;
 
-fn field_err(path: &Path, doc: &Document, node: Node, field: &str, reason: String) -> CameraError {
+fn field_err(path: &Path, doc: &Document, node: Node, field: &str, reason: String) -> VisionError {
     let pos = doc.text_pos_at(node.range().start);
-    CameraError::Field {
+    VisionError::CameraField {
         path: path.to_path_buf(),
         field: format!("{field} (line {})", pos.row),
         reason,
@@ -31,7 +32,7 @@ fn child<'a, 'i>(node: Node<'a, 'i>, name: &str) -> Option<Node<'a, 'i>> {
 }
 
 /// The number in `<name>` below `node`.
-fn number(path: &Path, doc: &Document, node: Node, name: &str) -> Result<f64, CameraError> {
+fn number(path: &Path, doc: &Document, node: Node, name: &str) -> Result<f64, VisionError> {
     let Some(c) = child(node, name) else {
         return Err(field_err(
             path,
@@ -63,13 +64,13 @@ impl Camera {
     pub fn from_visp_xml(
         path: impl AsRef<Path>,
         name: Option<&str>,
-    ) -> Result<Camera, CameraError> {
+    ) -> Result<Camera, VisionError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| CameraError::Read {
+        let text = std::fs::read_to_string(path).map_err(|source| VisionError::CameraRead {
             path: path.to_path_buf(),
             source,
         })?;
-        let doc = Document::parse(&text).map_err(|e| CameraError::Syntax {
+        let doc = Document::parse(&text).map_err(|e| VisionError::CameraSyntax {
             path: path.to_path_buf(),
             reason: format!("not well-formed XML: {e}"),
         })?;
@@ -89,7 +90,7 @@ impl Camera {
             let what = name.map_or("no <camera> element".to_string(), |n| {
                 format!("no <camera> whose <name> is {n:?}")
             });
-            return Err(CameraError::Field {
+            return Err(VisionError::CameraField {
                 path: path.to_path_buf(),
                 field: format!("<{}>", root.tag_name().name()),
                 reason: format!("{what} below the root element"),

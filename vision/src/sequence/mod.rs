@@ -12,14 +12,11 @@
 //!   `mbt/cube` sequence with its tracker settings camera) and [`Sequence::visp_castle_simu`]
 //!   (`mbt-depth/Castle-simu`, with a ground-truth camera pose per frame).
 
-mod error;
 mod pattern;
 
 use std::path::{Path, PathBuf};
 
-pub use error::SequenceError;
-
-use crate::GrayImage;
+use crate::{GrayImage, VisionError};
 use crate::camera::Camera;
 
 /// File extensions read as images (case-insensitive).
@@ -54,11 +51,11 @@ pub struct Sequence {
 impl Sequence {
     /// Opens a folder, a printf-style pattern (`dir/image%04d.pgm`) or a glob (`dir/*.png`).
     /// A camera file and `timestamps.txt` found beside the images are read too.
-    pub fn open(spec: impl AsRef<str>) -> Result<Sequence, SequenceError> {
+    pub fn open(spec: impl AsRef<str>) -> Result<Sequence, VisionError> {
         let spec = spec.as_ref();
         let files = pattern::resolve(spec)?;
         if files.is_empty() {
-            return Err(SequenceError::Empty {
+            return Err(VisionError::SequenceEmpty {
                 source_spec: spec.to_string(),
             });
         }
@@ -83,7 +80,7 @@ impl Sequence {
     }
 
     /// Replaces the camera by the one in `path` (ViSP XML, or OpenCV YAML by extension).
-    pub fn with_camera_file(mut self, path: impl AsRef<Path>) -> Result<Sequence, SequenceError> {
+    pub fn with_camera_file(mut self, path: impl AsRef<Path>) -> Result<Sequence, VisionError> {
         self.camera = Some(load_camera(path.as_ref())?);
         Ok(self)
     }
@@ -99,17 +96,17 @@ impl Sequence {
     }
 
     /// Decodes frame `index` as 8-bit gray.
-    pub fn image(&self, index: usize) -> Result<GrayImage, SequenceError> {
-        let frame = self.frames.get(index).ok_or(SequenceError::NoSuchFrame {
+    pub fn image(&self, index: usize) -> Result<GrayImage, VisionError> {
+        let frame = self.frames.get(index).ok_or(VisionError::NoSuchFrame {
             index,
             len: self.frames.len(),
         })?;
-        Ok(GrayImage::load(&frame.path)?)
+        GrayImage::load(&frame.path)
     }
 
     /// ViSP's `mbt/cube` sequence (Debian `visp-images-data`): 218 frames of a cube, with the
     /// camera of the tracker settings file `mbt/cube.xml`.
-    pub fn visp_mbt_cube() -> Result<Sequence, SequenceError> {
+    pub fn visp_mbt_cube() -> Result<Sequence, VisionError> {
         let root = Path::new(VISP_IMAGES).join("mbt");
         Sequence::open(root.join("cube/image%04d.pgm").to_string_lossy())?
             .with_camera_file(root.join("cube.xml"))
@@ -118,7 +115,7 @@ impl Sequence {
     /// ViSP's `mbt-depth/Castle-simu` sequence: rendered images of a castle model with the
     /// camera of `Config/chateau.xml` and, per frame, `CameraPose/Camera_NNN.txt`: the
     /// ground-truth pose as ViSP wrote it (a 4×4 matrix, row-major).
-    pub fn visp_castle_simu() -> Result<Sequence, SequenceError> {
+    pub fn visp_castle_simu() -> Result<Sequence, VisionError> {
         let root = Path::new(VISP_IMAGES).join("mbt-depth/Castle-simu");
         let mut seq = Sequence::open(root.join("Images/Image_%04d.pgm").to_string_lossy())?
             .with_camera_file(root.join("Config/chateau.xml"))?;
@@ -130,7 +127,7 @@ impl Sequence {
     }
 }
 
-fn load_camera(path: &Path) -> Result<Camera, SequenceError> {
+fn load_camera(path: &Path) -> Result<Camera, VisionError> {
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
@@ -143,7 +140,7 @@ fn load_camera(path: &Path) -> Result<Camera, SequenceError> {
     Ok(cam)
 }
 
-fn find_camera(dir: &Path) -> Result<Option<Camera>, SequenceError> {
+fn find_camera(dir: &Path) -> Result<Option<Camera>, VisionError> {
     for name in ["camera.xml", "camera.yml", "camera.yaml"] {
         let p = dir.join(name);
         if p.is_file() {
@@ -153,16 +150,16 @@ fn find_camera(dir: &Path) -> Result<Option<Camera>, SequenceError> {
     Ok(None)
 }
 
-fn read_timestamps(dir: &Path, files: &[PathBuf]) -> Result<Option<Vec<f64>>, SequenceError> {
+fn read_timestamps(dir: &Path, files: &[PathBuf]) -> Result<Option<Vec<f64>>, VisionError> {
     let path = dir.join("timestamps.txt");
     if !path.is_file() {
         return Ok(None);
     }
-    let text = std::fs::read_to_string(&path).map_err(|source| SequenceError::Read {
+    let text = std::fs::read_to_string(&path).map_err(|source| VisionError::MetadataRead {
         path: path.clone(),
         source,
     })?;
-    let bad = |line: usize, reason: String| SequenceError::Timestamps {
+    let bad = |line: usize, reason: String| VisionError::Timestamps {
         path: path.clone(),
         line,
         reason,
@@ -231,8 +228,8 @@ fn read_timestamps(dir: &Path, files: &[PathBuf]) -> Result<Option<Vec<f64>>, Se
     Ok(Some(stamps))
 }
 
-fn read_matrix4(path: &Path) -> Result<[[f64; 4]; 4], SequenceError> {
-    let text = std::fs::read_to_string(path).map_err(|source| SequenceError::Read {
+fn read_matrix4(path: &Path) -> Result<[[f64; 4]; 4], VisionError> {
+    let text = std::fs::read_to_string(path).map_err(|source| VisionError::MetadataRead {
         path: path.to_path_buf(),
         source,
     })?;
@@ -240,12 +237,12 @@ fn read_matrix4(path: &Path) -> Result<[[f64; 4]; 4], SequenceError> {
         .split_whitespace()
         .map(|w| w.parse::<f64>())
         .collect::<Result<_, _>>()
-        .map_err(|e| SequenceError::Pose {
+        .map_err(|e| VisionError::PoseFile {
             path: path.to_path_buf(),
             reason: format!("not a number: {e}"),
         })?;
     if values.len() != 16 || values.iter().any(|v| !v.is_finite()) {
-        return Err(SequenceError::Pose {
+        return Err(VisionError::PoseFile {
             path: path.to_path_buf(),
             reason: format!(
                 "expected 16 finite numbers (a 4×4 matrix), got {}",

@@ -3,7 +3,8 @@
 use std::cmp::Ordering;
 use std::path::{Path, PathBuf};
 
-use super::{IMAGE_EXTENSIONS, SequenceError};
+use super::IMAGE_EXTENSIONS;
+use crate::VisionError;
 
 fn is_image(p: &Path) -> bool {
     p.is_file()
@@ -55,8 +56,8 @@ fn sort_naturally(files: &mut [PathBuf]) {
     files.sort_by(|a, b| natural_cmp(&a.to_string_lossy(), &b.to_string_lossy()));
 }
 
-fn list(dir: &Path) -> Result<Vec<PathBuf>, SequenceError> {
-    let entries = std::fs::read_dir(dir).map_err(|source| SequenceError::List {
+fn list(dir: &Path) -> Result<Vec<PathBuf>, VisionError> {
+    let entries = std::fs::read_dir(dir).map_err(|source| VisionError::SequenceList {
         path: dir.to_path_buf(),
         source,
     })?;
@@ -65,8 +66,8 @@ fn list(dir: &Path) -> Result<Vec<PathBuf>, SequenceError> {
 
 /// A printf-style `%d` / `%0Nd` in a file name: the text before, the zero-padded width (0 when
 /// not padded) and the text after.
-fn split_printf(spec: &str, name: &str) -> Result<(String, usize, String), SequenceError> {
-    let bad = |reason: &str| SequenceError::Pattern {
+fn split_printf(spec: &str, name: &str) -> Result<(String, usize, String), VisionError> {
+    let bad = |reason: &str| VisionError::SequencePattern {
         spec: spec.to_string(),
         reason: reason.to_string(),
     };
@@ -91,7 +92,7 @@ fn split_printf(spec: &str, name: &str) -> Result<(String, usize, String), Seque
 }
 
 /// The image files `spec` names, in sequence order.
-pub fn resolve(spec: &str) -> Result<Vec<PathBuf>, SequenceError> {
+pub fn resolve(spec: &str) -> Result<Vec<PathBuf>, VisionError> {
     let path = Path::new(spec);
     if path.is_dir() {
         let mut files: Vec<PathBuf> = list(path)?.into_iter().filter(|p| is_image(p)).collect();
@@ -130,7 +131,7 @@ pub fn resolve(spec: &str) -> Result<Vec<PathBuf>, SequenceError> {
         return Ok(indexed.into_iter().take(run).map(|(_, p)| p).collect());
     }
     if name.contains(['*', '?', '[']) {
-        let paths = glob::glob(spec).map_err(|e| SequenceError::Pattern {
+        let paths = glob::glob(spec).map_err(|e| VisionError::SequencePattern {
             spec: spec.to_string(),
             reason: format!("bad glob: {e}"),
         })?;
@@ -144,7 +145,7 @@ pub fn resolve(spec: &str) -> Result<Vec<PathBuf>, SequenceError> {
     if is_image(path) {
         return Ok(vec![path.to_path_buf()]);
     }
-    Err(SequenceError::List {
+    Err(VisionError::SequenceList {
         path: path.to_path_buf(),
         source: std::io::Error::new(
             std::io::ErrorKind::NotFound,
