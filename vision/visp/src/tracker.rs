@@ -17,6 +17,12 @@ use crate::pose::{Transform, flat, read_pose_file, rows};
 /// initial poses (20°/30° turns, 2–10 cm shifts) and more than 1 cm or 5° off, it has median
 /// 37°, and all but one are above 24.7° (the exception: 17.5°, edges only, settled 4 cm off).
 /// Blank frames give 44°–90°. 22° lies in the gap between 18.9° and 24.7°.
+///
+/// Checked against ground truth on `mbt-depth/Castle-simu` (`tests/castle.rs`): every frame
+/// more than 1 cm or 5° from the true pose is reported lost; the only false alarms are frame 28
+/// (24.3° with edges + KLT, 24.9° with edges only, both 2–3 mm and 2–3° off), the frame from
+/// which edge-only tracking diverges. A miss feeds the servo a wrong pose while a false alarm
+/// costs one re-initialisation, hence the lower end of the gap.
 pub const DEFAULT_LOST_THRESHOLD_DEG: f64 = 22.0;
 
 /// Which visual features the tracker uses.
