@@ -166,3 +166,15 @@ def test_servo_control_law_is_the_ibvs_law_with_the_mean_interaction_matrix():
     np.testing.assert_allclose(step["velocity"], -0.7 * np.linalg.pinv(L) @ e, atol=1e-9)
     with pytest.raises(ValueError, match="interaction"):
         visp.servo_control_law(current, desired, interaction="median")
+
+
+def test_the_lost_threshold_decides_the_verdict():
+    tracker = cube_tracker()
+    assert tracker.lost_threshold == visp.DEFAULT_LOST_THRESHOLD_DEG
+    tracker.init_from_pose_file(str(MBT / "cube.0.pos"))
+    result = tracker.track(frame(0))
+    assert not result["lost"]
+    tracker.lost_threshold = result["projection_error"] / 2
+    assert tracker.track(frame(1))["lost"]
+    with pytest.raises(ValueError, match="lost threshold"):
+        tracker.lost_threshold = 120.0
