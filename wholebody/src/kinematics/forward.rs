@@ -16,6 +16,7 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<(
         });
     }
     data.check(model)?;
+    data.q.copy_from_slice(q);
     for b in 1..model.bodies.len() {
         let body = &model.bodies[b];
         let parent = body.parent.expect("only the world has no parent");

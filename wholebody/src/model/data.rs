@@ -17,6 +17,7 @@ pub struct Data {
     pub(crate) site_pose: Vec<Isometry3<f64>>,
     pub(crate) camera_pose: Vec<Isometry3<f64>>,
     pub(crate) subtree_com: Vec<Vector3<f64>>,
+    pub(crate) q: Vec<f64>,
 }
 
 impl Data {
@@ -33,6 +34,7 @@ impl Data {
             site_pose: vec![Isometry3::identity(); model.sites.len()],
             camera_pose: vec![Isometry3::identity(); model.cameras.len()],
             subtree_com: vec![Vector3::zeros(); nbody],
+            q: model.qpos0.as_slice().to_vec(),
         }
     }
 
@@ -54,6 +56,11 @@ impl Data {
             }
         }
         Ok(())
+    }
+
+    /// The configuration of the last forward kinematics (length nq; `qpos0` before the first).
+    pub fn configuration(&self) -> &[f64] {
+        &self.q
     }
 
     /// World pose of body `i` (MuJoCo's `xpos`, `xquat`).

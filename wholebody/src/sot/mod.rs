@@ -1,0 +1,30 @@
+//! The strict-priority stack of tasks (paper eq. 5–7): levels of [`Task`]s solved by successive
+//! null-space projection, each with a singularity-robust (damped) inverse.
+//!
+//! For levels `i = 1…L` with stacked Jacobian `Jᵢ`, error `eᵢ`, gain `λᵢ` and damping `kᵢ`:
+//!
+//! ```text
+//! q̇₀ = 0,  P₀ = I
+//! J̃ᵢ = Jᵢ Pᵢ₋₁
+//! q̇ᵢ = q̇ᵢ₋₁ + J̃ᵢᵀ (J̃ᵢ J̃ᵢᵀ + kᵢ² I)⁻¹ (−λᵢ eᵢ − Jᵢ q̇ᵢ₋₁)
+//! Pᵢ = Pᵢ₋₁ − J̃ᵢ⁺ J̃ᵢ
+//! ```
+//!
+//! The projector uses the exact (rank-truncated) pseudo-inverse, so that a lower level never
+//! changes the velocity of a higher one (`J₁ q̇` is the same with and without level 2), while the
+//! velocity itself uses the damped inverse (bounded near singularities). Both come from one
+//! thin SVD of `J̃ᵢᵀ = U Σ Vᵀ` (faer) per level: `J̃ᵢᵀ(J̃ᵢJ̃ᵢᵀ + k²I)⁻¹ = U diag(σ/(σ² + k²)) Vᵀ`
+//! and `J̃ᵢ⁺J̃ᵢ = U_r U_rᵀ` over the singular values above a relative 1e-9. [`Stack::solve`] does
+//! not allocate: every buffer is sized when the stack is built.
+
+mod error;
+mod stack;
+mod task;
+mod tasks;
+#[cfg(test)]
+mod tests;
+
+pub use error::SotError;
+pub use stack::{Level, Stack};
+pub use task::Task;
+pub use tasks::{ComTask, FramePoseTask, PostureTask};

@@ -1,0 +1,224 @@
+//! The stack of tasks as a specification: strict priority, convergence, bad levels.
+
+use super::{ComTask, FramePoseTask, Level, PostureTask, SotError, Stack, Task};
+use crate::kinematics::{com, forward_kinematics, integrate};
+use crate::model::{Data, Frame, JointKind, Model};
+use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion, Vector3};
+
+const MODEL: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../datasets/robots/hrp2c/hrp2c.model.json"
+);
+
+/// A small deterministic generator (xorshift) so the unit tests need no dev-dependency.
+struct Noise(u64);
+
+impl Noise {
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
+    }
+}
+
+/// The home pose with every hinge moved by up to ±`spread` rad (kept inside its limits) and
+/// the pelvis shifted and turned a little.
+fn perturbed_home(model: &Model, noise: &mut Noise, spread: f64) -> DVector<f64> {
+    let mut q = model.keyframe("home").unwrap().clone();
+    for joint in &model.joints {
+        let a = joint.qpos_adr;
+        if joint.kind == JointKind::Free {
+            for k in 0..3 {
+                q[a + k] += noise.uniform(-0.05, 0.05);
+            }
+            let turn = UnitQuaternion::from_euler_angles(
+                noise.uniform(-0.1, 0.1),
+                noise.uniform(-0.1, 0.1),
+                noise.uniform(-0.5, 0.5),
+            );
+            q.rows_mut(a + 3, 4)
+                .copy_from_slice(&[turn.w, turn.i, turn.j, turn.k]);
+        } else {
+            let [lo, hi] = joint.range.unwrap();
+            q[a] = (q[a] + noise.uniform(-spread, spread)).clamp(lo, hi);
+        }
+    }
+    q
+}
+
+fn site(model: &Model, name: &str) -> Frame {
+    Frame::Site(model.site_id(name).unwrap())
+}
+
+fn feet_and_com(model: &Model, data: &Data, offset: &mut impl FnMut() -> f64) -> Level {
+    let mut tasks: Vec<Box<dyn Task>> = Vec::new();
+    for foot in ["left_foot", "right_foot"] {
+        let frame = site(model, foot);
+        let pose = data.frame_pose(frame);
+        let target = Isometry3::from_parts(
+            Translation3::from(
+                pose.translation.vector + Vector3::new(offset(), offset(), offset()),
+            ),
+            UnitQuaternion::from_scaled_axis(Vector3::new(offset(), offset(), offset()))
+                * pose.rotation,
+        );
+        tasks.push(Box::new(FramePoseTask::new(model, foot, frame, target)));
+    }
+    let target = com(model, data) + Vector3::new(offset(), offset(), offset());
+    tasks.push(Box::new(ComTask::new(model, target, false)));
+    Level::new(tasks, 10.0, 1e-3)
+}
+
+fn gaze_level(model: &Model, data: &Data) -> Level {
+    let frame = Frame::Camera(model.camera_id("head_camera").unwrap());
+    let pose = data.frame_pose(frame);
+    let target = Isometry3::from_parts(
+        Translation3::from(pose.translation.vector + Vector3::new(0.02, 0.03, -0.02)),
+        UnitQuaternion::from_euler_angles(0.0, 0.1, 0.2) * pose.rotation,
+    );
+    Level::new(
+        vec![Box::new(FramePoseTask::new(model, "gaze", frame, target))],
+        5.0,
+        1e-2,
+    )
+}
+
+fn posture_level(model: &Model) -> Level {
+    let home = model.keyframe("home").unwrap().clone();
+    Level::new(vec![Box::new(PostureTask::new(model, home))], 1.0, 1e-2)
+}
+
+#[test]
+fn lower_levels_never_change_the_velocity_of_higher_ones() {
+    let model = Model::from_json_file(MODEL).unwrap();
+    let mut data = Data::new(&model);
+    let mut noise = Noise(0x5eed);
+    let (mut worst, mut smallest_change) = (0.0_f64, f64::INFINITY);
+    for _ in 0..20 {
+        let q = perturbed_home(&model, &mut noise, 0.3);
+        forward_kinematics(&model, &mut data, q.as_slice()).unwrap();
+        let offsets: Vec<f64> = (0..15).map(|_| noise.uniform(-0.02, 0.02)).collect();
+        let top = || {
+            let mut next = offsets.iter().copied();
+            feet_and_com(&model, &data, &mut || next.next().unwrap())
+        };
+        let mut alone = Stack::new(&model, vec![top()]).unwrap();
+        let mut full = Stack::new(
+            &model,
+            vec![top(), gaze_level(&model, &data), posture_level(&model)],
+        )
+        .unwrap();
+        let (mut qdot_alone, mut qdot_full) = (DVector::zeros(model.nv), DVector::zeros(model.nv));
+        alone.solve(&model, &data, &mut qdot_alone).unwrap();
+        full.solve(&model, &data, &mut qdot_full).unwrap();
+        let j1 = alone.jacobian(0);
+        worst = worst.max((j1 * &qdot_full - j1 * &qdot_alone).amax());
+        smallest_change = smallest_change.min((&qdot_full - &qdot_alone).amax());
+    }
+    println!("largest change of J1 q̇ when levels 2 and 3 are added: {worst:e}");
+    assert!(
+        worst < 1e-10,
+        "J1 q̇ changed by {worst:e} when levels 2 and 3 were added"
+    );
+    assert!(
+        smallest_change > 1e-3,
+        "levels 2 and 3 did not act ({smallest_change:e})"
+    );
+}
+
+#[test]
+fn an_undamped_top_level_is_achieved_exactly() {
+    let model = Model::from_json_file(MODEL).unwrap();
+    let mut data = Data::new(&model);
+    let mut noise = Noise(7);
+    let q = perturbed_home(&model, &mut noise, 0.3);
+    forward_kinematics(&model, &mut data, q.as_slice()).unwrap();
+    let mut level = feet_and_com(&model, &data, &mut || noise.uniform(-0.02, 0.02));
+    level.damping = 0.0;
+    let gain = level.gain;
+    let mut stack = Stack::new(&model, vec![level, posture_level(&model)]).unwrap();
+    let mut qdot = DVector::zeros(model.nv);
+    stack.solve(&model, &data, &mut qdot).unwrap();
+    let achieved = stack.jacobian(0) * &qdot;
+    let wanted = stack.error(0) * -gain;
+    assert!((achieved - wanted).amax() < 1e-9);
+}
+
+#[test]
+fn feet_and_com_converge_from_random_offsets_while_the_gaze_improves() {
+    let model = Model::from_json_file(MODEL).unwrap();
+    let mut data = Data::new(&model);
+    let mut noise = Noise(11);
+    let dt = 0.005;
+    for trial in 0..3 {
+        let mut q = perturbed_home(&model, &mut noise, 0.2);
+        forward_kinematics(&model, &mut data, q.as_slice()).unwrap();
+        let top = feet_and_com(&model, &data, &mut || noise.uniform(-0.02, 0.02));
+        let gaze = gaze_level(&model, &data);
+        let mut stack = Stack::new(&model, vec![top, gaze, posture_level(&model)]).unwrap();
+        let mut qdot = DVector::zeros(model.nv);
+        let mut next = q.clone();
+        stack.solve(&model, &data, &mut qdot).unwrap();
+        let gaze_start = stack.error(1).amax();
+        for _ in 0..400 {
+            forward_kinematics(&model, &mut data, q.as_slice()).unwrap();
+            stack.solve(&model, &data, &mut qdot).unwrap();
+            integrate(
+                &model,
+                q.as_slice(),
+                qdot.as_slice(),
+                dt,
+                next.as_mut_slice(),
+            )
+            .unwrap();
+            std::mem::swap(&mut q, &mut next);
+        }
+        forward_kinematics(&model, &mut data, q.as_slice()).unwrap();
+        stack.solve(&model, &data, &mut qdot).unwrap();
+        let top_error = stack.error(0).amax();
+        let gaze_error = stack.error(1).amax();
+        println!(
+            "trial {trial}: after 2 s, feet/CoM error {top_error:e}, gaze error {gaze_error:e}"
+        );
+        assert!(
+            top_error < 1e-6,
+            "trial {trial}: feet/CoM error {top_error:e} after 2 s"
+        );
+        // The gaze level is only as achievable as level 0 lets it be: it must improve a lot,
+        // not necessarily vanish.
+        assert!(
+            gaze_error < 0.02 * gaze_start,
+            "trial {trial}: gaze error {gaze_error:e} after 2 s (from {gaze_start:e})"
+        );
+    }
+}
+
+#[test]
+fn task_targets_can_be_moved_through_the_stack() {
+    let model = Model::from_json_file(MODEL).unwrap();
+    let data = Data::new(&model);
+    let mut stack = Stack::new(&model, vec![gaze_level(&model, &data)]).unwrap();
+    assert!(stack.task_mut::<ComTask>(0, 0).is_none());
+    let gaze = stack.task_mut::<FramePoseTask>(0, 0).unwrap();
+    gaze.target = Isometry3::identity();
+    assert!(stack.task_mut::<FramePoseTask>(1, 0).is_none());
+}
+
+#[test]
+fn empty_levels_and_bad_gains_are_rejected() {
+    let model = Model::from_json_file(MODEL).unwrap();
+    let err = Stack::new(&model, vec![Level::new(Vec::new(), 1.0, 0.0)])
+        .err()
+        .unwrap();
+    assert_eq!(err.to_string(), "level 0: has no task rows");
+    let bad = Level::new(
+        vec![Box::new(ComTask::new(&model, Vector3::zeros(), true))],
+        f64::NAN,
+        0.0,
+    );
+    let err = Stack::new(&model, vec![posture_level(&model), bad])
+        .err()
+        .unwrap();
+    assert!(matches!(err, SotError::Level { level: 1, .. }), "{err}");
+}
