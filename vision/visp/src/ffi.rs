@@ -105,6 +105,7 @@ pub(crate) mod bridge {
 }
 
 // SAFETY: a `Tracker` owns all its state (the ViSP tracker, its camera and image buffer) and
-// touches no thread-local or global state besides std::cout and std::cerr, which every call
-// redirects and restores under a process-wide mutex; it can move between threads (but is not `Sync`).
+// touches no thread-local or global state besides the std::cout/std::cerr redirection, which
+// the shim counts and restores under a process-wide mutex; it can move between threads (but is
+// not `Sync`: `&Tracker` methods read the ViSP tracker, `Pin<&mut Tracker>` ones modify it).
 unsafe impl Send for bridge::Tracker {}

@@ -34,29 +34,43 @@ protected:
   std::streamsize xsputn(const char *, std::streamsize n) override { return n; }
 };
 
-std::mutex &stream_mutex() {
-  static std::mutex mutex;
-  return mutex;
-}
-
-// Sends std::cout and std::cerr to a NullBuffer for its lifetime: ViSP prints progress to
-// std::cout and, for failures it also reports by exception, messages to std::cerr. The mutex
-// keeps concurrent calls from restoring each other's buffers.
+// Sends std::cout and std::cerr to a NullBuffer while at least one QuietStreams lives: ViSP
+// prints progress to std::cout and, for failures it also reports by exception, messages to
+// std::cerr. Calls on several threads share one redirection (counted under a mutex), so they
+// do not serialise each other; the NullBuffer keeps no state, so concurrent writes are harmless.
 class QuietStreams {
 public:
-  QuietStreams() : lock_(stream_mutex()), saved_out_(std::cout.rdbuf(&sink_)), saved_err_(std::cerr.rdbuf(&sink_)) {}
+  QuietStreams() {
+    std::lock_guard<std::mutex> lock(shared().mutex);
+    Shared &s = shared();
+    if (s.depth++ == 0) {
+      s.saved_out = std::cout.rdbuf(&s.sink);
+      s.saved_err = std::cerr.rdbuf(&s.sink);
+    }
+  }
   ~QuietStreams() {
-    std::cout.rdbuf(saved_out_);
-    std::cerr.rdbuf(saved_err_);
+    std::lock_guard<std::mutex> lock(shared().mutex);
+    Shared &s = shared();
+    if (--s.depth == 0) {
+      std::cout.rdbuf(s.saved_out);
+      std::cerr.rdbuf(s.saved_err);
+    }
   }
   QuietStreams(const QuietStreams &) = delete;
   QuietStreams &operator=(const QuietStreams &) = delete;
 
 private:
-  std::lock_guard<std::mutex> lock_;
-  NullBuffer sink_;
-  std::streambuf *saved_out_;
-  std::streambuf *saved_err_;
+  struct Shared {
+    std::mutex mutex;
+    NullBuffer sink;
+    int depth = 0;
+    std::streambuf *saved_out = nullptr;
+    std::streambuf *saved_err = nullptr;
+  };
+  static Shared &shared() {
+    static Shared s;
+    return s;
+  }
 };
 
 vpHomogeneousMatrix to_visp(const Matrix4 &m) {

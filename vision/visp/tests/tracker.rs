@@ -360,3 +360,16 @@ fn a_frame_with_row_padding_is_tracked_like_the_packed_frame() {
 fn debians_visp_has_the_klt_tracker() {
     assert!(vigil_visp::klt_available());
 }
+
+#[test]
+fn trackers_on_two_threads_give_the_results_of_one_thread() {
+    let frames = cube_frames(20);
+    let alone = track_cube(Features::EdgesAndKlt, &frames);
+    let (a, b) = std::thread::scope(|s| {
+        let a = s.spawn(|| track_cube(Features::EdgesAndKlt, &frames));
+        let b = s.spawn(|| track_cube(Features::EdgesAndKlt, &frames));
+        (a.join().unwrap(), b.join().unwrap())
+    });
+    assert_eq!(a, alone);
+    assert_eq!(b, alone);
+}
