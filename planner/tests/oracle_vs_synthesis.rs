@@ -191,3 +191,59 @@ fn synthesis_matches_the_oracle_near_region_boundaries() {
     }
     compare_goals((-30.0, 30.0), 1.0, &goals);
 }
+
+/// World-frame queries (random landmark, distances, directions and headings inside the FOV,
+/// symmetric and asymmetric FOVs, Q): the synthesis's cost equals the direct optimiser's
+/// unit-frame cost of the rotated and scaled goal times the start's distance to the landmark
+/// (1e-9 relative), headings playing no part since rotations in place are free. This checks
+/// the synthesis's normalisation (rotation, scale, mirror) against an oracle that has none.
+#[test]
+fn world_queries_cost_the_unit_frame_optimum_times_the_scale() {
+    let mut rng = ChaCha8Rng::seed_from_u64(99);
+    let mut failures = Vec::new();
+    let mut compared = 0;
+    for _ in 0..150 {
+        let landmark = [rng.random_range(-5.0..5.0), rng.random_range(-5.0..5.0)];
+        let a: f64 = rng.random_range(10.0f64..70.0).to_radians();
+        let b: f64 = rng.random_range(10.0f64..70.0).to_radians();
+        let fov = if rng.random_bool(0.5) {
+            Fov::symmetric(a)
+        } else {
+            Fov::new(-a, b).unwrap()
+        };
+        let q = [1.0, 2.3, 5.0][rng.random_range(0..3)];
+        let scale = rng.random_range(0.3..4.0);
+        let goal_distance = scale * rng.random_range(0.2f64.ln()..3.0f64.ln()).exp();
+        let mut pose = |distance: f64| {
+            let around: f64 = rng.random_range(-PI..PI);
+            let phi = rng.random_range(fov.min..fov.max);
+            let (x, y) = (
+                landmark[0] + distance * around.cos(),
+                landmark[1] + distance * around.sin(),
+            );
+            Pose::new(x, y, (landmark[1] - y).atan2(landmark[0] - x) - phi)
+        };
+        let start = pose(scale);
+        let goal = pose(goal_distance);
+        let path = shortest(&Query::new(start, goal, landmark, fov, q)).unwrap();
+        if path.optimality() != Optimality::Optimal {
+            continue;
+        }
+        compared += 1;
+        let psi = (start.y - landmark[1]).atan2(start.x - landmark[0]);
+        let (dx, dy) = (goal.x - landmark[0], goal.y - landmark[1]);
+        let (c, s) = (psi.cos() / scale, psi.sin() / scale);
+        let unit_goal = [c * dx + s * dy, c * dy - s * dx];
+        let expected = scale * direct(fov.min, fov.max, q, unit_goal).cost;
+        let relative = (path.cost() - expected).abs() / expected;
+        if relative > 1e-9 {
+            failures.push(format!(
+                "{start:?} -> {goal:?}, landmark {landmark:?}, {fov:?}, q {q}: synthesis {} {} vs direct {expected} ({relative:.1e})",
+                path.word(),
+                path.cost()
+            ));
+        }
+    }
+    assert!(compared >= 100, "only {compared} optimal queries");
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
