@@ -17,7 +17,15 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use vigil_visp::{Features, GrayImage, MbtTracker, read_pose_file};
 
 const FRAMES: usize = 218;
-const ALTERNATE_PASSES: usize = 15;
+/// Alternating passes per side under `cargo bench`; one under `cargo test --benches`, which
+/// runs each criterion benchmark once as a smoke test.
+fn alternate_passes() -> usize {
+    if std::env::args().any(|a| a == "--bench") {
+        15
+    } else {
+        1
+    }
+}
 
 fn mbt() -> PathBuf {
     PathBuf::from("/usr/share/visp-images-data/ViSP-images/mbt")
@@ -160,7 +168,8 @@ fn bench(c: &mut Criterion) {
             bridge / cpp
         );
         let (mut bridge_ms, mut cpp_ms) = (Vec::new(), Vec::new());
-        for _ in 0..ALTERNATE_PASSES {
+        let passes = alternate_passes();
+        for _ in 0..passes {
             let (t, bridge_error) = bridge_pass(&frames, &init, features);
             bridge_ms.push(t.as_secs_f64() * 1e3 / FRAMES as f64);
             let (t, cpp_error) = run_cpp_loop(&program, features == Features::EdgesAndKlt, 1);
@@ -173,7 +182,7 @@ fn bench(c: &mut Criterion) {
         }
         let ((bridge, bridge_min), (cpp, cpp_min)) = (median_min(bridge_ms), median_min(cpp_ms));
         println!(
-            "{label}, alternating, {ALTERNATE_PASSES} passes each: bridge median {bridge:.3} \
+            "{label}, alternating, {passes} passes each: bridge median {bridge:.3} \
              (min {bridge_min:.3}) ms/frame, C++ loop median {cpp:.3} (min {cpp_min:.3}) ms/frame, \
              ratio of medians {:.3}, of minima {:.3}",
             bridge / cpp,
