@@ -251,3 +251,25 @@ fn world_coordinates_far_from_the_origin_work() {
         panic!("{}", error_of(&query));
     }
 }
+
+#[test]
+fn rounding_residuals_never_become_motions() {
+    // Regression (found by the oracle helper's proptest): the last chatter spiral of this
+    // ε-optimal path ends 4e-16 m from the goal; that residual used to become a backward line
+    // of random direction, reached by a rotation that swept the landmark out of view.
+    let mut query = Query::new(
+        Pose::new(-2.781920987100853, -2.42485664666825, 0.8289369952117132),
+        Pose::new(1.1916608021352397, 0.0, 3.2536011239438922),
+        [0.0, 0.0],
+        Fov::new(-0.112008470354099, 0.08726646259971647).unwrap(),
+        1.0,
+    );
+    query.r_min = Some(0.023833216042704795);
+    let path = shortest(&query).unwrap();
+    assert!(
+        path.segments()
+            .iter()
+            .all(|s| s.kind == vigil_planner::synthesis::Kind::Rotate || s.length > 1e-9)
+    );
+    assert_feasible(&path, &query, 1e-3);
+}

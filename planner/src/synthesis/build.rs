@@ -11,7 +11,7 @@ use std::f64::consts::PI;
 /// Heading mismatches below this (radians) are rounding at tangent junctions, not turns.
 const TURN_EPS: f64 = 1e-9;
 /// Pieces shorter than this, relative to their radius, are dropped.
-const LENGTH_EPS: f64 = 1e-12;
+const LENGTH_EPS: f64 = 1e-11;
 
 /// A normalised piece: what it is, how it is driven, where it ends.
 #[derive(Clone, Copy, Debug)]
@@ -163,13 +163,21 @@ impl Builder {
                 if self.at.distance(piece.to) <= LENGTH_EPS * scale_r {
                     return;
                 }
-                let to = self.world(piece.to);
-                let (dx, dy) = (to[0] - self.pose.x, to[1] - self.pose.y);
-                let h = match piece.direction {
-                    Direction::Backward => (-dy).atan2(-dx),
-                    _ => dy.atan2(dx),
+                // The chord's direction from the normalised coordinates (of order 1), not
+                // from world coordinates that may be far from the origin.
+                let (a, b) = (self.at, piece.to);
+                let dx = b.r * b.psi.cos() - a.r * a.psi.cos();
+                let dy = b.r * b.psi.sin() - a.r * a.psi.sin();
+                let along = if self.frame.mirror {
+                    -dy.atan2(dx)
+                } else {
+                    dy.atan2(dx)
                 };
-                (dx.hypot(dy), h, h)
+                let h = match piece.direction {
+                    Direction::Backward => wrap(self.frame.psi0 + along + PI),
+                    _ => wrap(self.frame.psi0 + along),
+                };
+                (self.frame.scale * self.at.distance(piece.to), h, h)
             }
         };
         self.turn_to(heading);

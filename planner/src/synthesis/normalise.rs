@@ -18,11 +18,11 @@ impl Polar {
     /// The normalised start, (1, 0).
     pub const START: Polar = Polar { r: 1.0, psi: 0.0 };
 
-    /// Euclidean distance between two normalised positions.
+    /// Euclidean distance between two normalised positions, accurate for nearby points:
+    /// d² = (r₁ − r₂)² + 4 r₁ r₂ sin²(Δψ/2) (the law of cosines cancels catastrophically).
     pub fn distance(self, other: Polar) -> f64 {
-        let d2 = self.r * self.r + other.r * other.r
-            - 2.0 * self.r * other.r * (self.psi - other.psi).cos();
-        d2.max(0.0).sqrt()
+        let half = (0.5 * (self.psi - other.psi)).sin();
+        ((self.r - other.r).powi(2) + 4.0 * self.r * other.r * half * half).sqrt()
     }
 }
 
