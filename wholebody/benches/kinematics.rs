@@ -1,12 +1,14 @@
-//! Kinematics per control step on the HRP-2-class model: forward kinematics alone, and forward
+//! Kinematics per control step on the HRP-2-class model: forward kinematics alone, forward
 //! kinematics + every site Jacobian + the CoM Jacobian (the unit of work the stack of tasks needs
-//! each step). MuJoCo's own calls for the same work are timed by `bench/kinematics_vs_mujoco.py`;
+//! each step), and one stack-of-tasks step (forward kinematics + a three-level solve: feet and
+//! CoM, a 6-D head-camera pose, posture). MuJoCo's own calls for the same work are timed by `bench/kinematics_vs_mujoco.py`;
 //! bench/README.md ("Kinematics") has both and their ratio.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{Matrix3xX, Matrix6xX};
 use std::hint::black_box;
-use vigil_wholebody::kinematics::{com_jacobian, forward_kinematics, frame_jacobian};
+use vigil_wholebody::kinematics::{com, com_jacobian, forward_kinematics, frame_jacobian};
+use vigil_wholebody::sot::{ComTask, FramePoseTask, Level, PostureTask, Stack, Task};
 use vigil_wholebody::{Data, Frame, Model};
 
 const MODEL: &str = concat!(
@@ -35,7 +37,48 @@ fn kinematics(c: &mut Criterion) {
             black_box(&jac_com);
         })
     });
+    group.bench_function(
+        "sot step: fk + solve (feet+com 15, camera 6, posture 30)",
+        |b| {
+            let mut stack = three_levels(&model, &mut data);
+            let mut qdot = nalgebra::DVector::zeros(model.nv);
+            b.iter(|| {
+                forward_kinematics(&model, &mut data, black_box(q.as_slice())).unwrap();
+                stack.solve(&model, &data, &mut qdot).unwrap();
+                black_box(&qdot);
+            })
+        },
+    );
     group.finish();
+}
+
+/// Feet and CoM (level 0), the head camera pose (level 1), the home posture (level 2), with
+/// targets a few centimetres from the home pose.
+fn three_levels(model: &Model, data: &mut Data) -> Stack {
+    let home = model.keyframe("home").unwrap().clone();
+    forward_kinematics(model, data, home.as_slice()).unwrap();
+    let shift = nalgebra::Translation3::new(0.01, -0.01, 0.02);
+    let mut top: Vec<Box<dyn Task>> = Vec::new();
+    for foot in ["left_foot", "right_foot"] {
+        let frame = Frame::Site(model.site_id(foot).unwrap());
+        top.push(Box::new(FramePoseTask::new(
+            model,
+            foot,
+            frame,
+            shift * data.frame_pose(frame),
+        )));
+    }
+    let target = com(model, data) + nalgebra::Vector3::new(0.02, 0.0, -0.01);
+    top.push(Box::new(ComTask::new(model, target, false)));
+    let camera = Frame::Camera(model.camera_id("head_camera").unwrap());
+    let gaze = FramePoseTask::new(model, "gaze", camera, shift * data.frame_pose(camera));
+    let posture = PostureTask::new(model, home);
+    let levels = vec![
+        Level::new(top, 10.0, 1e-3),
+        Level::new(vec![Box::new(gaze)], 5.0, 1e-2),
+        Level::new(vec![Box::new(posture)], 1.0, 1e-2),
+    ];
+    Stack::new(model, levels).unwrap()
 }
 
 criterion_group!(benches, kinematics);
