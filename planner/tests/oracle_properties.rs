@@ -125,14 +125,13 @@ fn samples_of_a_w8_path_turn_at_most_max_dtheta() {
     );
 }
 
-/// Finding of the proptest below (open): an ε-optimal path whose goal heading puts the landmark
+/// Regression of a finding of the proptest below (fixed in the synthesis since): an ε-optimal path whose goal heading puts the landmark
 /// exactly on a FOV bound ends with "R L R": a rotation by 3.03 rad to the heading of a
 /// backward line of length 4e-16 m (a rounding residual between the last spiral's end and the
-/// goal, whose direction is noise), that line, and a rotation back. The first rotation sweeps
-/// the bearing from φ− = −6.4° through −180°: the landmark leaves the field of view. Seen in 13
+/// goal, whose direction is noise), that line, and a rotation back. The first rotation swept
+/// the bearing from φ− = −6.4° through −180°: the landmark left the field of view. Seen in 13
 /// of 20 000 random queries (goal bearing on a bound, sensor r_min set), always in this form.
 #[test]
-#[ignore = "open finding in synthesis (docs/oracle.md, finding 2): run with --ignored"]
 fn an_epsilon_optimal_path_keeps_the_landmark_in_view_at_the_goal() {
     let mut query = Query::new(
         Pose::new(-2.781920987100853, -2.42485664666825, 0.8289369952117132),
