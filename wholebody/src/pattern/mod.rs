@@ -41,7 +41,7 @@ pub use footstep::{
 };
 pub use generator::{Pattern, PatternGenerator, PatternParams, Support};
 pub use preview::{AxisTrajectory, PreviewController, PreviewParams};
-pub use riccati::{DareSolution, dare_residual, solve_dare};
+pub use riccati::{DareSolution, dare_residual, solve_dare, spectral_radius};
 pub use smoothstep::smoothstep;
 pub use stepping::walk_footsteps;
 pub use support_polygon::{signed_distance, support_polygon};

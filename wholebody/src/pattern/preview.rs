@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use super::cart_table::CartTable;
 use super::error::PatternError;
-use super::riccati::{DareSolution, solve_dare};
+use super::riccati::{DareSolution, solve_dare, spectral_radius};
 
 /// Parameters of the cart-table preview controller.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -121,11 +121,7 @@ impl PreviewController {
         let s = params.r + (b.transpose() * p * b)[0];
         let k = b.transpose() * p * a / s;
         let closed_loop = a - b * k;
-        let spectral_radius = closed_loop
-            .complex_eigenvalues()
-            .iter()
-            .map(|z| z.norm())
-            .fold(0.0, f64::max);
+        let spectral_radius = spectral_radius(&closed_loop);
         if spectral_radius >= 1.0 {
             return Err(PatternError::Riccati {
                 reason: "closed loop is not stable",
@@ -175,7 +171,7 @@ impl PreviewController {
         &self.riccati
     }
 
-    /// The integral gain Gi (1/m · m/s³ per metre of accumulated error).
+    /// The integral gain Gi, s⁻³ (m/s³ of jerk per metre of summed ZMP error).
     pub fn gain_integral(&self) -> f64 {
         self.gain_integral
     }

@@ -134,12 +134,7 @@ fn newton_step(
 ) -> Option<Matrix4<f64>> {
     let k = b.transpose() * p * a / (r + (b.transpose() * p * b)[0]);
     let closed = a - b * k;
-    let radius = closed
-        .complex_eigenvalues()
-        .iter()
-        .map(|z| z.norm())
-        .fold(0.0, f64::max);
-    if radius >= 1.0 {
+    if spectral_radius(&closed) >= 1.0 {
         return None;
     }
     let ct = closed.transpose();
@@ -150,4 +145,12 @@ fn newton_step(
         .solve(&SVector::<f64, 16>::from_column_slice(rhs.as_slice()))?;
     let x = Matrix4::from_column_slice(solution.as_slice());
     Some(0.5 * (x + x.transpose()))
+}
+
+/// The largest eigenvalue modulus of `m`.
+pub fn spectral_radius(m: &Matrix4<f64>) -> f64 {
+    m.complex_eigenvalues()
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max)
 }
