@@ -2,8 +2,9 @@
 //! lines L and rotations in place R, each driven forward or backward, with exact length,
 //! cost and sampling.
 //!
-//! Continuity rules: consecutive segments share their junction pose exactly (position and
-//! heading); a heading change without motion is always an explicit [`Kind::Rotate`] segment,
+//! Continuity rules: consecutive segments share their junction position exactly and their
+//! heading to within 1e-9 rad (rounding at tangent junctions, where lines meet spirals with
+//! the same heading); any other heading change is an explicit [`Kind::Rotate`] segment,
 //! and the bearing φ stays inside the field of view during it (the rotation sweeps the FOV
 //! interval directly, never the long way round).
 

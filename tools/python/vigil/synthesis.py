@@ -7,6 +7,7 @@ counter-clockwise from the robot's heading; the field of view is φ− ≤ φ �
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -20,7 +21,7 @@ FovSpec = float | Sequence[float]
 
 def fov_bounds(fov: FovSpec) -> tuple[float, float]:
     """(φ−, φ+) in radians from a half-angle ``Φ`` (|φ| ≤ Φ) or a pair ``(φ−, φ+)``."""
-    if isinstance(fov, int | float):
+    if isinstance(fov, numbers.Real):
         return -float(fov), float(fov)
     values = [float(v) for v in fov]
     if len(values) == 1:
