@@ -8,6 +8,7 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::f64::consts::PI;
 use std::hint::black_box;
+use std::time::Instant;
 use vigil_planner::oracle::{LatticeParams, lattice_costs};
 use vigil_planner::synthesis::{Fov, Pose, Query, shortest};
 
@@ -70,5 +71,50 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench);
+/// Median of `runs` timings of `f`, seconds.
+fn median_seconds(runs: usize, mut f: impl FnMut()) -> f64 {
+    let mut times: Vec<f64> = (0..runs)
+        .map(|_| {
+            let t = Instant::now();
+            f();
+            t.elapsed().as_secs_f64()
+        })
+        .collect();
+    times.sort_by(f64::total_cmp);
+    times[runs / 2]
+}
+
+/// The ratio table of the same run: per-query medians of the synthesis (batches of 1024
+/// queries) and of the lattice oracle (one Dijkstra per query) for the same 16 queries.
+fn ratio(_: &mut Criterion) {
+    let fov = Fov::symmetric(30f64.to_radians());
+    let qs = queries(fov, 1.0, 16);
+    let synthesis = median_seconds(31, || {
+        for _ in 0..64 {
+            for q in &qs {
+                black_box(shortest(black_box(q)).unwrap().cost());
+            }
+        }
+    }) / (64.0 * qs.len() as f64);
+    let mut i = 0;
+    let lattice = median_seconds(5, || {
+        i = (i + 1) % qs.len();
+        let goal = [qs[i].goal.x, qs[i].goal.y];
+        black_box(lattice_costs(
+            fov.min,
+            fov.max,
+            1.0,
+            &[goal],
+            &LatticeParams::default(),
+        ));
+    });
+    println!(
+        "\nsynthesis vs lattice oracle (Φ = 30°, Q = 1, same queries): synthesis {:.3} µs, lattice {:.1} ms, ratio {:.3e}",
+        synthesis * 1e6,
+        lattice * 1e3,
+        lattice / synthesis
+    );
+}
+
+criterion_group!(benches, bench, ratio);
 criterion_main!(benches);
