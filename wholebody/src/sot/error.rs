@@ -22,8 +22,8 @@ pub enum SotError {
         /// Why it is rejected.
         reason: String,
     },
-    /// The singular value decomposition of a level's projected Jacobian did not converge.
-    #[error("level {level}: SVD of the projected Jacobian did not converge")]
+    /// The eigendecomposition of a level's `J̃J̃ᵀ` did not converge.
+    #[error("level {level}: eigendecomposition of J·Jᵀ did not converge")]
     Decomposition {
         /// Index of the level.
         level: usize,

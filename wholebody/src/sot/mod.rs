@@ -13,8 +13,11 @@
 //! The projector uses the exact (rank-truncated) pseudo-inverse, so that a lower level never
 //! changes the velocity of a higher one (`J₁ q̇` is the same with and without level 2), while the
 //! velocity itself uses the damped inverse (bounded near singularities). Both come from one
-//! thin SVD of `J̃ᵢᵀ = U Σ Vᵀ` (faer) per level: `J̃ᵢᵀ(J̃ᵢJ̃ᵢᵀ + k²I)⁻¹ = U diag(σ/(σ² + k²)) Vᵀ`
-//! and `J̃ᵢ⁺J̃ᵢ = U_r U_rᵀ` over the singular values above a relative 1e-9. [`Stack::solve`] does
+//! eigendecomposition `J̃ᵢJ̃ᵢᵀ = V Σ² Vᵀ` (faer's self-adjoint EVD of the small m×m Gram matrix)
+//! per level, i.e. the SVD `J̃ᵢᵀ = U Σ Vᵀ` with `U = J̃ᵢᵀ V Σ⁻¹`:
+//! `J̃ᵢᵀ(J̃ᵢJ̃ᵢᵀ + k²I)⁻¹ = U diag(σ/(σ² + k²)) Vᵀ` and `J̃ᵢ⁺J̃ᵢ = U_r U_rᵀ` over the singular
+//! values above a relative 1e-6. Each level's update is multiplied by `Pᵢ₋₁` once more, so that
+//! rounding in near-null directions cannot leak into higher levels. [`Stack::solve`] does
 //! not allocate: every buffer is sized when the stack is built.
 
 mod error;
