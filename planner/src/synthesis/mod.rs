@@ -60,7 +60,12 @@ const MAX_WINDINGS: usize = 64;
 /// The cheapest path of `query` (see the module documentation), or why there is none.
 pub fn shortest(query: &Query) -> Result<Path, SynthesisError> {
     let checked = validate(query)?;
-    let Checked { frame, g, r_min_n } = checked;
+    let Checked {
+        frame,
+        g,
+        r_min_n,
+        same_place,
+    } = checked;
     let (start, goal, fov, q) = (query.start, query.goal, query.fov, query.q);
     let segments_of = |plan: &Plan| -> Vec<Segment> {
         let frame = Frame {
@@ -74,7 +79,7 @@ pub fn shortest(query: &Query) -> Result<Path, SynthesisError> {
         }
         builder.finish()
     };
-    if g.r == 1.0 && g.psi == 0.0 {
+    if same_place {
         let plan = Plan {
             kind: PlanKind::Shape(Shape {
                 cost: 0.0,
@@ -203,6 +208,8 @@ struct Checked {
     g: Polar,
     /// Normalised minimum range.
     r_min_n: f64,
+    /// Start and goal positions coincide (only the heading may change).
+    same_place: bool,
 }
 
 fn validate(query: &Query) -> Result<Checked, SynthesisError> {
@@ -296,5 +303,6 @@ fn validate(query: &Query) -> Result<Checked, SynthesisError> {
         },
         g,
         r_min_n: r_min / rs,
+        same_place,
     })
 }
