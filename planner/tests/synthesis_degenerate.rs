@@ -273,3 +273,22 @@ fn rounding_residuals_never_become_motions() {
     );
     assert_feasible(&path, &query, 1e-3);
 }
+
+#[test]
+fn a_goal_next_to_the_landmark_samples_in_logarithmically_many_steps() {
+    // The spiral into r = 1e-6 turns by k ln(1e6) ≈ 8 rad over ~1.2 m: uniform steps small
+    // enough for the innermost turn rate would need ~10⁹ samples.
+    let query = Query {
+        r_min: Some(1e-7),
+        ..unit_query(fov30(), 1.0, 1e-6, 1.0)
+    };
+    let path = shortest(&query).unwrap();
+    assert!(
+        path.word().contains("S+") || path.word().contains("S-"),
+        "{}",
+        path.word()
+    );
+    let samples = path.sample(1e-2, deg(1.0));
+    assert!(samples.len() < 2_000, "{} samples", samples.len());
+    assert_feasible(&path, &query, 1e-3);
+}

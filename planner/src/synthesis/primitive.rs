@@ -101,19 +101,6 @@ impl Segment {
         wrap(self.end.theta - self.start.theta)
     }
 
-    /// Largest heading change per metre along the segment (its curvature bound): a spiral
-    /// about `landmark` turns at sin|φ| / r, fastest at its inner end; 0 for lines and
-    /// rotations.
-    pub fn max_curvature(&self, landmark: [f64; 2]) -> f64 {
-        match self.kind {
-            Kind::Spiral(_) => {
-                let r = |p: Pose| (p.x - landmark[0]).hypot(p.y - landmark[1]);
-                bearing(self.start, landmark).sin().abs() / r(self.start).min(r(self.end))
-            }
-            Kind::Line | Kind::Rotate => 0.0,
-        }
-    }
-
     /// The exact pose at fraction `u` ∈ [0, 1] of the segment: of its arc length for lines
     /// and spirals, of its heading change for rotations. `landmark` is the world position
     /// of the landmark the spiral winds about. `u = 1` returns `end` exactly.
