@@ -87,6 +87,12 @@ def max_errors(models):
         for c in range(m.ncam):
             mujoco.mj_jac(m, d, jacp, jacr, d.cam_xpos[c], m.cam_bodyid[c])
             record("camera Jacobian", ours.jac_camera(q, m.cam(c).name), np.vstack([jacp, jacr]))
+            optical = d.cam_xmat[c].reshape(3, 3) @ np.diag([1.0, -1.0, -1.0])
+            record(
+                "camera Jacobian",
+                ours.jac_camera_optical(q, m.cam(c).name),
+                np.vstack([optical.T @ jacp, optical.T @ jacr]),
+            )
         jac_com = np.zeros((3, m.nv))
         mujoco.mj_jacSubtreeCom(m, d, jac_com, root)
         record("CoM Jacobian", ours.jac_com(q), jac_com)

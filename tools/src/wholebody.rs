@@ -8,7 +8,9 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1};
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use vigil_wholebody::kinematics::{com, com_jacobian, forward_kinematics, frame_jacobian};
+use vigil_wholebody::kinematics::{
+    camera_jacobian, com, com_jacobian, forward_kinematics, frame_jacobian,
+};
 use vigil_wholebody::nalgebra::{Matrix3, Matrix3xX, Matrix6xX};
 use vigil_wholebody::{Data, Frame, Model, ModelError};
 
@@ -270,6 +272,21 @@ impl PyModel {
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let frame = Frame::Camera(self.model.camera_id(name).map_err(to_py)?);
         self.jacobian(py, q, frame)
+    }
+
+    /// 6×nv Jacobian of camera `name`'s OpenCV/ViSP optical frame at `q`, expressed in that
+    /// frame: the camera velocity screw (v, ω) of ViSP's interaction matrices.
+    fn jac_camera_optical<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: PyReadonlyArray1<'_, f64>,
+        name: &str,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let camera = self.model.camera_id(name).map_err(to_py)?;
+        self.forward(&q)?;
+        camera_jacobian(&self.model, &self.data, camera, &mut self.jac).map_err(to_py)?;
+        let jac = &self.jac;
+        Ok(Array2::from_shape_fn((6, self.model.nv), |(r, c)| jac[(r, c)]).into_pyarray(py))
     }
 
     /// The robot's centre of mass at `q` (root body subtree), world frame, m.

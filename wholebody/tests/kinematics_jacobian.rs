@@ -6,7 +6,7 @@ use nalgebra::{DVector, Matrix3xX, Matrix6xX, UnitQuaternion, Vector3};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use vigil_wholebody::kinematics::{
-    com, com_jacobian, forward_kinematics, frame_jacobian, integrate,
+    camera_jacobian, com, com_jacobian, forward_kinematics, frame_jacobian, integrate,
 };
 use vigil_wholebody::model::JointKind;
 use vigil_wholebody::{Data, Frame, Model};
@@ -156,4 +156,54 @@ fn free_joint_columns_are_world_linear_then_body_angular() {
         assert!((jac.fixed_view::<3, 1>(3, 3 + k) - rot.column(k)).amax() < 1e-15);
         assert!(jac.fixed_view::<3, 1>(0, 3 + k).amax() < 1e-15);
     }
+}
+
+#[test]
+fn camera_jacobian_is_the_optical_frame_velocity_screw() {
+    let model = model();
+    let camera = model.camera_id("head_camera").unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let mut data = Data::new(&model);
+    let mut jac = Matrix6xX::zeros(model.nv);
+    let h = 1e-6;
+    let mut worst = 0.0_f64;
+    for _ in 0..10 {
+        let q = random_q(&model, &mut rng);
+        forward_kinematics(&model, &mut data, q.as_slice()).unwrap();
+        camera_jacobian(&model, &data, camera, &mut jac).unwrap();
+        let pose = data.camera_optical_pose(camera);
+        for d in 0..model.nv {
+            // Finite differences of the optical frame, then expressed in it: v_c = Rᵀ ṗ, and
+            // ω_c from the relative rotation R(−h)ᵀ R(+h).
+            let mut v = DVector::zeros(model.nv);
+            v[d] = 1.0;
+            let mut poses = Vec::new();
+            for sign in [1.0, -1.0] {
+                let mut moved = q.clone();
+                integrate(
+                    &model,
+                    q.as_slice(),
+                    v.as_slice(),
+                    sign * h,
+                    moved.as_mut_slice(),
+                )
+                .unwrap();
+                let mut moved_data = Data::new(&model);
+                forward_kinematics(&model, &mut moved_data, moved.as_slice()).unwrap();
+                poses.push(moved_data.camera_optical_pose(camera));
+            }
+            let linear = pose.rotation.inverse()
+                * (poses[0].translation.vector - poses[1].translation.vector)
+                / (2.0 * h);
+            let angular =
+                (poses[1].rotation.inverse() * poses[0].rotation).scaled_axis() / (2.0 * h);
+            worst = worst
+                .max((jac.fixed_view::<3, 1>(0, d) - linear).amax())
+                .max((jac.fixed_view::<3, 1>(3, d) - angular).amax());
+        }
+    }
+    assert!(
+        worst < 1e-7,
+        "largest camera Jacobian/finite-difference gap {worst:e}"
+    );
 }

@@ -67,3 +67,29 @@ pub(crate) fn check_columns(model: &Model, got: usize) -> Result<(), ModelError>
     }
     Ok(())
 }
+
+/// Writes into `jac` (6×nv) the Jacobian of camera `camera`'s OpenCV/ViSP optical frame
+/// (x right, y down, z forward) expressed in that frame: rows 0–2 the linear velocity of the
+/// camera centre, rows 3–5 the angular velocity, both in optical-frame coordinates — the
+/// camera velocity screw `(v, ω)` of ViSP's interaction matrices, per unit of each velocity
+/// entry.
+pub fn camera_jacobian(
+    model: &Model,
+    data: &Data,
+    camera: usize,
+    jac: &mut Matrix6xX<f64>,
+) -> Result<(), ModelError> {
+    frame_jacobian(model, data, Frame::Camera(camera), jac)?;
+    let world_from_optical = data
+        .camera_optical_pose(camera)
+        .rotation
+        .to_rotation_matrix();
+    let optical_from_world = world_from_optical.matrix().transpose();
+    for mut column in jac.column_iter_mut() {
+        let linear = optical_from_world * column.fixed_rows::<3>(0);
+        let angular = optical_from_world * column.fixed_rows::<3>(3);
+        column.fixed_rows_mut::<3>(0).copy_from(&linear);
+        column.fixed_rows_mut::<3>(3).copy_from(&angular);
+    }
+    Ok(())
+}

@@ -5,6 +5,8 @@
 //! - [`forward_kinematics`]: world poses of bodies, sites and cameras, dof axes, centres of mass;
 //! - [`frame_jacobian`] / [`point_jacobian`]: 6×nv Jacobians, rows 0–2 the world-frame linear
 //!   velocity of a point, rows 3–5 the world-frame angular velocity of its body;
+//! - [`camera_jacobian`]: the head camera's velocity screw in its OpenCV/ViSP optical frame
+//!   (what image-based visual servoing multiplies by the interaction matrix);
 //! - [`com`] and [`com_jacobian`]: the robot's centre of mass (the root body's subtree) and its
 //!   3×nv Jacobian;
 //! - [`integrate`]: a configuration moved along a velocity (`mj_integratePos`).
@@ -20,4 +22,4 @@ mod jacobian;
 pub use com::{com, com_jacobian};
 pub use forward::forward_kinematics;
 pub use integrate::integrate;
-pub use jacobian::{frame_jacobian, point_jacobian};
+pub use jacobian::{camera_jacobian, frame_jacobian, point_jacobian};
