@@ -16,8 +16,8 @@ mod pattern;
 
 use std::path::{Path, PathBuf};
 
-use crate::{GrayImage, VisionError};
 use crate::camera::Camera;
+use crate::{GrayImage, VisionError};
 
 /// File extensions read as images (case-insensitive).
 pub const IMAGE_EXTENSIONS: [&str; 6] = ["png", "pgm", "ppm", "jpg", "jpeg", "pnm"];
