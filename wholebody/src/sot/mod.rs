@@ -19,6 +19,10 @@
 //! values above a relative 1e-6. Each level's update is multiplied by `Pᵢ₋₁` once more, so that
 //! rounding in near-null directions cannot leak into higher levels. [`Stack::solve`] does
 //! not allocate: every buffer is sized when the stack is built.
+//!
+//! Visual tasks (the servo crate's gaze task) implement [`Task`] with the Jacobian
+//! `L_s · J_c`, where `J_c` is the camera velocity screw in its optical frame from
+//! [`camera_jacobian`](crate::kinematics::camera_jacobian).
 
 mod error;
 mod stack;
@@ -30,4 +34,4 @@ mod tests;
 pub use error::SotError;
 pub use stack::{Level, Stack};
 pub use task::Task;
-pub use tasks::{ComTask, FramePoseTask, PostureTask};
+pub use tasks::{ComTask, FramePoseTask, JointLimitTask, PostureTask};

@@ -1,5 +1,5 @@
 //! Built-in tasks: a 6-D frame pose (feet, hands, head), the centre of mass (3-D or its
-//! ground projection) and a posture.
+//! ground projection), a posture, and joint-limit avoidance.
 
 use super::{SotError, Task};
 use crate::kinematics::{com, com_jacobian, frame_jacobian};
@@ -176,6 +176,88 @@ impl Task for PostureTask {
         jac.fill(0.0);
         for (row, &(_, d)) in self.joints.iter().enumerate() {
             jac[(row, d)] = 1.0;
+        }
+        Ok(())
+    }
+}
+
+/// Keeps every limited hinge and slide joint inside its range, as an equality task that is
+/// active only near the limits: for a joint with range `[lo, hi]` and buffer `margin`, the
+/// row's error is `q − (hi − margin)` above `hi − margin`, `q − (lo + margin)` below
+/// `lo + margin`, and the row (error and Jacobian) is zero in between. Put at the top of the
+/// stack, it pushes joints back out of the buffer zone at the level's rate, and lower levels
+/// can only move them inside it.
+///
+/// Why this and not ViSP's gradient projection (`vpServo::secondaryTaskJointLimitAvoidance`,
+/// a gradient applied in the null space of the main task): there the limits have the lowest
+/// priority, so a main task that drives a joint into its limit wins; here the limits can rank
+/// above the feet and CoM, at the price of a velocity that switches on when a joint enters the
+/// buffer (no smooth activation).
+pub struct JointLimitTask {
+    margin: f64,
+    joints: Vec<(usize, usize, [f64; 2])>,
+}
+
+impl JointLimitTask {
+    /// Joint-limit avoidance for every limited non-free joint of `model`, with a buffer of
+    /// `margin` (rad or m) inside each limit (clamped to half the range).
+    pub fn new(model: &Model, margin: f64) -> Self {
+        let joints = model
+            .joints
+            .iter()
+            .filter(|j| j.kind != JointKind::Free)
+            .filter_map(|j| j.range.map(|range| (j.qpos_adr, j.dof_adr, range)))
+            .collect();
+        JointLimitTask { margin, joints }
+    }
+
+    /// The signed distance into the buffer zone of joint row `row` at configuration `q`
+    /// (0 when outside the buffers).
+    fn excess(&self, q: &[f64], row: usize) -> f64 {
+        let (a, _, [lo, hi]) = self.joints[row];
+        let margin = self.margin.min(0.5 * (hi - lo));
+        if q[a] > hi - margin {
+            q[a] - (hi - margin)
+        } else if q[a] < lo + margin {
+            q[a] - (lo + margin)
+        } else {
+            0.0
+        }
+    }
+}
+
+impl Task for JointLimitTask {
+    fn name(&self) -> &str {
+        "joint limits"
+    }
+
+    fn dim(&self) -> usize {
+        self.joints.len()
+    }
+
+    fn error(
+        &mut self,
+        _: &Model,
+        data: &Data,
+        mut e: DVectorViewMut<'_, f64>,
+    ) -> Result<(), SotError> {
+        for row in 0..self.joints.len() {
+            e[row] = self.excess(data.configuration(), row);
+        }
+        Ok(())
+    }
+
+    fn jacobian(
+        &mut self,
+        _: &Model,
+        data: &Data,
+        mut jac: DMatrixViewMut<'_, f64>,
+    ) -> Result<(), SotError> {
+        jac.fill(0.0);
+        for row in 0..self.joints.len() {
+            if self.excess(data.configuration(), row) != 0.0 {
+                jac[(row, self.joints[row].1)] = 1.0;
+            }
         }
         Ok(())
     }

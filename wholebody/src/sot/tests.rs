@@ -1,6 +1,6 @@
 //! The stack of tasks as a specification: strict priority, convergence, bad levels.
 
-use super::{ComTask, FramePoseTask, Level, PostureTask, SotError, Stack, Task};
+use super::{ComTask, FramePoseTask, JointLimitTask, Level, PostureTask, SotError, Stack, Task};
 use crate::kinematics::{com, forward_kinematics, integrate};
 use crate::model::{Data, Frame, JointKind, Model};
 use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion, Vector3};
@@ -221,4 +221,57 @@ fn empty_levels_and_bad_gains_are_rejected() {
         .err()
         .unwrap();
     assert!(matches!(err, SotError::Level { level: 1, .. }), "{err}");
+}
+
+#[test]
+fn joint_limits_above_a_posture_beyond_them_keep_every_joint_in_range() {
+    let model = Model::from_json_file(MODEL).unwrap();
+    let mut data = Data::new(&model);
+    let mut q = model.keyframe("home").unwrap().clone();
+    // A posture 0.3 rad beyond every upper limit.
+    let mut beyond = q.clone();
+    for joint in model.joints.iter().filter(|j| j.kind != JointKind::Free) {
+        beyond[joint.qpos_adr] = joint.range.unwrap()[1] + 0.3;
+    }
+    let margin = 0.05;
+    let limits = Level::new(
+        vec![Box::new(JointLimitTask::new(&model, margin))],
+        20.0,
+        0.0,
+    );
+    let posture = Level::new(vec![Box::new(PostureTask::new(&model, beyond))], 2.0, 1e-2);
+    let mut stack = Stack::new(&model, vec![limits, posture]).unwrap();
+    let (mut qdot, mut next) = (DVector::zeros(model.nv), q.clone());
+    let mut worst = f64::NEG_INFINITY;
+    for _ in 0..600 {
+        forward_kinematics(&model, &mut data, q.as_slice()).unwrap();
+        stack.solve(&model, &data, &mut qdot).unwrap();
+        integrate(
+            &model,
+            q.as_slice(),
+            qdot.as_slice(),
+            0.005,
+            next.as_mut_slice(),
+        )
+        .unwrap();
+        std::mem::swap(&mut q, &mut next);
+        for joint in model.joints.iter().filter(|j| j.kind != JointKind::Free) {
+            worst = worst.max(q[joint.qpos_adr] - joint.range.unwrap()[1]);
+        }
+    }
+    println!("joint limits vs a posture 0.3 rad beyond: worst q − upper limit {worst:e} rad");
+    assert!(
+        worst < 0.0,
+        "a joint exceeded its upper limit by {worst:e} rad"
+    );
+    // The posture pulled every joint into the buffer zone, where the limits hold it.
+    for joint in model.joints.iter().filter(|j| j.kind != JointKind::Free) {
+        let [lo, hi] = joint.range.unwrap();
+        let depth = q[joint.qpos_adr] - (hi - margin.min(0.5 * (hi - lo)));
+        assert!(
+            depth > 0.0 && depth < 0.01,
+            "{}: {depth:e} into the buffer",
+            joint.name
+        );
+    }
 }
