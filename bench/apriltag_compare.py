@@ -13,8 +13,8 @@ Frames: ViSP's AprilTag benchmark images (640×480 and 1920×1080, five tag36h11
 ``AprilTag/AprilTag.pgm``, with their ground-truth corners where ViSP ships them (not for
 1920×1080) (Debian ``visp-images-data``). Corner
 error: mean distance from each detected corner to the nearest true corner of the same id.
-Prints a Markdown table of the best ms/frame over the repeats (the least disturbed by other
-processes on a shared machine).
+Prints a Markdown table of the best ms/frame over all runs (the least disturbed by other
+processes on a shared machine); the detectors alternate in rounds.
 """
 
 from __future__ import annotations
@@ -127,7 +127,8 @@ def run_raw(binary: Path, pgm: Path, decimate, repeats):
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeats", type=int, default=15)
+    ap.add_argument("--repeats", type=int, default=10, help="timed runs per round")
+    ap.add_argument("--rounds", type=int, default=5, help="rounds alternating the detectors")
     args = ap.parse_args()
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -156,12 +157,19 @@ def main() -> None:
             pgm = Path(tmp) / f"{label}.pgm"
             cv2.imwrite(str(pgm), gray)
             for decimate in (1, 2):
-                results = {
-                    "vigil": run_vigil(gray, decimate, args.repeats),
-                    "libapriltag C": run_raw(binary, pgm, decimate, args.repeats),
-                    "ViSP": run_visp(gray, decimate, args.repeats),
-                    "OpenCV ArUco": run_opencv(gray, decimate, args.repeats),
-                }
+                # Rounds alternate the detectors so that a burst of load from other
+                # processes hits them alike; each keeps its best time over all rounds.
+                results = {}
+                for _ in range(args.rounds):
+                    this_round = {
+                        "vigil": run_vigil(gray, decimate, args.repeats),
+                        "libapriltag C": run_raw(binary, pgm, decimate, args.repeats),
+                        "ViSP": run_visp(gray, decimate, args.repeats),
+                        "OpenCV ArUco": run_opencv(gray, decimate, args.repeats),
+                    }
+                    for name, (ms, found) in this_round.items():
+                        if name not in results or ms < results[name][0]:
+                            results[name] = (ms, found)
                 base = results["libapriltag C"][0]
                 for name, (ms, found) in results.items():
                     hit = len(set(found) & set(truth))
