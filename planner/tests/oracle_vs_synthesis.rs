@@ -247,3 +247,67 @@ fn world_queries_cost_the_unit_frame_optimum_times_the_scale() {
     assert!(compared >= 100, "only {compared} optimal queries");
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// Extreme unit-frame queries, against the direct optimiser only (the lattice covers
+/// r ∈ [0.02, 4] at moderate FOVs): FOV half-angles 1°–88° (symmetric or not), Q from 1 to 1000,
+/// goals from r = e⁻⁷ to e⁵, close to the start, or just off the start's ray. The first case
+/// is one where the direct optimiser once missed a narrow V basin (φ− = −85.6°) and reported
+/// the W9 infimum instead, which the synthesis beat.
+#[test]
+fn synthesis_matches_the_direct_optimiser_on_extreme_queries() {
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    let mut cases = vec![(
+        (-85.649f64.to_radians(), 29.591f64.to_radians()),
+        1.0,
+        0.9999337410138373,
+        2.9558043760410273,
+    )];
+    for _ in 0..300 {
+        let a = rng.random_range(1.0f64..88.0).to_radians();
+        let b = rng.random_range(1.0f64..88.0).to_radians();
+        let fov = if rng.random_bool(0.5) {
+            (-a, a)
+        } else {
+            (-a, b)
+        };
+        let q = [1.0, 1.0001, 3.0, 50.0, 1000.0][rng.random_range(0..5)];
+        let r = match rng.random_range(0..3) {
+            0 => rng.random_range(-7.0f64..5.0).exp(),
+            1 => 1.0 + rng.random_range(-1e-3..1e-3),
+            _ => rng.random_range(0.2..3.0),
+        };
+        let beta = if rng.random_bool(0.3) {
+            rng.random_range(-1e-3..1e-3)
+        } else {
+            rng.random_range(-PI..PI)
+        };
+        cases.push((fov, q, r, beta));
+    }
+    let mut failures = Vec::new();
+    for ((lo, hi), q, r, beta) in cases {
+        let goal = [r * beta.cos(), r * beta.sin()];
+        let fov = Fov::new(lo, hi).unwrap();
+        let path = shortest(&query(goal, fov, q)).unwrap();
+        let (cost, oracle) = (path.cost(), direct(lo, hi, q, goal));
+        let relative = (cost - oracle.cost) / oracle.cost;
+        let agrees = match path.optimality() {
+            Optimality::Optimal => relative.abs() <= 1e-9,
+            Optimality::EpsilonOptimal { excess_bound, .. } => {
+                relative >= -1e-9 && cost - oracle.cost <= excess_bound + 1e-9 * cost
+            }
+        };
+        if !agrees {
+            failures.push(format!(
+                "fov ({:.3}°, {:.3}°), q {q}, r {r}, β {beta}: synthesis {} {cost} ({:?}), direct {} ({:?}, apex {:?})",
+                lo.to_degrees(),
+                hi.to_degrees(),
+                path.word(),
+                path.optimality(),
+                oracle.cost,
+                oracle.family,
+                oracle.apex
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}

@@ -11,7 +11,8 @@
 //! interior minima in (x, y). Pure forward (X = G) and pure backward (X = P) paths are its
 //! corner. The out-then-in family Λ (backward P → X, forward X → G, X ∈ C_out(P) ∩ C_out(G))
 //! is searched the same way. Both run for the windings β + 2πw, w ∈ {−2, …, 2}, on a coarse
-//! grid (depth × side), then Nelder–Mead from the six best grid points.
+//! grid (depth × side, 41 × 41), then Nelder–Mead from the eight best local minima of the
+//! grids (a seed per basin: the best grid points alone can all sit in one basin).
 //!
 //! Behind the landmark (PLANNER.md W9) the infimum is approached only as X → O: driving
 //! radially in, circling at a vanishing radius and backing out costs 1 + Q·r_G in the limit
@@ -87,7 +88,7 @@ pub fn direct(fov_min: f64, fov_max: f64, q: f64, goal: [f64; 2]) -> DirectSolut
     });
     let searches: Vec<Search> = families.collect();
     for (index, search) in searches.iter().enumerate() {
-        for (point, value, step) in search.grid() {
+        for (point, value, step) in search.grid_minima() {
             seeds.push((value, index, point, step));
         }
     }
@@ -98,7 +99,7 @@ pub fn direct(fov_min: f64, fov_max: f64, q: f64, goal: [f64; 2]) -> DirectSolut
         winding: 0,
         apex: [0.0, 0.0],
     };
-    for &(_, index, point, step) in seeds.iter().take(6) {
+    for &(_, index, point, step) in seeds.iter().take(8) {
         let search = &searches[index];
         let (at, value) = minimise(&|p| search.cost(p), point, step);
         if value < best.cost {
@@ -165,10 +166,14 @@ impl Search {
         }
     }
 
-    /// The coarse grid: depth (distance of the apex from the corner, geometric, 31 values
-    /// including 0) × side (21 splits between the two spiral directions). Yields each point,
-    /// its cost and a Nelder–Mead step suited to its scale.
-    fn grid(&self) -> Vec<([f64; 2], f64, f64)> {
+    /// The coarse grid: depth (distance x² + y² of the apex from the corner, geometric over
+    /// eight decades, plus 0) × side (splits between the two spiral directions), 41 × 41
+    /// points. Returns the grid's local minima (no lower neighbour among the eight around),
+    /// each with its cost and a Nelder–Mead step suited to its scale, so that every basin of
+    /// the cost gets a seed.
+    fn grid_minima(&self) -> Vec<([f64; 2], f64, f64)> {
+        const DEPTHS: usize = 41;
+        const SIDES: usize = 41;
         let (kp, km) = (self.cone.slope_plus(), self.cone.slope_minus());
         let (a0, b0, _) = self.corner();
         let rho_corner = (a0 - b0) / (kp + km);
@@ -177,24 +182,50 @@ impl Search {
             _ => rho_corner - (self.rho_goal.min(0.0) - 7.0),
         };
         let extent = (kp + km) * span.max(1e-3);
-        let mut points = Vec::with_capacity(31 * 21);
-        for depth_index in 0..31 {
-            let depth = if depth_index == 0 {
+        let depth_of = |index: usize| {
+            if index == 0 {
                 0.0
             } else {
-                extent * 10f64.powf(-8.0 + 8.0 * (depth_index - 1) as f64 / 29.0)
-            };
-            for side_index in 0..=20 {
-                let side = side_index as f64 / 20.0;
-                let p = [(side * depth).sqrt(), ((1.0 - side) * depth).sqrt()];
-                let value = self.cost(p);
-                if value.is_finite() {
-                    let step = 0.3 * depth.sqrt() + 1e-3 * extent.sqrt();
-                    points.push((p, value, step));
+                extent * 10f64.powf(-8.0 + 8.0 * (index - 1) as f64 / (DEPTHS - 2) as f64)
+            }
+        };
+        let point = |depth_index: usize, side_index: usize| {
+            let depth = depth_of(depth_index);
+            let side = side_index as f64 / (SIDES - 1) as f64;
+            [(side * depth).sqrt(), ((1.0 - side) * depth).sqrt()]
+        };
+        let values: Vec<Vec<f64>> = (0..DEPTHS)
+            .map(|d| {
+                (0..SIDES)
+                    .map(|side| {
+                        let value = self.cost(point(d, side));
+                        if value.is_finite() {
+                            value
+                        } else {
+                            f64::INFINITY
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut minima = Vec::new();
+        for d in 0..DEPTHS {
+            for side in 0..SIDES {
+                let value = values[d][side];
+                if !value.is_finite() || (d == 0 && side > 0) {
+                    continue;
+                }
+                let lower_neighbour = (d.saturating_sub(1)..=(d + 1).min(DEPTHS - 1)).any(|dn| {
+                    (side.saturating_sub(1)..=(side + 1).min(SIDES - 1))
+                        .any(|sn| (dn, sn) != (d, side) && values[dn][sn] < value)
+                });
+                if !lower_neighbour {
+                    let step = 0.3 * depth_of(d).sqrt() + 1e-3 * extent.sqrt();
+                    minima.push((point(d, side), value, step));
                 }
             }
         }
-        points
+        minima
     }
 }
 
