@@ -1,14 +1,16 @@
 //! Kinematics per control step on the HRP-2-class model: forward kinematics alone, forward
 //! kinematics + every site Jacobian + the CoM Jacobian (the unit of work the stack of tasks needs
-//! each step), and one stack-of-tasks step (forward kinematics + a three-level solve: feet and
-//! CoM, a 6-D head-camera pose, posture). MuJoCo's own calls for the same work are timed by `bench/kinematics_vs_mujoco.py`;
+//! each step), and one stack-of-tasks step (forward kinematics + a four-level solve: feet and
+//! CoM, a 6-D head-camera pose standing in for the gaze task, joint limits, posture). MuJoCo's own calls for the same work are timed by `bench/kinematics_vs_mujoco.py`;
 //! bench/README.md ("Kinematics") has both and their ratio.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{Matrix3xX, Matrix6xX};
 use std::hint::black_box;
 use vigil_wholebody::kinematics::{com, com_jacobian, forward_kinematics, frame_jacobian};
-use vigil_wholebody::sot::{ComTask, FramePoseTask, Level, PostureTask, Stack, Task};
+use vigil_wholebody::sot::{
+    ComTask, FramePoseTask, JointLimitTask, Level, PostureTask, Stack, Task,
+};
 use vigil_wholebody::{Data, Frame, Model};
 
 const MODEL: &str = concat!(
@@ -38,9 +40,9 @@ fn kinematics(c: &mut Criterion) {
         })
     });
     group.bench_function(
-        "sot step: fk + solve (feet+com 15, camera 6, posture 30)",
+        "sot step: fk + solve (feet+com 15 / camera 6 / limits 30 / posture 30)",
         |b| {
-            let mut stack = three_levels(&model, &mut data);
+            let mut stack = four_levels(&model, &mut data);
             let mut qdot = nalgebra::DVector::zeros(model.nv);
             b.iter(|| {
                 forward_kinematics(&model, &mut data, black_box(q.as_slice())).unwrap();
@@ -52,9 +54,9 @@ fn kinematics(c: &mut Criterion) {
     group.finish();
 }
 
-/// Feet and CoM (level 0), the head camera pose (level 1), the home posture (level 2), with
-/// targets a few centimetres from the home pose.
-fn three_levels(model: &Model, data: &mut Data) -> Stack {
+/// Feet and CoM (level 0), the head camera pose (level 1), joint limits (level 2), the home
+/// posture (level 3), with targets a few centimetres from the home pose.
+fn four_levels(model: &Model, data: &mut Data) -> Stack {
     let home = model.keyframe("home").unwrap().clone();
     forward_kinematics(model, data, home.as_slice()).unwrap();
     let shift = nalgebra::Translation3::new(0.01, -0.01, 0.02);
@@ -76,6 +78,7 @@ fn three_levels(model: &Model, data: &mut Data) -> Stack {
     let levels = vec![
         Level::new(top, 10.0, 1e-3),
         Level::new(vec![Box::new(gaze)], 5.0, 1e-2),
+        Level::new(vec![Box::new(JointLimitTask::new(model, 0.05))], 10.0, 1e-2),
         Level::new(vec![Box::new(posture)], 1.0, 1e-2),
     ];
     Stack::new(model, levels).unwrap()

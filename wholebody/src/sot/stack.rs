@@ -3,13 +3,12 @@
 use super::{SotError, Task};
 use crate::model::{Data, Model};
 use faer::diag::DiagMut;
-use faer::dyn_stack::StackReq;
-use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt::factor::{cholesky_in_place, cholesky_in_place_scratch};
 use faer::linalg::cholesky::llt::solve::{solve_in_place_scratch, solve_in_place_with_conj};
 use faer::linalg::evd::{ComputeEigenvectors, self_adjoint_evd, self_adjoint_evd_scratch};
 use faer::{Conj, MatMut, MatRef, Par};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DMatrixView, DVector, DVectorView};
 use std::any::Any;
 
 /// Singular values of `J̃` below this fraction of the largest one count as zero (rank decision
@@ -43,21 +42,28 @@ impl Level {
     }
 }
 
-/// Per-level buffers, sized once (m = level dimension, n = nv).
+/// Per-level buffers, sized once for the level's m rows and n = nv. The numerical work runs on
+/// the level's *active* rows only (rows of J with a non-zero entry; a zero row cannot be
+/// influenced and contributes nothing), packed at the front of the flat column-major buffers.
 struct Workspace {
     jac: DMatrix<f64>,
-    jac_t: DMatrix<f64>,
-    projected_t: DMatrix<f64>,
     error: DVector<f64>,
-    residual: DVector<f64>,
-    gram: DMatrix<f64>,
+    /// Indices of the active rows of `jac`.
+    active: Vec<usize>,
+    residual: Vec<f64>,
+    /// Jᵀ of the active rows (n×a).
+    jac_t: Vec<f64>,
+    /// J̃ᵀ = P Jᵀ (n×a).
+    projected_t: Vec<f64>,
+    /// J̃J̃ᵀ (a×a), then its Cholesky factor.
+    gram: Vec<f64>,
     /// Singular values σ of J̃ (square roots of the eigenvalues of J̃J̃ᵀ).
-    singular: DVector<f64>,
-    /// Left singular vectors of J̃ᵀ = U Σ Vᵀ (n×m; zero columns where σ is below tolerance).
-    left: DMatrix<f64>,
-    /// Right singular vectors V (m×m): the eigenvectors of J̃J̃ᵀ.
-    right: DMatrix<f64>,
-    coefficients: DVector<f64>,
+    singular: Vec<f64>,
+    /// Left singular vectors U of J̃ᵀ = U Σ Vᵀ (n×a; zero columns where σ is below tolerance).
+    left: Vec<f64>,
+    /// Right singular vectors V (a×a): the eigenvectors of J̃J̃ᵀ.
+    right: Vec<f64>,
+    coefficients: Vec<f64>,
     memory: MemBuffer,
 }
 
@@ -75,15 +81,16 @@ impl Workspace {
         ]);
         Workspace {
             jac: DMatrix::zeros(m, n),
-            jac_t: DMatrix::zeros(n, m),
-            projected_t: DMatrix::zeros(n, m),
             error: DVector::zeros(m),
-            residual: DVector::zeros(m),
-            gram: DMatrix::zeros(m, m),
-            singular: DVector::zeros(m),
-            left: DMatrix::zeros(n, m),
-            right: DMatrix::zeros(m, m),
-            coefficients: DVector::zeros(m),
+            active: Vec::with_capacity(m),
+            residual: vec![0.0; m],
+            jac_t: vec![0.0; n * m],
+            projected_t: vec![0.0; n * m],
+            gram: vec![0.0; m * m],
+            singular: vec![0.0; m],
+            left: vec![0.0; n * m],
+            right: vec![0.0; m * m],
+            coefficients: vec![0.0; m],
             memory: MemBuffer::new(scratch),
         }
     }
@@ -128,7 +135,8 @@ impl Stack {
         // faer sets up its global state (≈500 small allocations) on its first decomposition: do it here
         // so that `solve` never allocates, even the first time.
         for (level, w) in workspaces.iter_mut().enumerate() {
-            decompose(w).map_err(|()| SotError::Decomposition { level })?;
+            let m = w.error.len();
+            decompose(w, model.nv, m).map_err(|()| SotError::Decomposition { level })?;
         }
         Ok(Stack {
             levels,
@@ -169,9 +177,10 @@ impl Stack {
         data: &Data,
         qdot: &mut DVector<f64>,
     ) -> Result<(), SotError> {
-        if qdot.len() != model.nv {
+        let n = model.nv;
+        if qdot.len() != n {
             return Err(SotError::Dimension {
-                expected: model.nv,
+                expected: n,
                 got: qdot.len(),
             });
         }
@@ -186,63 +195,82 @@ impl Stack {
                 task.jacobian(model, data, w.jac.rows_mut(row, m))?;
                 row += m;
             }
-            // residual = −λ e − J q̇ ;  J̃ᵀ = P Jᵀ = U Σ Vᵀ (from the EVD of J̃J̃ᵀ = V Σ² Vᵀ)
-            w.residual.copy_from(&w.error);
-            w.residual.gemv(-1.0, &w.jac, qdot, -level.gain);
-            w.jac.transpose_to(&mut w.jac_t);
-            project_rows(&self.projector, &w.jac_t, &mut w.projected_t);
+            // Active rows: their Jᵀ columns and residual −λ e − J q̇.
+            w.active.clear();
+            for r in 0..w.jac.nrows() {
+                if w.jac.row(r).iter().any(|&x| x != 0.0) {
+                    w.active.push(r);
+                }
+            }
+            let a = w.active.len();
+            if a == 0 {
+                continue;
+            }
+            for (k, &r) in w.active.iter().enumerate() {
+                let column = &mut w.jac_t[k * n..(k + 1) * n];
+                for (c, x) in column.iter_mut().enumerate() {
+                    *x = w.jac[(r, c)];
+                }
+                let jq = dot(column, qdot.as_slice());
+                w.residual[k] = -level.gain * w.error[r] - jq;
+            }
+            project_rows(
+                &self.projector,
+                &w.jac_t[..n * a],
+                &mut w.projected_t[..n * a],
+            );
+            fill_gram(&w.projected_t[..n * a], n, &mut w.gram[..a * a]);
             let k2 = level.damping * level.damping;
-            fill_gram(w);
             if i == last && k2 > 0.0 {
-                // No projector needed: (J̃J̃ᵀ + k²I) y = residual by Cholesky, q̇ += P J̃ᵀ y.
-                damped_solve(w, k2).map_err(|()| SotError::Decomposition { level: i })?;
-                self.step.gemv(1.0, &w.projected_t, &w.coefficients, 0.0);
-                qdot.gemv(1.0, &self.projector, &self.step, 1.0);
-                break;
+                // No projector needed: (J̃J̃ᵀ + k²I) y = residual by Cholesky, step = J̃ᵀ y.
+                damped_solve(w, a, k2).map_err(|()| SotError::Decomposition { level: i })?;
+                let projected_t = DMatrixView::from_slice(&w.projected_t[..n * a], n, a);
+                let coefficients = DVectorView::from_slice(&w.coefficients[..a], a);
+                self.step.gemv(1.0, &projected_t, &coefficients, 0.0);
+            } else {
+                decompose(w, n, a).map_err(|()| SotError::Decomposition { level: i })?;
+                let largest = w.singular[..a].iter().fold(0.0_f64, |m, &s| m.max(s));
+                // step = J̃ᵀ(J̃J̃ᵀ + k²I)⁻¹ residual = U diag(σ/(σ² + k²)) Vᵀ residual
+                let right = DMatrixView::from_slice(&w.right[..a * a], a, a);
+                let residual = DVectorView::from_slice(&w.residual[..a], a);
+                for (j, c) in w.coefficients[..a].iter_mut().enumerate() {
+                    let s = w.singular[j];
+                    let projection = right.column(j).dot(&residual);
+                    *c = if s <= RANK_TOLERANCE * largest {
+                        0.0
+                    } else if k2 > 0.0 {
+                        projection * s / (s * s + k2)
+                    } else {
+                        projection / s
+                    };
+                }
+                let left = DMatrixView::from_slice(&w.left[..n * a], n, a);
+                let coefficients = DVectorView::from_slice(&w.coefficients[..a], a);
+                self.step.gemv(1.0, &left, &coefficients, 0.0);
             }
-            decompose(w).map_err(|()| SotError::Decomposition { level: i })?;
-            let largest = w.singular.max().max(0.0);
-            // q̇ += J̃ᵀ(J̃J̃ᵀ + k²I)⁻¹ residual = U diag(σ/(σ² + k²)) Vᵀ residual
-            w.coefficients.gemv_tr(1.0, &w.right, &w.residual, 0.0);
-            for (c, &s) in w.coefficients.iter_mut().zip(w.singular.iter()) {
-                *c = if k2 > 0.0 {
-                    *c * s / (s * s + k2)
-                } else if s > RANK_TOLERANCE * largest {
-                    *c / s
-                } else {
-                    0.0
-                };
-            }
-            // The update lies in the range of P up to rounding; projecting it once more keeps
+            // The step lies in the range of P up to rounding; projecting it once more keeps
             // rounding in near-null directions of J̃ out of the higher levels' velocities.
-            self.step.gemv(1.0, &w.left, &w.coefficients, 0.0);
             qdot.gemv(1.0, &self.projector, &self.step, 1.0);
             if i == last {
                 break;
             }
-            // P −= J̃⁺J̃ = Σ_{σⱼ > tol} uⱼ uⱼᵀ
-            for (j, &s) in w.singular.iter().enumerate() {
-                if s > RANK_TOLERANCE * largest {
-                    let column = w.left.column(j);
-                    self.projector.ger(-1.0, &column, &column, 1.0);
-                }
+            // P −= J̃⁺J̃ = Σ_{σⱼ > tol} uⱼ uⱼᵀ (U's columns are zero below tolerance)
+            for j in 0..a {
+                let column = DVectorView::from_slice(&w.left[j * n..(j + 1) * n], n);
+                self.projector.ger(-1.0, &column, &column, 1.0);
             }
         }
         Ok(())
     }
 }
 
-/// `out = P · Jᵀ`, column by column, skipping the zero entries of `Jᵀ` (task Jacobians are
-/// sparse: a foot's touches its leg and the free joint, a posture row a single joint).
+/// `out = P · Jᵀ` (both n×a, column-major), skipping the zero entries of `Jᵀ` (task Jacobians
+/// are sparse: a foot's touches its leg and the free joint, a posture row a single joint).
 /// Hand-written because nalgebra's dynamic gemm allocates a packing buffer.
-fn project_rows(projector: &DMatrix<f64>, jac_t: &DMatrix<f64>, out: &mut DMatrix<f64>) {
+fn project_rows(projector: &DMatrix<f64>, jac_t: &[f64], out: &mut [f64]) {
     let n = projector.nrows();
     let p = projector.as_slice();
-    for (column, target) in jac_t
-        .as_slice()
-        .chunks_exact(n)
-        .zip(out.as_mut_slice().chunks_exact_mut(n))
-    {
+    for (column, target) in jac_t.chunks_exact(n).zip(out.chunks_exact_mut(n)) {
         target.fill(0.0);
         for (j, &x) in column.iter().enumerate() {
             if x != 0.0 {
@@ -254,27 +282,47 @@ fn project_rows(projector: &DMatrix<f64>, jac_t: &DMatrix<f64>, out: &mut DMatri
     }
 }
 
-/// The Gram matrix `J̃J̃ᵀ` (m×m), column dot products (nalgebra's dynamic gemm allocates a
-/// packing buffer; dots and gemv do not).
-fn fill_gram(w: &mut Workspace) {
-    let m = w.gram.nrows();
-    for i in 0..m {
+/// `x · y` with four independent accumulators (a single running sum is bound by the latency of
+/// floating-point addition).
+fn dot(x: &[f64], y: &[f64]) -> f64 {
+    let mut acc = [0.0; 4];
+    let (xc, yc) = (x.chunks_exact(4), y.chunks_exact(4));
+    let tail: f64 = xc
+        .remainder()
+        .iter()
+        .zip(yc.remainder())
+        .map(|(a, b)| a * b)
+        .sum();
+    for (a, b) in xc.zip(yc) {
+        for k in 0..4 {
+            acc[k] += a[k] * b[k];
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
+/// The Gram matrix `J̃J̃ᵀ` (a×a, column-major) of `J̃ᵀ` (n×a): column dot products.
+fn fill_gram(projected_t: &[f64], n: usize, gram: &mut [f64]) {
+    let columns: usize = projected_t.len() / n;
+    for i in 0..columns {
         for j in 0..=i {
-            let g = w.projected_t.column(i).dot(&w.projected_t.column(j));
-            w.gram[(i, j)] = g;
-            w.gram[(j, i)] = g;
+            let ci = &projected_t[i * n..(i + 1) * n];
+            let cj = &projected_t[j * n..(j + 1) * n];
+            let g = dot(ci, cj);
+            gram[i + j * columns] = g;
+            gram[j + i * columns] = g;
         }
     }
 }
 
 /// `coefficients = (J̃J̃ᵀ + k²I)⁻¹ residual` by an in-place Cholesky factorisation (faer) of
-/// the Gram matrix plus `k2` on its diagonal.
-fn damped_solve(w: &mut Workspace, k2: f64) -> Result<(), ()> {
-    let m = w.gram.nrows();
-    for d in 0..m {
-        w.gram[(d, d)] += k2;
+/// the a×a Gram matrix plus `k2` on its diagonal.
+fn damped_solve(w: &mut Workspace, a: usize, k2: f64) -> Result<(), ()> {
+    let gram = &mut w.gram[..a * a];
+    for d in 0..a {
+        gram[d + d * a] += k2;
     }
-    let factor = MatMut::from_column_major_slice_mut(w.gram.as_mut_slice(), m, m);
+    let factor = MatMut::from_column_major_slice_mut(gram, a, a);
     let stack = MemStack::new(&mut w.memory);
     cholesky_in_place(
         factor,
@@ -284,22 +332,21 @@ fn damped_solve(w: &mut Workspace, k2: f64) -> Result<(), ()> {
         Default::default(),
     )
     .map_err(|_| ())?;
-    w.coefficients.copy_from(&w.residual);
-    let factor = MatRef::from_column_major_slice(w.gram.as_slice(), m, m);
-    let rhs = MatMut::from_column_major_slice_mut(w.coefficients.as_mut_slice(), m, 1);
+    w.coefficients[..a].copy_from_slice(&w.residual[..a]);
+    let factor = MatRef::from_column_major_slice(&w.gram[..a * a], a, a);
+    let rhs = MatMut::from_column_major_slice_mut(&mut w.coefficients[..a], a, 1);
     let stack = MemStack::new(&mut w.memory);
     solve_in_place_with_conj(factor, Conj::No, rhs, Par::Seq, stack);
     Ok(())
 }
 
 /// `J̃ᵀ = U Σ Vᵀ` from the eigendecomposition `J̃J̃ᵀ = V Σ² Vᵀ` (faer's self-adjoint EVD of
-/// the Gram matrix filled by [`fill_gram`]), with `U = J̃ᵀ V Σ⁻¹` over the singular values
-/// above tolerance.
-fn decompose(w: &mut Workspace) -> Result<(), ()> {
-    let m = w.gram.nrows();
-    let gram = MatRef::from_column_major_slice(w.gram.as_slice(), m, m);
-    let vectors = MatMut::from_column_major_slice_mut(w.right.as_mut_slice(), m, m);
-    let values = DiagMut::from_slice_mut(w.singular.as_mut_slice());
+/// the a×a Gram matrix filled by [`fill_gram`]), with `U = J̃ᵀ V Σ⁻¹` over the singular values
+/// above tolerance (zero columns elsewhere).
+fn decompose(w: &mut Workspace, n: usize, a: usize) -> Result<(), ()> {
+    let gram = MatRef::from_column_major_slice(&w.gram[..a * a], a, a);
+    let vectors = MatMut::from_column_major_slice_mut(&mut w.right[..a * a], a, a);
+    let values = DiagMut::from_slice_mut(&mut w.singular[..a]);
     let stack = MemStack::new(&mut w.memory);
     self_adjoint_evd(
         gram,
@@ -310,15 +357,17 @@ fn decompose(w: &mut Workspace) -> Result<(), ()> {
         Default::default(),
     )
     .map_err(|_| ())?;
-    for s in w.singular.iter_mut() {
+    for s in &mut w.singular[..a] {
         *s = s.max(0.0).sqrt();
     }
-    let largest = w.singular.max();
-    for j in 0..m {
+    let largest = w.singular[..a].iter().fold(0.0_f64, |m, &s| m.max(s));
+    let projected_t = DMatrixView::from_slice(&w.projected_t[..n * a], n, a);
+    for j in 0..a {
         let s = w.singular[j];
-        let mut column = w.left.column_mut(j);
+        let right = DVectorView::from_slice(&w.right[j * a..(j + 1) * a], a);
+        let mut column = nalgebra::DVectorViewMut::from_slice(&mut w.left[j * n..(j + 1) * n], n);
         if s > RANK_TOLERANCE * largest {
-            column.gemv(1.0 / s, &w.projected_t, &w.right.column(j), 0.0);
+            column.gemv(1.0 / s, &projected_t, &right, 0.0);
         } else {
             column.fill(0.0);
         }
