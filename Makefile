@@ -14,7 +14,7 @@ STAMPS  := .stamps
 APT_PACKAGES := libapriltag-dev libvisp-dev pkg-config visp-images-data \
 	libegl1 libegl-mesa0 libgl1-mesa-dri libopengl0 libosmesa6
 PY_PACKAGES := mujoco==4.0.1 opencv-python-headless==5.1.0.95 numpy==2.4.6 \
-	matplotlib==3.11.2 pytest==9.2.0 maturin==1.16.0 ruff==0.17.7
+	matplotlib==3.11.2 pytest==9.2.0 maturin==1.16.0 ruff==0.17.7 pin==4.1.0
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 RUST_SOURCES := $(shell find planner wholebody servo vision tools -name '*.rs' -o -name 'Cargo.toml' -o -name '*.cpp' -o -name '*.h' -o -name 'build.rs' 2>/dev/null) Cargo.toml
