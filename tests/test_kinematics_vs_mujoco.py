@@ -10,6 +10,8 @@ every hinge uniformly within its limits): body, site and camera positions and or
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 from pathlib import Path
 
 import mujoco
@@ -152,6 +154,69 @@ def test_a_non_unit_free_joint_quaternion_is_normalised_as_mujoco_does(models):
     d.qpos[:] = q
     mujoco.mj_kinematics(m, d)
     np.testing.assert_allclose(ours.fk(q)["site_xpos"], d.site_xpos, rtol=0, atol=TOL)
+
+
+_RENDER_MARKER = """
+import json, sys
+from vigil.gl import select_backend
+select_backend()
+import mujoco
+import numpy as np
+mjcf, qpos, marker = sys.argv[1], json.loads(sys.argv[2]), json.loads(sys.argv[3])
+spec = mujoco.MjSpec.from_file(mjcf)
+spec.worldbody.add_geom(
+    type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.015, 0, 0], pos=marker, rgba=[1, 0, 0, 1]
+)
+m = spec.compile()
+d = mujoco.MjData(m)
+d.qpos[:] = qpos
+mujoco.mj_forward(m, d)
+renderer = mujoco.Renderer(m, 240, 320)
+renderer.update_scene(d, camera="head_camera")
+image = renderer.render()
+renderer.close()
+red = (image[..., 0] > 150) & (image[..., 1] < 80) & (image[..., 2] < 80)
+rows, cols = np.nonzero(red)
+print(json.dumps([float(cols.mean()), float(rows.mean()), int(red.sum())]))
+"""
+
+
+def test_head_camera_optical_frame_projects_where_mujoco_renders(models):
+    """A small red sphere placed from the Rust optical frame lands, in MuJoCo's 320x240 render
+    of head_camera, at the pinhole projection u = cx + f x/z, v = cy + f y/z with
+    f = (H/2)/tan(fovy/2) and (cx, cy) = ((W-1)/2, (H-1)/2) (pixel-centre convention)."""
+    m, ours = models
+    q = ours.keyframe("home")
+    q[:3] += [0.3, -0.2, 0.0]
+    for name, angle in [("neck_yaw", 0.4), ("neck_pitch", 0.3), ("chest_yaw", -0.2)]:
+        q[m.jnt_qposadr[m.joint(name).id]] = angle
+    fk = ours.fk(q)
+    c = m.cam("head_camera").id
+    rotation, centre = fk["cam_optical_xmat"][c], fk["cam_xpos"][c]
+    f = 120.0 / np.tan(np.radians(30.0))
+    worst = 0.0
+    for point in ([0.0, 0.0, 1.0], [0.25, -0.15, 1.2], [-0.3, 0.2, 0.9]):
+        marker = centre + rotation @ np.array(point)
+        out = subprocess.run(
+            [
+                sys.executable,
+                "-c",
+                _RENDER_MARKER,
+                str(MJCF),
+                json.dumps(q.tolist()),
+                json.dumps(marker.tolist()),
+            ],
+            check=True,
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+        u, v, pixels = json.loads(out.stdout.strip().splitlines()[-1])
+        expected = (159.5 + f * point[0] / point[2], 119.5 + f * point[1] / point[2])
+        assert pixels > 10
+        worst = max(worst, abs(u - expected[0]), abs(v - expected[1]))
+    print(f"\nhead camera: marker centroid vs pinhole projection, worst {worst:.3f} px")
+    assert worst < 0.5
 
 
 def test_committed_json_is_what_the_exporter_writes_now(paths):

@@ -10,6 +10,8 @@ file without make::
 and render a picture of the model in its home pose::
 
     .venv/bin/python -m vigil.robot render datasets/robots/hrp2c/hrp2c.xml -o docs/img/hrp2c.png
+    .venv/bin/python -m vigil.robot render datasets/robots/hrp2c/hrp2c.xml \
+        --camera head_camera -o docs/img/hrp2c_head_camera.png
 
 Conventions in the JSON (``format`` = ``vigil.robot-model``, ``version`` = 1): SI units and
 radians; positions and quaternions of bodies, sites and cameras are in the parent body's frame;
@@ -190,8 +192,15 @@ def json_path(mjcf_path: str | Path) -> Path:
     return path.with_name(path.stem + ".model.json")
 
 
-def render(mjcf_path: str | Path, out: str | Path, width: int = 640, height: int = 480) -> Path:
-    """Renders the model in its first keyframe from a camera looking at the root body, as PNG."""
+def render(
+    mjcf_path: str | Path,
+    out: str | Path,
+    width: int = 640,
+    height: int = 480,
+    camera_name: str | None = None,
+) -> Path:
+    """Renders the model in its first keyframe as PNG: from a free camera looking at the root
+    body, or from the model's camera ``camera_name`` at its own resolution."""
     from .gl import select_backend
 
     select_backend()
@@ -203,9 +212,13 @@ def render(mjcf_path: str | Path, out: str | Path, width: int = 640, height: int
     if model.nkey:
         mujoco.mj_resetDataKeyframe(model, data, 0)
     mujoco.mj_forward(model, data)
-    camera = mujoco.MjvCamera()
-    camera.lookat[:] = data.xpos[_root_body(model)] + [0.0, 0.0, 0.1]
-    camera.distance, camera.azimuth, camera.elevation = 2.6, 150.0, -12.0
+    if camera_name is None:
+        camera = mujoco.MjvCamera()
+        camera.lookat[:] = data.xpos[_root_body(model)] + [0.0, 0.0, 0.1]
+        camera.distance, camera.azimuth, camera.elevation = 2.6, 150.0, -12.0
+    else:
+        camera = camera_name
+        width, height = (int(v) for v in model.cam_resolution[model.cam(camera_name).id])
     renderer = mujoco.Renderer(model, height, width)
     try:
         renderer.update_scene(data, camera)
@@ -228,12 +241,13 @@ def main(argv: list[str] | None = None) -> int:
     p = sub.add_parser("render", help="render the home pose as a PNG")
     p.add_argument("mjcf")
     p.add_argument("-o", "--output", required=True)
+    p.add_argument("--camera", help="render from this model camera instead of from outside")
     args = parser.parse_args(argv)
     if args.command == "export":
         out = Path(args.output) if args.output else json_path(args.mjcf)
         out.write_text(to_json(export(args.mjcf)))
     else:
-        out = render(args.mjcf, args.output)
+        out = render(args.mjcf, args.output, camera_name=args.camera)
     print(out)
     return 0
 
