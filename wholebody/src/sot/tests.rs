@@ -3,7 +3,7 @@
 use super::{ComTask, FramePoseTask, JointLimitTask, Level, PostureTask, SotError, Stack, Task};
 use crate::kinematics::{com, forward_kinematics, integrate};
 use crate::model::{Data, Frame, JointKind, Model};
-use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{DMatrix, DVector, Isometry3, Translation3, UnitQuaternion, Vector3};
 
 const MODEL: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
@@ -274,4 +274,52 @@ fn joint_limits_above_a_posture_beyond_them_keep_every_joint_in_range() {
             joint.name
         );
     }
+}
+
+/// Eq. (7) written out densely with nalgebra (an independent oracle: explicit inverse of
+/// `J̃J̃ᵀ + k²I`, nalgebra's SVD pseudo-inverse for the projector, no active-row packing).
+fn eq7_dense(levels: &[(DMatrix<f64>, DVector<f64>, f64, f64)], n: usize) -> DVector<f64> {
+    let mut qdot = DVector::zeros(n);
+    let mut projector = DMatrix::identity(n, n);
+    for (jac, error, gain, damping) in levels {
+        let projected = jac * &projector;
+        let m = jac.nrows();
+        let gram = &projected * projected.transpose() + DMatrix::identity(m, m) * damping.powi(2);
+        let residual = -error * *gain - jac * &qdot;
+        // P·J̃ᵀ = J̃ᵀ exactly; multiplying by P keeps rounding out of the higher levels.
+        qdot += &projector * projected.transpose() * gram.try_inverse().unwrap() * residual;
+        let pinv = projected.clone().pseudo_inverse(1e-9).unwrap();
+        projector -= pinv * projected;
+    }
+    qdot
+}
+
+#[test]
+fn solve_matches_eq7_written_out_densely() {
+    let model = Model::from_json_file(MODEL).unwrap();
+    let mut data = Data::new(&model);
+    let mut noise = Noise(0xd3e5);
+    let mut worst = 0.0_f64;
+    for _ in 0..20 {
+        let q = perturbed_home(&model, &mut noise, 0.3);
+        forward_kinematics(&model, &mut data, q.as_slice()).unwrap();
+        let top = feet_and_com(&model, &data, &mut || noise.uniform(-0.02, 0.02));
+        let levels = vec![top, gaze_level(&model, &data), posture_level(&model)];
+        let mut stack = Stack::new(&model, levels).unwrap();
+        let mut qdot = DVector::zeros(model.nv);
+        stack.solve(&model, &data, &mut qdot).unwrap();
+        let dense: Vec<_> = stack
+            .levels()
+            .iter()
+            .enumerate()
+            .map(|(i, level)| {
+                let (jac, error) = (stack.jacobian(i).clone(), stack.error(i).clone());
+                (jac, error, level.gain, level.damping)
+            })
+            .collect();
+        let expected = eq7_dense(&dense, model.nv);
+        worst = worst.max((&qdot - &expected).amax() / expected.amax());
+    }
+    println!("solve vs dense eq. (7): largest relative difference {worst:e}");
+    assert!(worst < 1e-9, "relative difference {worst:e}");
 }
