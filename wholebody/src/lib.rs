@@ -8,8 +8,8 @@
 //! The model is MuJoCo's compiled model exported to JSON (`python -m vigil.robot export MJCF`);
 //! [`kinematics`] reproduces `mj_kinematics`, `mj_jacSite` and `mj_jacSubtreeCom` (checked to
 //! 1e-9 in `tests/test_kinematics_vs_mujoco.py`); [`sot`] is the stack of tasks of eq. (7).
-//! Units: metres, radians, kilograms; frames:
-//! world z up, quaternions (w, x, y, z) in files and in `q`.
+//! Units: metres, radians, kilograms; frames: world z up, quaternions (w, x, y, z) in files and
+//! in `q`.
 //!
 //! ```
 //! use vigil_wholebody::{kinematics, Data, Frame, Model};
