@@ -136,3 +136,36 @@ def test_a_corrupt_frame_stops_the_run_and_leaves_no_output(vigil, tmp_path):
     assert not out.exists()
     assert not (tmp_path / "v.mp4").exists()
     assert not list(tmp_path.rglob(".*partial*"))
+
+
+def _cube_with_blank_gap(tmp_path: Path, frames: int = 40, gap: range = range(20, 24)) -> Path:
+    seq = tmp_path / "gap"
+    seq.mkdir()
+    for k in range(frames):
+        target = seq / f"f{k:03d}.pgm"
+        if k in gap:
+            shape = cv2.imread(str(MBT / "cube/image0000.pgm"), cv2.IMREAD_GRAYSCALE).shape
+            cv2.imwrite(str(target), np.full(shape, 128, np.uint8))
+        else:
+            shutil.copy(MBT / f"cube/image{k:04d}.pgm", target)
+    return seq
+
+
+@pytest.mark.parametrize("reinit", [True, False])
+def test_a_lost_model_is_reinitialised_at_its_last_good_pose(vigil, tmp_path, reinit):
+    seq = _cube_with_blank_gap(tmp_path)
+    out = tmp_path / "t.json"
+    args = ["track", str(seq), "--camera", str(MBT / "cube.xml"), "--model", str(MBT / "cube.cao")]
+    args += ["--init", str(MBT / "cube.0.pos"), "-o", str(out), "--quiet"]
+    proc = vigil(*args, *([] if reinit else ["--no-reinit"]))
+    assert proc.returncode == 0, proc.stderr
+    frames = json.loads(out.read_text())["frames"]
+    assert all(frames[k]["model"]["lost"] for k in range(20, 24)), "blank frames are lost"
+    assert any(f["model"]["reinitialised"] for f in frames) == reinit
+    before = np.array(frames[19]["model"]["cMo"])[:3, 3]
+    after = [np.array(f["model"]["cMo"])[:3, 3] for f in frames[25:]]
+    recovered = not any(f["model"]["lost"] for f in frames[25:]) and all(
+        np.linalg.norm(a - before) < 0.02 for a in after[:3]
+    )
+    # Without re-initialisation ViSP's tracker stays failed after the blank frames.
+    assert recovered == reinit

@@ -92,6 +92,7 @@ def track_sequence(
     model: tuple[Path, Path, Path] | None = None,
     quiet: bool = False,
     on_frame: Callable[[np.ndarray, dict[str, Any]], None] | None = None,
+    reinit: bool = True,
 ) -> dict[str, Any]:
     """Tracks the landmarks of ``spec`` (a folder, ``%0Nd`` pattern or glob of images).
 
@@ -100,6 +101,9 @@ def track_sequence(
     Returns ``{"camera": {...}, "frames": [{"index", "file", "detections": [...], "lost":
     [ids], "model": {...} | None}]}``; corners follow vigil's pixel-centre convention.
     ``on_frame(image, frame_record)`` is called after each frame (e.g. to draw a video).
+    With ``reinit``, a frame where the model is lost re-initialises the tracker at the last
+    pose that was not lost (the prediction), taking effect on the next frame; such frames carry
+    ``"reinitialised": true``.
     """
     if tags is None and model is None:
         raise UserError(
@@ -116,6 +120,7 @@ def track_sequence(
         except ValueError as err:
             raise UserError(str(err)) from err
     model_tracker = make_model_tracker(*model) if model is not None else None
+    last_good = None
     progress = Progress(len(frames), "track", not quiet)
     records = []
     for k, frame in enumerate(frames):
@@ -150,11 +155,18 @@ def track_sequence(
                 result = model_tracker.track(image)
             except (ValueError, RuntimeError) as err:
                 raise UserError(f"{frame['path']}: {err}") from err
+            lost = bool(result["lost"])
             record["model"] = {
                 "cMo": np.asarray(result["cMo"]).tolist(),
                 "projection_error": result["projection_error"],
-                "lost": bool(result["lost"]),
+                "lost": lost,
+                "reinitialised": False,
             }
+            if not lost:
+                last_good = np.asarray(result["cMo"], dtype=float)
+            elif reinit and last_good is not None:
+                model_tracker.init_from_pose(last_good)
+                record["model"]["reinitialised"] = True
         records.append(record)
         if on_frame is not None:
             on_frame(image, record)

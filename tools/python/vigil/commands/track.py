@@ -52,7 +52,13 @@ def run(args) -> int:
     camera_dict = load_camera(args.camera).to_dict()
     try:
         result = track_sequence(
-            args.sequence, args.camera, tags=tags, model=model, quiet=args.quiet, on_frame=on_frame
+            args.sequence,
+            args.camera,
+            tags=tags,
+            model=model,
+            quiet=args.quiet,
+            on_frame=on_frame,
+            reinit=not args.no_reinit,
         )
     except BaseException:
         if writer is not None:
@@ -91,6 +97,11 @@ def register(sub) -> None:
         "--tracker-settings",
         metavar="FILE.xml",
         help="ViSP tracker settings for --model (default: the --camera file)",
+    )
+    p.add_argument(
+        "--no-reinit",
+        action="store_true",
+        help="do not re-initialise a lost model at its last good pose",
     )
     p.add_argument("-o", "--output", required=True, metavar="track.json", help="output JSON")
     p.add_argument("--video", metavar="out.mp4", help="also write an overlay video")
