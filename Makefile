@@ -76,8 +76,8 @@ test: setup lint rust-test py-test
 lint:
 	cargo fmt --all --check
 	cargo clippy --workspace --all-targets --quiet -- -D warnings
-	$(VENV)/bin/ruff check tools/python tests
-	$(VENV)/bin/ruff format --check tools/python tests
+	$(VENV)/bin/ruff check tools/python tests bench
+	$(VENV)/bin/ruff format --check tools/python tests bench
 
 rust-test:
 	cargo test --workspace --quiet
