@@ -32,7 +32,7 @@ fn check_agreement(fov_deg: (f64, f64), q: f64, seed: u64) {
     }
     gaps.sort_by(f64::total_cmp);
     let median = gaps[gaps.len() / 2];
-    assert!(median < 5e-4, "fov {fov_deg:?}, q {q}: median gap {median}");
+    assert!(median < 1e-4, "fov {fov_deg:?}, q {q}: median gap {median}");
 }
 
 #[test]
