@@ -33,6 +33,7 @@ pub mod kinematics;
 pub mod model;
 pub mod pattern;
 pub mod sot;
+pub mod walk;
 
 pub use model::{Data, Frame, Model, ModelError};
 /// The linear-algebra crate of this API (poses, Jacobians), re-exported for bindings.

@@ -1,0 +1,51 @@
+//! The walk module's error type.
+
+use crate::ModelError;
+use crate::sot::SotError;
+use thiserror::Error;
+
+/// What can go wrong while tracking a walking pattern with the whole body.
+#[derive(Debug, Error)]
+pub enum WalkError {
+    /// The model lacks something the walk needs (a site, the `home` keyframe).
+    #[error("model: {0}")]
+    Model(#[from] ModelError),
+    /// The stack of tasks failed to build or solve.
+    #[error("stack of tasks: {0}")]
+    Sot(#[from] SotError),
+    /// A tracking parameter is out of range.
+    #[error("tracking parameter `{name}` = {value}: {reason}")]
+    Parameter {
+        /// The field of [`TrackingParams`](super::TrackingParams).
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// Why it is rejected.
+        reason: &'static str,
+    },
+    /// The pattern has no samples.
+    #[error("the pattern has no samples")]
+    EmptyPattern,
+    /// The robot could not be brought onto the pattern's initial stance.
+    #[error(
+        "initial stance not reached after {iterations} iterations: feet {position:.4} m / {rotation:.4} rad, CoM {com:.4} m from the targets"
+    )]
+    InitialStance {
+        /// Iterations spent.
+        iterations: usize,
+        /// Largest foot position error, metres.
+        position: f64,
+        /// Largest foot rotation error, radians.
+        rotation: f64,
+        /// CoM error, metres.
+        com: f64,
+    },
+    /// The integration produced a non-finite configuration.
+    #[error("sample {sample} (t = {time:.3} s): the configuration became non-finite")]
+    NonFinite {
+        /// Sample index.
+        sample: usize,
+        /// Its time, seconds.
+        time: f64,
+    },
+}

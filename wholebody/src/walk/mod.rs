@@ -1,0 +1,31 @@
+//! # Whole-body walking: a ZMP pattern tracked by the stack of tasks
+//!
+//! [`track`] drives the robot model along a [`Pattern`](crate::pattern::Pattern): every
+//! sample period T (5 ms) it sets the targets of a three-level [`Stack`](crate::sot::Stack)
+//! from the pattern's next sample, solves for q̇ and integrates q with
+//! [`integrate`](crate::kinematics::integrate).
+//!
+//! | level | tasks | rate λ | damping k |
+//! |---|---|---|---|
+//! | 1 | `left_foot`, `right_foot` site poses (6-D each) + the 3-D CoM (2-D with `planar_com`) | 1/T | 1e-4 |
+//! | 2 | joint limits (buffer zone `joint_limit_margin`) | 20 /s | 1e-3 |
+//! | 3 | half-sitting posture (`home` keyframe) + pelvis attitude (upright, mean feet yaw) | 1 /s | 1e-2 |
+//!
+//! Level 1's rate 1/T makes each step a Newton step towards the next sample's targets
+//! (`q_{k+1} = q_k − J⁺ e`), so the tracking error is the linearisation residual of one step,
+//! not a lag. After each step the achieved errors are measured and every sample where a level-1
+//! error exceeds its tolerance is listed in [`WholeBodyMotion::violations`] with its value.
+//!
+//! Frames and units: world frame (z up, ground at z = 0), metres, radians, seconds; `q` in the
+//! model's (MuJoCo's) qpos order, poses as position + quaternion (w, x, y, z).
+
+mod attitude;
+mod error;
+mod tracker;
+
+pub use attitude::RootAttitudeTask;
+pub use error::WalkError;
+pub use tracker::{
+    JointLimitReport, TrackingParams, TrackingViolation, WholeBodyMotion, mean_yaw,
+    pattern_params_for, track,
+};
