@@ -16,6 +16,7 @@ mod track;
 mod vision;
 #[cfg(feature = "visp")]
 mod visp;
+mod walk;
 mod wholebody;
 
 /// Adds `name` as a submodule of `parent`, filled by `fill`, and makes it importable as
@@ -45,6 +46,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     add_submodule(m, "synthesis", synthesis::register)?;
     add_submodule(m, "track", track::register)?;
     add_submodule(m, "vision", vision::register)?;
+    add_submodule(m, "walk", walk::register)?;
     add_submodule(m, "wholebody", wholebody::register)?;
     #[cfg(feature = "visp")]
     add_submodule(m, "visp", visp::register)?;

@@ -21,10 +21,12 @@
 
 mod attitude;
 mod error;
+mod image_points;
 mod tracker;
 
 pub use attitude::RootAttitudeTask;
 pub use error::WalkError;
+pub use image_points::ImagePointsTask;
 pub use tracker::{
     JointLimitReport, TrackingParams, TrackingViolation, WholeBodyMotion, mean_yaw,
     pattern_params_for, track,

@@ -6,7 +6,6 @@ import sys
 
 PENDING = {
     "plan": "plan a path, gaze schedule and footprints for a scene (issue: planner II)",
-    "walk": "turn footprints into whole-body motion (issue 4)",
     "simulate": "closed-loop walk with visual servoing in MuJoCo",
 }
 

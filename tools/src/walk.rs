@@ -1,0 +1,420 @@
+//! Python bindings: `vigil._core.walk`, whole-body walking of vigil-wholebody.
+//!
+//! `track(footprints, model_path, …)` turns a footprint list (world frame, metres, radians;
+//! the first two are the initial stance) into a ZMP pattern tracked by the stack of tasks and
+//! returns a `Walk` with NumPy arrays (MuJoCo qpos order, quaternions w, x, y, z).
+//! `SotBenchmark` is the 4-level stack of the benchmark (feet + CoM / 5 image points / joint
+//! limits / posture), solvable and timeable from Python.
+
+use numpy::ndarray::{Array1, Array2};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::exceptions::{PyOSError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use std::time::Instant;
+use vigil_wholebody::kinematics::forward_kinematics;
+use vigil_wholebody::nalgebra::{
+    DVector, Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3,
+};
+use vigil_wholebody::pattern::{
+    Foot, Footstep, Pattern, PatternGenerator, SoleRectangle, signed_distance, support_polygon,
+};
+use vigil_wholebody::sot::{
+    ComTask, FramePoseTask, JointLimitTask, Level, PostureTask, Stack, Task,
+};
+use vigil_wholebody::walk::{
+    ImagePointsTask, TrackingParams, WholeBodyMotion, pattern_params_for, track as track_walk,
+};
+use vigil_wholebody::{Data, Frame, Model, ModelError};
+
+fn value_error(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+fn load_model(path: &str) -> PyResult<Model> {
+    Model::from_json_file(path).map_err(|e| match e {
+        ModelError::Io { .. } => PyOSError::new_err(e.to_string()),
+        _ => value_error(e),
+    })
+}
+
+fn rows<'py, const N: usize>(py: Python<'py>, data: &[[f64; N]]) -> Bound<'py, PyArray2<f64>> {
+    let flat: Vec<f64> = data.iter().flatten().copied().collect();
+    Array2::from_shape_vec((data.len(), N), flat)
+        .expect("rows of N")
+        .into_pyarray(py)
+}
+
+fn column<'py>(py: Python<'py>, data: &[f64]) -> Bound<'py, PyArray1<f64>> {
+    Array1::from_vec(data.to_vec()).into_pyarray(py)
+}
+
+/// A whole-body walk: the pattern and the motion tracking it.
+#[pyclass(module = "vigil._core.walk", name = "Walk")]
+struct PyWalk {
+    pattern: Pattern,
+    motion: WholeBodyMotion,
+    sole: SoleRectangle,
+    params: TrackingParams,
+    root_body: String,
+}
+
+#[pymethods]
+impl PyWalk {
+    /// Number of samples N.
+    fn __len__(&self) -> usize {
+        self.pattern.len()
+    }
+
+    /// NumPy arrays, one row per sample: `t`, `com` (pattern CoM, N×3), `com_achieved` (N×3),
+    /// `zmp_ref`, `zmp` (cart-table, N×2), `support` (0 double, 1 left, 2 right), `left_foot`,
+    /// `right_foot` (achieved site poses, N×7), `left_foot_ref`, `right_foot_ref` (the
+    /// pattern's, N×7), `q` (N×nq), `foot_position_error`, `foot_rotation_error`, `com_error`
+    /// (N), `zmp_margin` (cart-table ZMP to the support polygon, N; positive inside).
+    fn arrays<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let (p, m) = (&self.pattern, &self.motion);
+        let d = PyDict::new(py);
+        d.set_item("t", column(py, &p.t))?;
+        d.set_item("com", rows(py, &p.com))?;
+        d.set_item("com_achieved", rows(py, &m.com))?;
+        d.set_item("zmp_ref", rows(py, &p.zmp_reference))?;
+        d.set_item("zmp", rows(py, &p.zmp))?;
+        let support: Vec<u8> = p.support.iter().map(|s| s.code()).collect();
+        d.set_item("support", Array1::from_vec(support).into_pyarray(py))?;
+        d.set_item("left_foot", rows(py, &m.left_foot))?;
+        d.set_item("right_foot", rows(py, &m.right_foot))?;
+        let reference = |states: &[vigil_wholebody::pattern::FootState]| -> Vec<[f64; 7]> {
+            states
+                .iter()
+                .map(|s| {
+                    let [x, y, z] = s.position;
+                    let [qw, qx, qy, qz] = s.quaternion;
+                    [x, y, z, qw, qx, qy, qz]
+                })
+                .collect()
+        };
+        d.set_item("left_foot_ref", rows(py, &reference(&p.left_foot)))?;
+        d.set_item("right_foot_ref", rows(py, &reference(&p.right_foot)))?;
+        let q = Array2::from_shape_vec((m.len(), m.nq), m.q.clone()).map_err(value_error)?;
+        d.set_item("q", q.into_pyarray(py))?;
+        d.set_item("foot_position_error", column(py, &m.foot_position_error))?;
+        d.set_item("foot_rotation_error", column(py, &m.foot_rotation_error))?;
+        d.set_item("com_error", column(py, &m.com_error))?;
+        let margins: Vec<f64> = (0..p.len())
+            .map(|k| p.support_margin(k, &self.sole))
+            .collect();
+        d.set_item("zmp_margin", column(py, &margins))?;
+        Ok(d)
+    }
+
+    /// The tracking summary: tolerances, max errors, every miss (sample, time, task, errors),
+    /// the joint-limit report, speeds, the cart-table ZMP tracking error and margin.
+    fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let (p, m) = (&self.pattern, &self.motion);
+        let d = PyDict::new(py);
+        d.set_item("samples", p.len())?;
+        d.set_item("sample_period", p.sample_period)?;
+        d.set_item("footprints", p.footsteps.len())?;
+        d.set_item("root_body", &self.root_body)?;
+        d.set_item("sole", [self.sole.length, self.sole.width])?;
+        let tol = PyDict::new(py);
+        tol.set_item("foot_position", self.params.position_tolerance)?;
+        tol.set_item("foot_rotation", self.params.rotation_tolerance)?;
+        tol.set_item("com", self.params.com_tolerance)?;
+        d.set_item("tolerance", tol)?;
+        d.set_item(
+            "com_task",
+            if self.params.planar_com { "2-D" } else { "3-D" },
+        )?;
+        let max = PyDict::new(py);
+        max.set_item("foot_position", m.max_foot_position_error())?;
+        max.set_item("foot_rotation", m.max_foot_rotation_error())?;
+        max.set_item("com", m.max_com_error())?;
+        d.set_item("max_tracking_error", max)?;
+        let misses = PyList::empty(py);
+        for v in &m.violations {
+            let e = PyDict::new(py);
+            e.set_item("sample", v.sample)?;
+            e.set_item("time", v.time)?;
+            e.set_item("task", v.task)?;
+            e.set_item("position", v.position)?;
+            e.set_item("rotation", v.rotation)?;
+            misses.append(e)?;
+        }
+        d.set_item("misses", misses)?;
+        let limits = PyDict::new(py);
+        limits.set_item("respected", m.joint_limits.respected())?;
+        limits.set_item("min_clearance", m.joint_limits.min_clearance)?;
+        limits.set_item("joint", &m.joint_limits.joint)?;
+        limits.set_item("sample", m.joint_limits.sample)?;
+        limits.set_item("clamped_samples", m.joint_limits.clamped_samples)?;
+        limits.set_item("max_excess", m.joint_limits.max_excess)?;
+        d.set_item("joint_limits", limits)?;
+        d.set_item("max_joint_speed", m.max_joint_speed)?;
+        d.set_item("speed_limited_samples", m.speed_limited_samples)?;
+        d.set_item("settle_iterations", m.settle_iterations)?;
+        d.set_item("zmp_tracking_error", p.max_tracking_error())?;
+        let (worst, at) = (0..p.len())
+            .map(|k| (p.support_margin(k, &self.sole), k))
+            .fold((f64::INFINITY, 0), |a, b| if b.0 < a.0 { b } else { a });
+        d.set_item("cart_table_margin", worst)?;
+        d.set_item("cart_table_margin_sample", at)?;
+        Ok(d)
+    }
+
+    /// Signed distance (metres, positive inside) of each ground point `points` (N×2, one per
+    /// sample) to that sample's support polygon (the pattern's feet on the ground).
+    fn margins<'py>(
+        &self,
+        py: Python<'py>,
+        points: PyReadonlyArray2<'_, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let points = points.as_array();
+        if points.shape() != [self.pattern.len(), 2] {
+            return Err(value_error(format!(
+                "points: expected shape ({}, 2), got {:?}",
+                self.pattern.len(),
+                points.shape()
+            )));
+        }
+        let out: Vec<f64> = (0..self.pattern.len())
+            .map(|k| {
+                let polygon = support_polygon(&self.pattern.feet_on_ground(k), &self.sole);
+                signed_distance(&polygon, [points[(k, 0)], points[(k, 1)]])
+            })
+            .collect();
+        Ok(column(py, &out))
+    }
+
+    /// The support polygon at sample `k` (counter-clockwise corners, M×2, world frame).
+    fn support_polygon<'py>(
+        &self,
+        py: Python<'py>,
+        k: usize,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        if k >= self.pattern.len() {
+            return Err(value_error(format!(
+                "sample {k} out of range (N = {})",
+                self.pattern.len()
+            )));
+        }
+        Ok(rows(
+            py,
+            &support_polygon(&self.pattern.feet_on_ground(k), &self.sole),
+        ))
+    }
+
+    /// The footprints (foot, x, y, theta) the pattern was generated from.
+    fn footprints(&self) -> Vec<(String, f64, f64, f64)> {
+        self.pattern
+            .footsteps
+            .iter()
+            .map(|s| (s.foot.name().to_string(), s.x, s.y, s.theta))
+            .collect()
+    }
+}
+
+/// Generates the pattern for `footprints` (`(foot, x, y, theta)` with foot `"left"` or
+/// `"right"`; world frame, metres, radians) with the model at `model_path` (its `home`
+/// CoM height and sole) and tracks it with the whole body. Raises ValueError naming the
+/// footprint index and the reason for a bad list, OSError for an unreadable model.
+#[pyfunction]
+#[pyo3(signature = (footprints, model_path, *, step_period=None, double_support_ratio=None,
+    step_height=None, planar_com=false, position_tolerance=1e-3, rotation_tolerance=0.01,
+    com_tolerance=1e-3))]
+#[allow(clippy::too_many_arguments)]
+fn track(
+    footprints: Vec<(String, f64, f64, f64)>,
+    model_path: &str,
+    step_period: Option<f64>,
+    double_support_ratio: Option<f64>,
+    step_height: Option<f64>,
+    planar_com: bool,
+    position_tolerance: f64,
+    rotation_tolerance: f64,
+    com_tolerance: f64,
+) -> PyResult<PyWalk> {
+    let model = load_model(model_path)?;
+    let mut steps = Vec::with_capacity(footprints.len());
+    for (i, (foot, x, y, theta)) in footprints.into_iter().enumerate() {
+        let foot = match foot.as_str() {
+            "left" => Foot::Left,
+            "right" => Foot::Right,
+            other => {
+                return Err(value_error(format!(
+                    "footprint {i}: field `foot` is {other:?}, expected \"left\" or \"right\""
+                )));
+            }
+        };
+        steps.push(Footstep::new(foot, x, y, theta));
+    }
+    let mut params = pattern_params_for(&model).map_err(value_error)?;
+    if let Some(v) = step_period {
+        params.timing.step_period = v;
+    }
+    if let Some(v) = double_support_ratio {
+        params.timing.double_support_ratio = v;
+    }
+    if let Some(v) = step_height {
+        params.step_height = v;
+    }
+    let generator = PatternGenerator::new(params).map_err(value_error)?;
+    let pattern = generator.generate(&steps).map_err(value_error)?;
+    let tracking = TrackingParams {
+        position_tolerance,
+        rotation_tolerance,
+        com_tolerance,
+        planar_com,
+        ..TrackingParams::default()
+    };
+    let motion = track_walk(&model, &pattern, &tracking).map_err(value_error)?;
+    Ok(PyWalk {
+        pattern,
+        motion,
+        sole: params.sole,
+        params: tracking,
+        root_body: model.bodies[model.root_body].name.clone(),
+    })
+}
+
+fn pose(row: &[f64]) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::new(row[0], row[1], row[2]),
+        UnitQuaternion::from_quaternion(Quaternion::new(row[3], row[4], row[5], row[6])),
+    )
+}
+
+/// The benchmark's 4-level stack on the model: (1) `left_foot`, `right_foot` poses + 3-D CoM,
+/// rate 10 /s, damping 1e-3; (2) 5 image points on `head_camera` (10 rows), 5 /s, 1e-2;
+/// (3) joint limits with a 0.05 rad buffer, 10 /s, 1e-2; (4) the `home` posture, 1 /s, 1e-2.
+#[pyclass(module = "vigil._core.walk", name = "SotBenchmark", unsendable)]
+struct SotBenchmark {
+    model: Model,
+    data: Data,
+    stack: Stack,
+    qdot: DVector<f64>,
+}
+
+impl SotBenchmark {
+    fn step(&mut self, q: &[f64]) -> PyResult<()> {
+        forward_kinematics(&self.model, &mut self.data, q).map_err(value_error)?;
+        self.stack
+            .solve(&self.model, &self.data, &mut self.qdot)
+            .map_err(value_error)
+    }
+}
+
+#[pymethods]
+impl SotBenchmark {
+    /// `feet`: 2×7 target poses (left, right; position + quaternion w, x, y, z), `com`: target
+    /// (3), `points`: 5×3 world points, `desired`: 5×2 normalised image coordinates.
+    #[new]
+    fn new(
+        model_path: &str,
+        feet: PyReadonlyArray2<'_, f64>,
+        com: PyReadonlyArray1<'_, f64>,
+        points: PyReadonlyArray2<'_, f64>,
+        desired: PyReadonlyArray2<'_, f64>,
+    ) -> PyResult<Self> {
+        let model = load_model(model_path)?;
+        let (feet, com, points, desired) = (
+            feet.as_array(),
+            com.as_array(),
+            points.as_array(),
+            desired.as_array(),
+        );
+        if feet.shape() != [2, 7] || com.len() != 3 || points.ncols() != 3 || desired.ncols() != 2 {
+            return Err(value_error(
+                "feet must be 2×7, com 3, points n×3, desired n×2",
+            ));
+        }
+        let foot = |i: usize| pose(&feet.row(i).to_vec());
+        let site = |name: &str| model.site_id(name).map(Frame::Site).map_err(value_error);
+        let top: Vec<Box<dyn Task>> = vec![
+            Box::new(FramePoseTask::new(
+                &model,
+                "left foot",
+                site("left_foot")?,
+                foot(0),
+            )),
+            Box::new(FramePoseTask::new(
+                &model,
+                "right foot",
+                site("right_foot")?,
+                foot(1),
+            )),
+            Box::new(ComTask::new(
+                &model,
+                Vector3::new(com[0], com[1], com[2]),
+                false,
+            )),
+        ];
+        let camera = model.camera_id("head_camera").map_err(value_error)?;
+        let gaze = ImagePointsTask::new(
+            &model,
+            camera,
+            points
+                .rows()
+                .into_iter()
+                .map(|r| Point3::new(r[0], r[1], r[2]))
+                .collect(),
+            desired.rows().into_iter().map(|r| [r[0], r[1]]).collect(),
+        );
+        let home = model.keyframe("home").map_err(value_error)?.clone();
+        let levels = vec![
+            Level::new(top, 10.0, 1e-3),
+            Level::new(vec![Box::new(gaze)], 5.0, 1e-2),
+            Level::new(
+                vec![Box::new(JointLimitTask::new(&model, 0.05))],
+                10.0,
+                1e-2,
+            ),
+            Level::new(vec![Box::new(PostureTask::new(&model, home))], 1.0, 1e-2),
+        ];
+        let stack = Stack::new(&model, levels).map_err(value_error)?;
+        Ok(SotBenchmark {
+            data: Data::new(&model),
+            qdot: DVector::zeros(model.nv),
+            model,
+            stack,
+        })
+    }
+
+    /// q̇ (nv, MuJoCo velocity layout) of the stack at configuration `q` (nq): forward
+    /// kinematics, then the solve.
+    fn solve<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: PyReadonlyArray1<'_, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        self.step(&q.as_array().to_vec())?;
+        Ok(column(py, self.qdot.as_slice()))
+    }
+
+    /// The stacked error of `level` (0 = feet + CoM) at the last solve.
+    fn error<'py>(&self, py: Python<'py>, level: usize) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        if level >= self.stack.levels().len() {
+            return Err(value_error(format!("level {level} out of range")));
+        }
+        Ok(column(py, self.stack.error(level).as_slice()))
+    }
+
+    /// Seconds per step (forward kinematics + solve) over `iterations` steps at `q`, timed
+    /// inside Rust (no Python call in the loop).
+    fn time_steps(&mut self, q: PyReadonlyArray1<'_, f64>, iterations: usize) -> PyResult<f64> {
+        let q = q.as_array().to_vec();
+        self.step(&q)?;
+        let start = Instant::now();
+        for _ in 0..iterations {
+            self.step(std::hint::black_box(&q))?;
+        }
+        Ok(start.elapsed().as_secs_f64() / iterations.max(1) as f64)
+    }
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyWalk>()?;
+    m.add_class::<SotBenchmark>()?;
+    m.add_function(wrap_pyfunction!(track, m)?)?;
+    Ok(())
+}
