@@ -28,6 +28,17 @@ pub enum SotError {
         /// Index of the level.
         level: usize,
     },
+    /// A task's features (set by the caller each step) have the wrong shape or a non-finite
+    /// entry.
+    #[error("task {task:?}: {field}: {reason}")]
+    Features {
+        /// The task's name.
+        task: String,
+        /// The rejected input (`interaction`, `error`, `dim`).
+        field: &'static str,
+        /// Why it is rejected.
+        reason: String,
+    },
     /// The velocity vector has the wrong length.
     #[error("qdot: expected {expected} entries (nv), got {got}")]
     Dimension {

@@ -20,11 +20,13 @@
 //! rounding in near-null directions cannot leak into higher levels. [`Stack::solve`] does
 //! not allocate: every buffer is sized when the stack is built.
 //!
-//! Visual tasks (the servo crate's gaze task) implement [`Task`] with the Jacobian
-//! `L_s · J_c`, where `J_c` is the camera velocity screw in its optical frame from
+//! Visual tasks use [`GazeTask`]: the caller (the servo crate) sets the interaction matrix
+//! `L_s` and the feature error each step, the task's Jacobian is `L_s · J_c`, where `J_c` is
+//! the camera velocity screw in its optical frame from
 //! [`camera_jacobian`](crate::kinematics::camera_jacobian).
 
 mod error;
+mod gaze;
 mod stack;
 mod task;
 mod tasks;
@@ -32,6 +34,7 @@ mod tasks;
 mod tests;
 
 pub use error::SotError;
+pub use gaze::GazeTask;
 pub use stack::{Level, Stack};
 pub use task::Task;
 pub use tasks::{ComTask, FramePoseTask, JointLimitTask, PostureTask};
