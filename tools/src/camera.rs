@@ -23,16 +23,7 @@ impl PyCamera {
     #[staticmethod]
     #[pyo3(signature = (path, name = None))]
     fn load(path: std::path::PathBuf, name: Option<&str>) -> PyResult<Self> {
-        let ext = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .unwrap_or("")
-            .to_ascii_lowercase();
-        let cam = match ext.as_str() {
-            "yml" | "yaml" => Camera::from_opencv_yaml(&path),
-            _ => Camera::from_visp_xml(&path, name),
-        };
-        cam.map(PyCamera).map_err(to_py)
+        Camera::from_file(&path, name).map(PyCamera).map_err(to_py)
     }
 
     /// An ideal camera of `width × height` pixels with vertical field of view `fovy` (radians),

@@ -58,6 +58,21 @@ fn number(path: &Path, doc: &Document, node: Node, name: &str) -> Result<f64, Vi
 }
 
 impl Camera {
+    /// Reads a camera file by its extension: OpenCV YAML for `.yml`/`.yaml`, ViSP XML
+    /// otherwise (`name` selects a camera in a `vpXmlParserCamera` file).
+    pub fn from_file(path: impl AsRef<Path>, name: Option<&str>) -> Result<Camera, VisionError> {
+        let path = path.as_ref();
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .unwrap_or("")
+            .to_ascii_lowercase();
+        match ext.as_str() {
+            "yml" | "yaml" => Camera::from_opencv_yaml(path),
+            _ => Camera::from_visp_xml(path, name),
+        }
+    }
+
     /// Reads a ViSP camera file (either layout, see the module doc). With several cameras in a
     /// `vpXmlParserCamera` file, `name` picks one (the first when `None`); the model with
     /// distortion is preferred when both are present.

@@ -81,7 +81,7 @@ impl Sequence {
 
     /// Replaces the camera by the one in `path` (ViSP XML, or OpenCV YAML by extension).
     pub fn with_camera_file(mut self, path: impl AsRef<Path>) -> Result<Sequence, VisionError> {
-        self.camera = Some(load_camera(path.as_ref())?);
+        self.camera = Some(Camera::from_file(path.as_ref(), None)?);
         Ok(self)
     }
 
@@ -127,24 +127,11 @@ impl Sequence {
     }
 }
 
-fn load_camera(path: &Path) -> Result<Camera, VisionError> {
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("")
-        .to_ascii_lowercase();
-    let cam = match ext.as_str() {
-        "yml" | "yaml" => Camera::from_opencv_yaml(path)?,
-        _ => Camera::from_visp_xml(path, None)?,
-    };
-    Ok(cam)
-}
-
 fn find_camera(dir: &Path) -> Result<Option<Camera>, VisionError> {
     for name in ["camera.xml", "camera.yml", "camera.yaml"] {
         let p = dir.join(name);
         if p.is_file() {
-            return load_camera(&p).map(Some);
+            return Camera::from_file(&p, None).map(Some);
         }
     }
     Ok(None)
