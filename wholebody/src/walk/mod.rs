@@ -7,13 +7,16 @@
 //!
 //! | level | tasks | rate λ | damping k |
 //! |---|---|---|---|
-//! | 1 | `left_foot`, `right_foot` site poses (6-D each) + the 3-D CoM (2-D with `planar_com`) | 1/T | 1e-4 |
+//! | 1 | `left_foot`, `right_foot` site poses (6-D each) + the 3-D CoM (2-D with `planar_com`) | 1/T | `damping` (1e-2) |
 //! | 2 | joint limits (buffer zone `joint_limit_margin`) | 20 /s | 1e-3 |
 //! | 3 | half-sitting posture (`home` keyframe) + pelvis attitude (upright, mean feet yaw) | 1 /s | 1e-2 |
 //!
-//! Level 1's rate 1/T makes each step a Newton step towards the next sample's targets
+//! Level 1's rate 1/T makes each step a (damped) Newton step towards the next sample's targets
 //! (`q_{k+1} = q_k − J⁺ e`), so the tracking error is the linearisation residual of one step,
-//! not a lag. After each step the achieved errors are measured and every sample where a level-1
+//! not a lag. Targets farther than `max_target_step` (10 mm) or `max_target_turn` (0.05 rad)
+//! from the current pose are approached that far per sample, and q̇ is scaled down to
+//! `max_joint_speed`, so that an unreachable target gives a bounded step, not a divergence;
+//! a configuration beyond a joint limit is clamped onto it and counted. After each step the achieved errors are measured and every sample where a level-1
 //! error exceeds its tolerance is listed in [`WholeBodyMotion::violations`] with its value.
 //!
 //! Frames and units: world frame (z up, ground at z = 0), metres, radians, seconds; `q` in the

@@ -20,6 +20,16 @@ pub struct TrackingParams {
     pub com_tolerance: f64,
     /// Track only the CoM's ground projection (2-D) instead of the 3-D CoM.
     pub planar_com: bool,
+    /// Damping k of the feet + CoM level's inverse (m): bounds the step near the legs'
+    /// singularities (stretched knees) at the price of a slower approach there.
+    pub damping: f64,
+    /// Largest distance (m) a foot or CoM target may lie from where the foot or CoM is: farther
+    /// pattern targets are approached along the straight line, this far per sample. Normal
+    /// walking moves them ≤ 3 mm per 5 ms; an unreachable target then costs a bounded step
+    /// instead of a diverging one.
+    pub max_target_step: f64,
+    /// Largest rotation (rad) between a foot's target and its pose, as for `max_target_step`.
+    pub max_target_turn: f64,
     /// Buffer inside each joint limit where the joint-limit level acts, radians.
     pub joint_limit_margin: f64,
     /// Rate of the joint-limit level, 1/s.
@@ -42,6 +52,9 @@ impl Default for TrackingParams {
             rotation_tolerance: 0.01,
             com_tolerance: 1e-3,
             planar_com: false,
+            damping: 1e-2,
+            max_target_step: 0.01,
+            max_target_turn: 0.05,
             joint_limit_margin: 0.03,
             joint_limit_gain: 20.0,
             posture_gain: 1.0,
@@ -57,6 +70,9 @@ impl TrackingParams {
             ("position_tolerance", self.position_tolerance),
             ("rotation_tolerance", self.rotation_tolerance),
             ("com_tolerance", self.com_tolerance),
+            ("damping", self.damping),
+            ("max_target_step", self.max_target_step),
+            ("max_target_turn", self.max_target_turn),
             ("joint_limit_margin", self.joint_limit_margin),
             ("joint_limit_gain", self.joint_limit_gain),
             ("posture_gain", self.posture_gain),
@@ -244,15 +260,58 @@ struct Tracker {
     stack: Stack,
 }
 
+/// `target` moved towards `from` so that it is at most `step` away.
+fn towards(from: &Vector3<f64>, target: &Vector3<f64>, step: f64) -> Vector3<f64> {
+    let d = target - from;
+    let n = d.norm();
+    if n > step {
+        from + d * (step / n)
+    } else {
+        *target
+    }
+}
+
 impl Tracker {
-    fn set_targets(&mut self, targets: &Targets) {
-        for (index, target) in [(0, targets.left), (1, targets.right)] {
+    /// Sets the stack's targets from `targets`, each at most `max_target_step` /
+    /// `max_target_turn` from the current kinematics in `data`.
+    fn set_targets(
+        &mut self,
+        model: &Model,
+        data: &Data,
+        targets: &Targets,
+        params: &TrackingParams,
+    ) {
+        for (index, site, target) in [(0, self.left, targets.left), (1, self.right, targets.right)]
+        {
+            let pose = data.site_pose(site);
+            let turn = target.rotation * pose.rotation.inverse();
+            let angle = turn.angle();
+            let turn = if angle > params.max_target_turn {
+                UnitQuaternion::from_scaled_axis(
+                    turn.scaled_axis() * (params.max_target_turn / angle),
+                )
+            } else {
+                turn
+            };
+            let bounded = Isometry3::from_parts(
+                Translation3::from(towards(
+                    &pose.translation.vector,
+                    &target.translation.vector,
+                    params.max_target_step,
+                )),
+                turn * pose.rotation,
+            );
             if let Some(task) = self.stack.task_mut::<FramePoseTask>(0, index) {
-                task.target = target;
+                task.target = bounded;
             }
         }
+        let c = com(model, data);
+        let mut wanted = targets.com;
+        if self.planar {
+            wanted.z = c.z;
+        }
         if let Some(task) = self.stack.task_mut::<ComTask>(0, 2) {
-            task.target = targets.com;
+            task.target = towards(&c, &wanted, params.max_target_step);
         }
         if let Some(task) = self.stack.task_mut::<RootAttitudeTask>(2, 1) {
             task.target = targets.attitude;
@@ -405,7 +464,7 @@ pub fn track(
         Box::new(RootAttitudeTask::new(model, first.attitude)),
     ];
     let levels = vec![
-        Level::new(feet, 1.0 / period, 1e-4),
+        Level::new(feet, 1.0 / period, params.damping),
         Level::new(
             vec![Box::new(JointLimitTask::new(
                 model,
@@ -445,6 +504,7 @@ pub fn track(
                 com: errors.com,
             });
         }
+        tracker.set_targets(model, &data, &first, params);
         tracker.stack.solve(model, &data, &mut qdot)?;
         limit_speed(&mut qdot, params.max_joint_speed);
         integrate(
@@ -485,7 +545,7 @@ pub fn track(
     for k in 0..n {
         let targets = Targets::at(pattern, k);
         if k > 0 {
-            tracker.set_targets(&targets);
+            tracker.set_targets(model, &data, &targets, params);
             tracker.stack.solve(model, &data, &mut qdot)?;
             let speed = limit_speed(&mut qdot, params.max_joint_speed);
             motion.max_joint_speed = motion.max_joint_speed.max(speed);

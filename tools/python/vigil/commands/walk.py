@@ -13,7 +13,7 @@ frame; the first two footprints are the initial stance. Writes OUT/trajectory.np
 zmp.png, replay.mp4 and replay.png. Exit status: 0 done, 1 done but a tracking error exceeded its
 tolerance (summary.json: "tracking_ok": false, with the worst misses), 2 bad input.
 Example:
-  vigil walk datasets/walks/ten_steps.json -o out/walk
+  vigil walk footprints.json -o out/walk
 """
 
 
