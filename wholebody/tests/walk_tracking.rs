@@ -55,6 +55,16 @@ fn a_ten_second_walk_tracks_the_feet_and_com_and_respects_every_joint_limit() {
         motion.joint_limits.sample
     );
     println!("max joint speed {:.3} rad/s", motion.max_joint_speed);
+    // The pelvis stays upright (its attitude level ranks below only the feet, CoM and limits).
+    let tilt = (0..motion.len())
+        .map(|k| {
+            let q = motion.configuration(k);
+            let (x, y) = (q[4], q[5]);
+            (1.0 - 2.0 * (x * x + y * y)).clamp(-1.0, 1.0).acos()
+        })
+        .fold(0.0, f64::max);
+    println!("largest pelvis tilt {:.3} deg", tilt.to_degrees());
+    assert!(tilt < 2f64.to_radians());
     assert_eq!(motion.speed_limited_samples, 0);
     assert_eq!(motion.len(), pattern.len());
     assert_eq!(motion.q.len(), pattern.len() * model.nq);

@@ -178,12 +178,12 @@ def plot(path: Path, arrays: dict[str, np.ndarray], walk: Any, sole: tuple[float
     from matplotlib.patches import Polygon
 
     t = arrays["t"]
-    fig = plt.figure(figsize=(13, 7.5), dpi=100)
-    grid = fig.add_gridspec(3, 2, width_ratios=(1.25, 1))
+    fig = plt.figure(figsize=(12, 10), dpi=100)
+    grid = fig.add_gridspec(4, 1, height_ratios=(1, 1, 0.8, 1.3))
     single = arrays["support"] != 0
     edges = np.flatnonzero(np.diff(np.r_[0, single.astype(int), 0]))
     for row, (axis, name) in enumerate(((0, "x"), (1, "y"))):
-        ax = fig.add_subplot(grid[row, 0])
+        ax = fig.add_subplot(grid[row])
         for a, b in zip(edges[::2], edges[1::2], strict=True):
             ax.axvspan(t[a], t[min(b, len(t) - 1)], color="0.92", lw=0)
         ax.plot(t, arrays["zmp_ref"][:, axis], color="0.5", lw=1.2, label="ZMP reference")
@@ -196,7 +196,7 @@ def plot(path: Path, arrays: dict[str, np.ndarray], walk: Any, sole: tuple[float
         ax.grid(alpha=0.3)
         if row == 0:
             ax.legend(loc="best", fontsize=8)
-    ax = fig.add_subplot(grid[2, 0])
+    ax = fig.add_subplot(grid[2])
     ax.plot(t, 1e3 * arrays["zmp_margin"], color="tab:red", lw=1.0, label="cart-table")
     ax.plot(t, 1e3 * arrays["zmp_multibody_margin"], color="tab:purple", lw=0.8, label="multibody")
     ax.axhline(0.0, color="k", lw=0.8)
@@ -205,7 +205,7 @@ def plot(path: Path, arrays: dict[str, np.ndarray], walk: Any, sole: tuple[float
     ax.grid(alpha=0.3)
     ax.legend(loc="best", fontsize=8)
 
-    ax = fig.add_subplot(grid[:, 1])
+    ax = fig.add_subplot(grid[3])
     length, width = sole
     for foot, x, y, theta in walk.footprints():
         c, s = math.cos(theta), math.sin(theta)

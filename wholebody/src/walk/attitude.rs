@@ -1,35 +1,36 @@
-//! A 3-D orientation task on the root body (the pelvis): keeps the waist upright and turned
-//! with the feet while the legs walk.
+//! A 3-D orientation task on a body: keeps the pelvis and the chest upright and turned with the
+//! feet while the legs walk.
 
 use crate::kinematics::frame_jacobian;
 use crate::model::{Data, Frame, Model};
 use crate::sot::{SotError, Task};
 use nalgebra::{DMatrixViewMut, DVectorViewMut, Matrix6xX, UnitQuaternion};
 
-/// Drives the root body's orientation to `target` (world frame). Error (3): the rotation
-/// vector of `R·R*ᵀ` (rad, world); Jacobian: the angular rows of the root body's
-/// world-aligned frame Jacobian.
-pub struct RootAttitudeTask {
-    /// Target orientation of the root body in the world frame.
+/// Drives a body's orientation to `target` (world frame). Error (3): the rotation vector of
+/// `R·R*ᵀ` (rad, world); Jacobian: the angular rows of the body's world-aligned frame Jacobian.
+pub struct AttitudeTask {
+    /// Target orientation of the body in the world frame.
     pub target: UnitQuaternion<f64>,
+    name: String,
     frame: Frame,
     jac: Matrix6xX<f64>,
 }
 
-impl RootAttitudeTask {
-    /// An attitude task on `model`'s root body towards `target`.
-    pub fn new(model: &Model, target: UnitQuaternion<f64>) -> Self {
-        RootAttitudeTask {
+impl AttitudeTask {
+    /// An attitude task named `name` on body `body` of `model`, towards `target`.
+    pub fn new(model: &Model, name: &str, body: usize, target: UnitQuaternion<f64>) -> Self {
+        AttitudeTask {
             target,
-            frame: Frame::Body(model.root_body),
+            name: name.to_string(),
+            frame: Frame::Body(body),
             jac: Matrix6xX::zeros(model.nv),
         }
     }
 }
 
-impl Task for RootAttitudeTask {
+impl Task for AttitudeTask {
     fn name(&self) -> &str {
-        "root attitude"
+        &self.name
     }
 
     fn dim(&self) -> usize {
@@ -55,7 +56,7 @@ impl Task for RootAttitudeTask {
     ) -> Result<(), SotError> {
         frame_jacobian(model, data, self.frame, &mut self.jac).map_err(|source| {
             SotError::Model {
-                task: "root attitude".to_string(),
+                task: self.name.clone(),
                 source,
             }
         })?;

@@ -1,7 +1,7 @@
 //! # Whole-body walking: a ZMP pattern tracked by the stack of tasks
 //!
 //! [`track`] drives the robot model along a [`Pattern`](crate::pattern::Pattern): every
-//! sample period T (5 ms) it sets the targets of a three-level [`Stack`](crate::sot::Stack)
+//! sample period T (5 ms) it sets the targets of a four-level [`Stack`](crate::sot::Stack)
 //! from the pattern's next sample, solves for q̇ and integrates q with
 //! [`integrate`](crate::kinematics::integrate).
 //!
@@ -9,7 +9,8 @@
 //! |---|---|---|---|
 //! | 1 | `left_foot`, `right_foot` site poses (6-D each) + the 3-D CoM (2-D with `planar_com`) | 1/T | `damping` (1e-2) |
 //! | 2 | joint limits (buffer zone `joint_limit_margin`) | 20 /s | 1e-3 |
-//! | 3 | half-sitting posture (`home` keyframe) + pelvis attitude (upright, mean feet yaw) | 1 /s | 1e-2 |
+//! | 3 | pelvis and chest attitudes (upright, mean yaw of the feet) | 20 /s | 1e-2 |
+//! | 4 | half-sitting posture (`home` keyframe, every hinge) | 1 /s | 1e-2 |
 //!
 //! Level 1's rate 1/T makes each step a (damped) Newton step towards the next sample's targets
 //! (`q_{k+1} = q_k − J⁺ e`), so the tracking error is the linearisation residual of one step,
@@ -27,7 +28,7 @@ mod error;
 mod image_points;
 mod tracker;
 
-pub use attitude::RootAttitudeTask;
+pub use attitude::AttitudeTask;
 pub use error::WalkError;
 pub use image_points::ImagePointsTask;
 pub use tracker::{

@@ -1,7 +1,7 @@
 //! [`track`]: the whole-body motion that follows a walking pattern, with its tracking errors
 //! and joint-limit clearance.
 
-use super::{RootAttitudeTask, WalkError};
+use super::{AttitudeTask, WalkError};
 use crate::kinematics::{com, forward_kinematics, integrate};
 use crate::model::{Data, Frame, JointKind, Model};
 use crate::pattern::{FootState, Pattern, PatternParams, SoleRectangle, wrap_angle};
@@ -34,7 +34,9 @@ pub struct TrackingParams {
     pub joint_limit_margin: f64,
     /// Rate of the joint-limit level, 1/s.
     pub joint_limit_gain: f64,
-    /// Rate of the posture level (half-sitting + pelvis attitude), 1/s.
+    /// Rate of the pelvis- and chest-attitude level (upright, turned with the feet), 1/s.
+    pub attitude_gain: f64,
+    /// Rate of the posture level (half-sitting), 1/s.
     pub posture_gain: f64,
     /// Largest joint speed, rad/s (m/s for the pelvis): a faster q̇ is scaled down as a whole
     /// (its direction, hence the priorities, kept), which bounds the step near singularities.
@@ -44,8 +46,9 @@ pub struct TrackingParams {
 }
 
 impl Default for TrackingParams {
-    /// 1 mm, 0.01 rad, 1 mm; 3-D CoM; limits with a 0.03 rad buffer at 20 /s; posture at 1 /s;
-    /// joint speeds up to 10 rad/s; up to 200 settling steps.
+    /// 1 mm, 0.01 rad, 1 mm; 3-D CoM; damping 1e-2; targets at most 10 mm / 0.05 rad ahead;
+    /// limits with a 0.03 rad buffer at 20 /s; pelvis and chest attitudes at 20 /s; posture at 1 /s; joint
+    /// speeds up to 10 rad/s; up to 200 settling steps.
     fn default() -> Self {
         TrackingParams {
             position_tolerance: 1e-3,
@@ -57,6 +60,7 @@ impl Default for TrackingParams {
             max_target_turn: 0.05,
             joint_limit_margin: 0.03,
             joint_limit_gain: 20.0,
+            attitude_gain: 20.0,
             posture_gain: 1.0,
             max_joint_speed: 10.0,
             settle_iterations: 200,
@@ -75,6 +79,7 @@ impl TrackingParams {
             ("max_target_turn", self.max_target_turn),
             ("joint_limit_margin", self.joint_limit_margin),
             ("joint_limit_gain", self.joint_limit_gain),
+            ("attitude_gain", self.attitude_gain),
             ("posture_gain", self.posture_gain),
             ("max_joint_speed", self.max_joint_speed),
         ] {
@@ -313,8 +318,10 @@ impl Tracker {
         if let Some(task) = self.stack.task_mut::<ComTask>(0, 2) {
             task.target = towards(&c, &wanted, params.max_target_step);
         }
-        if let Some(task) = self.stack.task_mut::<RootAttitudeTask>(2, 1) {
-            task.target = targets.attitude;
+        for index in 0..2 {
+            if let Some(task) = self.stack.task_mut::<AttitudeTask>(2, index) {
+                task.target = targets.attitude;
+            }
         }
     }
 
@@ -423,7 +430,7 @@ fn clearance(model: &Model, q: &[f64]) -> Option<(f64, usize)> {
         .min_by(|a, b| a.0.total_cmp(&b.0))
 }
 
-/// Tracks `pattern` with `model` (which needs `left_foot`/`right_foot` sites and a `home`
+/// Tracks `pattern` with `model` (which needs `left_foot`/`right_foot` sites, a `chest` body and a `home`
 /// keyframe): settles onto the first sample, then takes one stack-of-tasks step per sample
 /// period towards each next sample. Every level-1 miss beyond the tolerances of `params` is
 /// listed in the result; it is not an error.
@@ -459,10 +466,21 @@ pub fn track(
         )),
         Box::new(ComTask::new(model, first.com, params.planar_com)),
     ];
-    let posture: Vec<Box<dyn Task>> = vec![
-        Box::new(PostureTask::new(model, home)),
-        Box::new(RootAttitudeTask::new(model, first.attitude)),
+    let attitude: Vec<Box<dyn Task>> = vec![
+        Box::new(AttitudeTask::new(
+            model,
+            "pelvis attitude",
+            model.root_body,
+            first.attitude,
+        )),
+        Box::new(AttitudeTask::new(
+            model,
+            "chest attitude",
+            model.body_id("chest")?,
+            first.attitude,
+        )),
     ];
+    let posture: Vec<Box<dyn Task>> = vec![Box::new(PostureTask::new(model, home))];
     let levels = vec![
         Level::new(feet, 1.0 / period, params.damping),
         Level::new(
@@ -473,6 +491,7 @@ pub fn track(
             params.joint_limit_gain,
             1e-3,
         ),
+        Level::new(attitude, params.attitude_gain, 1e-2),
         Level::new(posture, params.posture_gain, 1e-2),
     ];
     let mut tracker = Tracker {
