@@ -191,12 +191,41 @@ def test_malformed_json_is_refused_with_file_and_line(vigil, tmp_path):
     assert not (tmp_path / "out").exists()
 
 
-def test_a_path_without_footprints_is_refused_with_the_reason(vigil, tmp_path):
+def test_a_synth_path_is_walked_with_the_feet_stopping_beside_the_goal(vigil, tmp_path):
+    proc = vigil(
+        "synth", "--start", "3,0,180", "--goal", "0,2,-90", "--landmark", "0,0", "--fov", "30", "--q", "2.3", "--json"
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
     path = tmp_path / "path.json"
-    path.write_text(json.dumps({"word": "L", "samples": [[0, 0, 0, 0, 0]]}))
+    path.write_text(proc.stdout)
+    samples = json.loads(proc.stdout)["samples"]
+    out = tmp_path / "out"
+    proc = vigil("walk", str(path), "-o", str(out), "--no-video", "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    d = np.load(out / "trajectory.npz")
+    gx, gy, gtheta = samples[-1][:3]
+    for key in ("left_foot", "right_foot"):
+        x, y = d[key][-1, :2]
+        assert math.hypot(x - gx, y - gy) == pytest.approx(0.095, abs=1e-3), key
+        w, qx, qy, qz = d[key][-1, 3:]
+        yaw = math.atan2(2 * (w * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))
+        assert abs(math.remainder(yaw - gtheta, 2 * math.pi)) < 1e-3, key
+    mid = 0.5 * (d["left_foot"][-1, :2] + d["right_foot"][-1, :2])
+    assert np.hypot(*(mid - [gx, gy])) < 1e-3
+    # the feet pass within a step of every path sample
+    feet = np.vstack((d["left_foot_ref"][:, :2], d["right_foot_ref"][:, :2]))
+    for x, y, *_ in samples[::25]:
+        assert np.hypot(*(feet - [x, y]).T).min() < 0.2
+    assert json.loads((out / "summary.json").read_text())["tracking_ok"] is True
+
+
+def test_a_path_with_bad_samples_is_refused_with_the_sample_index(vigil, tmp_path):
+    path = tmp_path / "path.json"
+    path.write_text(json.dumps({"word": "L", "samples": [[0, 0, 0, 0, 1], [0.5, 0, 0, 0]]}))
     proc = vigil("walk", str(path), "-o", str(tmp_path / "out"))
     assert proc.returncode == 2
-    assert "footprints" in proc.stderr and "synth" in proc.stderr, proc.stderr
+    assert "sample 1" in proc.stderr, proc.stderr
+    assert not (tmp_path / "out").exists()
 
 
 def test_a_step_the_whole_body_cannot_follow_is_flagged_with_its_error(vigil, tmp_path):

@@ -25,10 +25,69 @@ REPO = Path(__file__).resolve().parents[3]
 DEFAULT_MJCF = REPO / "datasets" / "robots" / "hrp2c" / "hrp2c.xml"
 
 
-def read_footprints(path: str | Path) -> list[tuple[str, float, float, float]]:
+def _beside(pose, foot: str, width: float) -> tuple[str, float, float, float]:
+    """The footprint of ``foot`` beside the frame ``pose`` = (x, y, θ), ``width`` apart."""
+    x, y, theta = pose
+    lateral = 0.5 * width * (1.0 if foot == "left" else -1.0)
+    return (
+        foot,
+        float(x - math.sin(theta) * lateral),
+        float(y + math.cos(theta) * lateral),
+        float(theta),
+    )
+
+
+def _wrap(angle: float) -> float:
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def footprints_from_samples(
+    samples, *, step_length: float = 0.2, step_width: float = 0.19, max_turn: float = 0.35
+) -> list[tuple[str, float, float, float]]:
+    """Footprints along a sampled path ``[[x, y, θ, φ, dir], …]`` (``vigil synth --json``;
+    dir +1 forward, −1 backward, 0 rotating in place): the feet start side by side at the first
+    pose, ``step_width`` apart; each run of equal ``dir`` is cut into equal steps of at most
+    ``step_length`` of travel and ``max_turn`` of heading (in-place rotations into turns of at
+    most ``max_turn``), the feet alternating, each placed beside the path at its arc position;
+    at the end of every run (a cusp, a rotation's end, the goal) the feet stop side by side."""
+    poses = np.array([row[:3] for row in samples], dtype=float)
+    dirs = [int(row[4]) for row in samples]
+    prints = [_beside(poses[0], "left", step_width), _beside(poses[0], "right", step_width)]
+    foot = "left"
+    start = 0
+    while start < len(poses) - 1:
+        end = start
+        while end + 1 < len(poses) and dirs[end + 1] == dirs[start + 1]:
+            end += 1
+        run = poses[start : end + 1]
+        turns = np.array([_wrap(b - a) for a, b in zip(run[:-1, 2], run[1:, 2], strict=True)])
+        heading = run[0, 2] + np.r_[0.0, np.cumsum(turns)]
+        arc = np.r_[0.0, np.cumsum(np.hypot(*np.diff(run[:, :2], axis=0).T))]
+        n = max(
+            1,
+            math.ceil(arc[-1] / step_length - 1e-9),
+            math.ceil(abs(heading[-1] - heading[0]) / max_turn - 1e-9),
+        )
+        if arc[-1] > 0 or abs(heading[-1] - heading[0]) > 0:
+            # positions along the run by arc length (by heading for a rotation in place)
+            along = arc if arc[-1] > 0 else np.abs(heading - heading[0])
+            for i in range(1, n + 1):
+                k = min(int(np.searchsorted(along, along[-1] * i / n - 1e-12)), len(run) - 1)
+                prints.append(_beside((run[k, 0], run[k, 1], heading[k]), foot, step_width))
+                foot = "right" if foot == "left" else "left"
+            prints.append(_beside((run[-1, 0], run[-1, 1], heading[-1]), foot, step_width))
+            foot = "right" if foot == "left" else "left"
+        start = end
+    return prints
+
+
+def read_footprints(
+    path: str | Path, *, step_length: float = 0.2, step_width: float = 0.19, max_turn: float = 0.35
+) -> list[tuple[str, float, float, float]]:
     """The footprints of a JSON file ``{"footprints": [{"foot", "x", "y", "theta"}, …]}`` (a
-    Plan with a ``footprints`` array works too). Raises UserError naming the file, and the line
-    or the footprint index and field."""
+    Plan with a ``footprints`` array works too), or of a ``vigil synth --json`` path (its
+    ``samples``, through :func:`footprints_from_samples`). Raises UserError naming the file,
+    and the line or the footprint index and field."""
     path = Path(path)
     try:
         text = path.read_text()
@@ -38,14 +97,27 @@ def read_footprints(path: str | Path) -> list[tuple[str, float, float, float]]:
         doc = json.loads(text)
     except json.JSONDecodeError as e:
         raise UserError(f"{path}: line {e.lineno} column {e.colno}: malformed JSON: {e.msg}") from e
+    if isinstance(doc, dict) and "footprints" not in doc and "samples" in doc:
+        samples = doc["samples"]
+        if not isinstance(samples, list) or len(samples) < 2:
+            raise UserError(f"{path}: `samples` must be an array of at least 2 path samples")
+        for i, row in enumerate(samples):
+            if not (
+                isinstance(row, list)
+                and len(row) == 5
+                and all(isinstance(v, int | float) and not isinstance(v, bool) for v in row)
+                and all(math.isfinite(v) for v in row)
+            ):
+                raise UserError(
+                    f"{path}: sample {i}: expected 5 finite numbers [x, y, theta, phi, dir]"
+                )
+        return footprints_from_samples(
+            samples, step_length=step_length, step_width=step_width, max_turn=max_turn
+        )
     if not isinstance(doc, dict) or "footprints" not in doc:
-        hint = ""
-        if isinstance(doc, dict) and "samples" in doc:
-            hint = (
-                " (this looks like a `vigil synth --json` path: turning path samples into "
-                "footprints is not implemented yet; give a footprint list)"
-            )
-        raise UserError(f"{path}: expected an object with a `footprints` array{hint}")
+        raise UserError(
+            f"{path}: expected an object with a `footprints` array (or a `vigil synth --json` path)"
+        )
     items = doc["footprints"]
     if not isinstance(items, list):
         raise UserError(f"{path}: `footprints` must be an array")
@@ -324,6 +396,9 @@ def run(
     every: int = 8,
     size: tuple[int, int] = (320, 240),
     quiet: bool = False,
+    step_length: float = 0.2,
+    step_width: float = 0.19,
+    max_turn: float = 0.35,
 ) -> dict[str, Any]:
     """``vigil walk``: tracks the footprints of ``input_path`` with the whole body and writes
     ``trajectory.npz``, ``summary.json``, ``zmp.png`` and (with ``video``) ``replay.mp4`` and
@@ -332,7 +407,9 @@ def run(
     from vigil import gl, robot
     from vigil._core import walk as core
 
-    footprints = read_footprints(input_path)
+    footprints = read_footprints(
+        input_path, step_length=step_length, step_width=step_width, max_turn=max_turn
+    )
     if video:
         try:
             gl.select_backend()  # before MuJoCo is first imported

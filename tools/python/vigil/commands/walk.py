@@ -9,7 +9,9 @@ from vigil.errors import UserError
 
 HELP = """\
 INPUT is {"footprints": [{"foot": "left"|"right", "x": m, "y": m, "theta": rad}, ...]} in the world
-frame; the first two footprints are the initial stance. Writes OUT/trajectory.npz, summary.json,
+frame; the first two footprints are the initial stance. A `vigil synth --json` path is accepted
+too: its samples become footprints (--step-length, --step-width, --max-turn), the feet stopping
+side by side at every cusp and after every rotation in place. Writes OUT/trajectory.npz, summary.json,
 zmp.png, replay.mp4 and replay.png. Exit status: 0 done, 1 done but a tracking error exceeded its
 tolerance (summary.json: "tracking_ok": false, with the worst misses), 2 bad input.
 Example:
@@ -38,6 +40,27 @@ def register(sub) -> None:
         "--step-height", type=float, metavar="M", help="swing-foot apex height (default 0.05)"
     )
     p.add_argument(
+        "--step-length",
+        type=float,
+        default=0.2,
+        metavar="M",
+        help="path input: step length (default 0.2)",
+    )
+    p.add_argument(
+        "--step-width",
+        type=float,
+        default=0.19,
+        metavar="M",
+        help="path input: feet distance (default 0.19)",
+    )
+    p.add_argument(
+        "--max-turn",
+        type=float,
+        default=0.35,
+        metavar="RAD",
+        help="path input: turn per step (default 0.35)",
+    )
+    p.add_argument(
         "--planar-com", action="store_true", help="track the CoM's ground projection only (2-D)"
     )
     p.add_argument("--no-video", action="store_true", help="skip the replay video and frame")
@@ -59,6 +82,10 @@ def run(args) -> int:
 
     if args.every < 1:
         raise UserError(f"--every: must be a positive integer, got {args.every}")
+    for name in ("step_length", "step_width", "max_turn"):
+        value = getattr(args, name)
+        if not (value > 0 and value < 10):
+            raise UserError(f"--{name.replace('_', '-')}: must be a positive number, got {value}")
     width, height = (int(v) for v in args.size.split("x"))
     options = {}
     if args.model:
@@ -73,6 +100,9 @@ def run(args) -> int:
         every=args.every,
         size=(width, height),
         quiet=args.quiet,
+        step_length=args.step_length,
+        step_width=args.step_width,
+        max_turn=args.max_turn,
         **options,
     )
     m = summary["margins"]
