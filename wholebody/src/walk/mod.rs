@@ -17,8 +17,9 @@
 //! not a lag. Targets farther than `max_target_step` (10 mm) or `max_target_turn` (0.05 rad)
 //! from the current pose are approached that far per sample, and q̇ is scaled down to
 //! `max_joint_speed`, so that an unreachable target gives a bounded step, not a divergence;
-//! a configuration beyond a joint limit is clamped onto it and counted. After each step the achieved errors are measured and every sample where a level-1
-//! error exceeds its tolerance is listed in [`WholeBodyMotion::violations`] with its value.
+//! a configuration beyond a joint limit is clamped onto it and counted. After each step the
+//! achieved errors are measured and every sample where a level-1 error exceeds its tolerance
+//! is listed in [`WholeBodyMotion::violations`] with its value.
 //!
 //! Frames and units: world frame (z up, ground at z = 0), metres, radians, seconds; `q` in the
 //! model's (MuJoCo's) qpos order, poses as position + quaternion (w, x, y, z).
