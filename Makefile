@@ -64,12 +64,16 @@ demo: setup
 	$(VENV)/bin/vigil doctor
 	$(VENV)/bin/vigil check-scene datasets/scenes/*.toml
 	$(VENV)/bin/vigil synth --start 4,0,180 --goal=-2,3,-60 --landmark 0,0 --fov 30 --q 2.3
+	@mkdir -p out/demo
+	$(VENV)/bin/vigil synth --start 4,0,180 --goal=-2,3,-60 --landmark 0,0 --fov 30 --q 2.3 --json > out/demo/synth.json
+	$(VENV)/bin/vigil walk out/demo/synth.json -o out/demo/walk
 	$(VENV)/bin/vigil figure q-effect -o out/demo/q-effect.png
 	$(VENV)/bin/vigil figure synthesis-regions --fov 30 --q 2.3 -o out/demo/synthesis-regions.png
 	$(VENV)/bin/vigil track $(VISP_DATA)/mbt/cube/image%04d.pgm --camera $(VISP_DATA)/mbt/cube.xml \
 	  --model $(VISP_DATA)/mbt/cube.cao --init $(VISP_DATA)/mbt/cube.0.pos \
 	  -o out/demo/cube-track.json --video out/demo/cube-track.mp4
-	@echo "demo: figures, track.json and the overlay video are in out/demo/"
+	@echo "demo: the path, the whole-body walk (trajectory.npz, zmp.png, replay.mp4), figures,"
+	@echo "      the cube's track.json and its overlay video are in out/demo/"
 
 test: setup lint rust-test py-test
 
