@@ -26,6 +26,7 @@
 //! [`camera_jacobian`](crate::kinematics::camera_jacobian).
 
 mod error;
+mod factor;
 mod gaze;
 mod stack;
 mod task;
@@ -35,6 +36,6 @@ mod tests;
 
 pub use error::SotError;
 pub use gaze::GazeTask;
-pub use stack::{Level, Stack};
+pub use stack::{Level, SolveMode, Stack};
 pub use task::Task;
 pub use tasks::{ComTask, FramePoseTask, JointLimitTask, PostureTask};

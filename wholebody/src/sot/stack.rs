@@ -1,13 +1,13 @@
 //! [`Level`]s of tasks and the [`Stack`] that solves them (see the module documentation).
 
+use super::factor::PivotedCholesky;
 use super::{SotError, Task};
 use crate::model::{Data, Model};
 use faer::diag::DiagMut;
-use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
-use faer::linalg::cholesky::llt::factor::{cholesky_in_place, cholesky_in_place_scratch};
-use faer::linalg::cholesky::llt::solve::{solve_in_place_scratch, solve_in_place_with_conj};
+use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::evd::{ComputeEigenvectors, self_adjoint_evd, self_adjoint_evd_scratch};
-use faer::{Conj, MatMut, MatRef, Par};
+use faer::linalg::matmul::matmul;
+use faer::{Accum, MatMut, MatRef, Par};
 use nalgebra::{DMatrix, DMatrixView, DVector, DVectorView};
 use std::any::Any;
 
@@ -15,6 +15,26 @@ use std::any::Any;
 /// for the projector and the inverse). They come from the eigenvalues of `J̃J̃ᵀ` (σ²), whose
 /// rounding (≈ 1e-16 σ²_max) sets the floor.
 const RANK_TOLERANCE: f64 = 1e-6;
+
+/// The same threshold on the eigenvalues σ² of `J̃J̃ᵀ`.
+const TAU: f64 = RANK_TOLERANCE * RANK_TOLERANCE;
+
+/// A rank-deficient level is solved from its pivot rows only when the other rows lie within
+/// this fraction of σ_max of their span (rounding-level dependence, as for a gaze task's 10 rows
+/// of rank 6): the rank-r model then matches the truncated SVD to this order.
+const MODEL_TOLERANCE: f64 = 1e-10;
+
+/// How [`Stack::solve`] factors each level's `J̃J̃ᵀ` (both give eq. (7) with the same rank
+/// decisions; see the module documentation).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SolveMode {
+    /// Pivoted Cholesky with a certified rank decision, falling back to the
+    /// eigendecomposition when the certificate fails (a singular value near the threshold).
+    #[default]
+    Fast,
+    /// faer's self-adjoint eigendecomposition on every level (the reference path).
+    Reference,
+}
 
 /// Tasks of equal priority, stacked, with the rate `λ` (1/s) at which their error decays and
 /// the damping `k` of their inverse (same unit as the Jacobian's singular values; 0 = exact).
@@ -50,6 +70,8 @@ struct Workspace {
     error: DVector<f64>,
     /// Indices of the active rows of `jac`.
     active: Vec<usize>,
+    /// Whether each row of `jac` has a non-zero entry.
+    nonzero: Vec<bool>,
     residual: Vec<f64>,
     /// Jᵀ of the active rows (n×a).
     jac_t: Vec<f64>,
@@ -64,25 +86,27 @@ struct Workspace {
     /// Right singular vectors V (a×a): the eigenvectors of J̃J̃ᵀ.
     right: Vec<f64>,
     coefficients: Vec<f64>,
+    /// An n-vector of scratch space.
+    scratch: Vec<f64>,
+    /// Number of columns of `left` that span the level's row space.
+    rank: usize,
+    pivoted: PivotedCholesky,
     memory: MemBuffer,
 }
 
 impl Workspace {
     fn new(m: usize, n: usize) -> Workspace {
-        let scratch = StackReq::any_of(&[
-            self_adjoint_evd_scratch::<f64>(
-                m,
-                ComputeEigenvectors::Yes,
-                Par::Seq,
-                Default::default(),
-            ),
-            cholesky_in_place_scratch::<f64>(m, Par::Seq, Default::default()),
-            solve_in_place_scratch::<f64>(m, 1, Par::Seq),
-        ]);
+        let scratch = self_adjoint_evd_scratch::<f64>(
+            m,
+            ComputeEigenvectors::Yes,
+            Par::Seq,
+            Default::default(),
+        );
         Workspace {
             jac: DMatrix::zeros(m, n),
             error: DVector::zeros(m),
             active: Vec::with_capacity(m),
+            nonzero: vec![false; m],
             residual: vec![0.0; m],
             jac_t: vec![0.0; n * m],
             projected_t: vec![0.0; n * m],
@@ -91,6 +115,9 @@ impl Workspace {
             left: vec![0.0; n * m],
             right: vec![0.0; m * m],
             coefficients: vec![0.0; m],
+            scratch: vec![0.0; n],
+            rank: 0,
+            pivoted: PivotedCholesky::new(m),
             memory: MemBuffer::new(scratch),
         }
     }
@@ -102,6 +129,7 @@ pub struct Stack {
     workspaces: Vec<Workspace>,
     projector: DMatrix<f64>,
     step: DVector<f64>,
+    mode: SolveMode,
 }
 
 impl Stack {
@@ -143,7 +171,18 @@ impl Stack {
             workspaces,
             projector: DMatrix::identity(model.nv, model.nv),
             step: DVector::zeros(model.nv),
+            mode: SolveMode::default(),
         })
+    }
+
+    /// Chooses how each level is factored (default [`SolveMode::Fast`]).
+    pub fn set_mode(&mut self, mode: SolveMode) {
+        self.mode = mode;
+    }
+
+    /// How each level is factored.
+    pub fn mode(&self) -> SolveMode {
+        self.mode
     }
 
     /// The levels, highest priority first.
@@ -196,20 +235,24 @@ impl Stack {
                 row += m;
             }
             // Active rows: their Jᵀ columns and residual −λ e − J q̇.
-            w.active.clear();
-            for r in 0..w.jac.nrows() {
-                if w.jac.row(r).iter().any(|&x| x != 0.0) {
-                    w.active.push(r);
+            let m = w.jac.nrows();
+            w.nonzero.fill(false);
+            for column in w.jac.as_slice().chunks_exact(m) {
+                for (flag, &x) in w.nonzero.iter_mut().zip(column) {
+                    *flag |= x != 0.0;
                 }
             }
+            w.active.clear();
+            w.active.extend((0..m).filter(|&r| w.nonzero[r]));
             let a = w.active.len();
             if a == 0 {
                 continue;
             }
+            let jac = w.jac.as_slice();
             for (k, &r) in w.active.iter().enumerate() {
                 let column = &mut w.jac_t[k * n..(k + 1) * n];
                 for (c, x) in column.iter_mut().enumerate() {
-                    *x = w.jac[(r, c)];
+                    *x = jac[r + c * m];
                 }
                 let jq = dot(column, qdot.as_slice());
                 w.residual[k] = -level.gain * w.error[r] - jq;
@@ -221,14 +264,20 @@ impl Stack {
             );
             fill_gram(&w.projected_t[..n * a], n, &mut w.gram[..a * a]);
             let k2 = level.damping * level.damping;
-            if i == last && k2 > 0.0 {
-                // No projector needed: (J̃J̃ᵀ + k²I) y = residual by Cholesky, step = J̃ᵀ y.
-                damped_solve(w, a, k2).map_err(|()| SotError::Decomposition { level: i })?;
-                let projected_t = DMatrixView::from_slice(&w.projected_t[..n * a], n, a);
-                let coefficients = DVectorView::from_slice(&w.coefficients[..a], a);
-                self.step.gemv(1.0, &projected_t, &coefficients, 0.0);
+            let pivoted = match self.mode {
+                SolveMode::Fast => {
+                    pivoted(w, n, a, k2).map_err(|()| SotError::Decomposition { level: i })?
+                }
+                SolveMode::Reference => None,
+            };
+            if let Some(rank) = pivoted {
+                w.rank = rank;
+                let left = DMatrixView::from_slice(&w.left[..n * rank], n, rank);
+                let coefficients = DVectorView::from_slice(&w.coefficients[..rank], rank);
+                self.step.gemv(1.0, &left, &coefficients, 0.0);
             } else {
                 decompose(w, n, a).map_err(|()| SotError::Decomposition { level: i })?;
+                w.rank = a;
                 let largest = w.singular[..a].iter().fold(0.0_f64, |m, &s| m.max(s));
                 // step = J̃ᵀ(J̃J̃ᵀ + k²I)⁻¹ residual = U diag(σ/(σ² + k²)) Vᵀ residual
                 let right = DMatrixView::from_slice(&w.right[..a * a], a, a);
@@ -254,11 +303,18 @@ impl Stack {
             if i == last {
                 break;
             }
-            // P −= J̃⁺J̃ = Σ_{σⱼ > tol} uⱼ uⱼᵀ (U's columns are zero below tolerance)
-            for j in 0..a {
-                let column = DVectorView::from_slice(&w.left[j * n..(j + 1) * n], n);
-                self.projector.ger(-1.0, &column, &column, 1.0);
-            }
+            // P −= J̃⁺J̃ = U Uᵀ (U's columns from the eigendecomposition are zero below tolerance)
+            let left = MatRef::from_column_major_slice(&w.left[..n * w.rank], n, w.rank);
+            let projector =
+                MatMut::from_column_major_slice_mut(self.projector.as_mut_slice(), n, n);
+            matmul(
+                projector,
+                Accum::Add,
+                left,
+                left.transpose(),
+                -1.0,
+                Par::Seq,
+            );
         }
         Ok(())
     }
@@ -301,43 +357,40 @@ fn dot(x: &[f64], y: &[f64]) -> f64 {
     (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
-/// The Gram matrix `J̃J̃ᵀ` (a×a, column-major) of `J̃ᵀ` (n×a): column dot products.
+/// The Gram matrix `J̃J̃ᵀ` (a×a, column-major) of `J̃ᵀ` (n×a), by faer's matrix product.
 fn fill_gram(projected_t: &[f64], n: usize, gram: &mut [f64]) {
-    let columns: usize = projected_t.len() / n;
-    for i in 0..columns {
-        for j in 0..=i {
-            let ci = &projected_t[i * n..(i + 1) * n];
-            let cj = &projected_t[j * n..(j + 1) * n];
-            let g = dot(ci, cj);
-            gram[i + j * columns] = g;
-            gram[j + i * columns] = g;
-        }
-    }
+    let a = projected_t.len() / n;
+    let projected_t = MatRef::from_column_major_slice(projected_t, n, a);
+    let gram = MatMut::from_column_major_slice_mut(gram, a, a);
+    matmul(
+        gram,
+        Accum::Replace,
+        projected_t.transpose(),
+        projected_t,
+        1.0,
+        Par::Seq,
+    );
 }
 
-/// `coefficients = (J̃J̃ᵀ + k²I)⁻¹ residual` by an in-place Cholesky factorisation (faer) of
-/// the a×a Gram matrix plus `k2` on its diagonal.
-fn damped_solve(w: &mut Workspace, a: usize, k2: f64) -> Result<(), ()> {
-    let gram = &mut w.gram[..a * a];
-    for d in 0..a {
-        gram[d + d * a] += k2;
+/// The level's projector basis (`left`, n×r) and damped-step coefficients from the pivoted
+/// Cholesky of its Gram matrix; `Ok(None)` when the rank decision is not certified or the
+/// dropped rows are not negligible (the caller then uses the eigendecomposition).
+fn pivoted(w: &mut Workspace, n: usize, a: usize, k2: f64) -> Result<Option<usize>, ()> {
+    let Some(rank) = w.pivoted.factor(&w.gram[..a * a], a, TAU) else {
+        return Ok(None);
+    };
+    let projected_t = &w.projected_t[..n * a];
+    let (left, z) = (&mut w.left[..n * rank], &mut w.coefficients[..rank]);
+    w.pivoted.basis(projected_t, n, a, left);
+    w.pivoted.coefficients(a, k2, &w.residual[..a], z)?;
+    w.pivoted.reorthonormalize(left, n, z)?;
+    if rank < a {
+        let dropped = w.pivoted.dropped(projected_t, n, a, left, &mut w.scratch);
+        if dropped > MODEL_TOLERANCE * MODEL_TOLERANCE * w.pivoted.largest() {
+            return Ok(None);
+        }
     }
-    let factor = MatMut::from_column_major_slice_mut(gram, a, a);
-    let stack = MemStack::new(&mut w.memory);
-    cholesky_in_place(
-        factor,
-        Default::default(),
-        Par::Seq,
-        stack,
-        Default::default(),
-    )
-    .map_err(|_| ())?;
-    w.coefficients[..a].copy_from_slice(&w.residual[..a]);
-    let factor = MatRef::from_column_major_slice(&w.gram[..a * a], a, a);
-    let rhs = MatMut::from_column_major_slice_mut(&mut w.coefficients[..a], a, 1);
-    let stack = MemStack::new(&mut w.memory);
-    solve_in_place_with_conj(factor, Conj::No, rhs, Par::Seq, stack);
-    Ok(())
+    Ok(Some(rank))
 }
 
 /// `J̃ᵀ = U Σ Vᵀ` from the eigendecomposition `J̃J̃ᵀ = V Σ² Vᵀ` (faer's self-adjoint EVD of

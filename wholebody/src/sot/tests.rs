@@ -1,6 +1,8 @@
 //! The stack of tasks as a specification: strict priority, convergence, bad levels.
 
-use super::{ComTask, FramePoseTask, JointLimitTask, Level, PostureTask, SotError, Stack, Task};
+use super::{
+    ComTask, FramePoseTask, JointLimitTask, Level, PostureTask, SolveMode, SotError, Stack, Task,
+};
 use crate::kinematics::{com, forward_kinematics, integrate};
 use crate::model::{Data, Frame, JointKind, Model};
 use nalgebra::{DMatrix, DVector, Isometry3, Translation3, UnitQuaternion, Vector3};
@@ -299,7 +301,7 @@ fn solve_matches_eq7_written_out_densely() {
     let model = Model::from_json_file(MODEL).unwrap();
     let mut data = Data::new(&model);
     let mut noise = Noise(0xd3e5);
-    let mut worst = 0.0_f64;
+    let (mut worst, mut to_reference) = (0.0_f64, 0.0_f64);
     for _ in 0..20 {
         let q = perturbed_home(&model, &mut noise, 0.3);
         forward_kinematics(&model, &mut data, q.as_slice()).unwrap();
@@ -319,7 +321,18 @@ fn solve_matches_eq7_written_out_densely() {
             .collect();
         let expected = eq7_dense(&dense, model.nv);
         worst = worst.max((&qdot - &expected).amax() / expected.amax());
+        let mut slow = DVector::zeros(model.nv);
+        stack.set_mode(SolveMode::Reference);
+        stack.solve(&model, &data, &mut slow).unwrap();
+        to_reference = to_reference.max((&qdot - &slow).amax() / slow.amax());
     }
-    println!("solve vs dense eq. (7): largest relative difference {worst:e}");
+    println!(
+        "solve vs dense eq. (7): largest relative difference {worst:e}; \
+         vs the reference path {to_reference:e}"
+    );
     assert!(worst < 1e-9, "relative difference {worst:e}");
+    assert!(
+        to_reference < 1e-10,
+        "to the reference path: {to_reference:e}"
+    );
 }

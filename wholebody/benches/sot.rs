@@ -1,0 +1,192 @@
+//! One stack-of-tasks step on the 30-DoF HRP-2-class model (issue 4's goal: ≤ 20 µs): four
+//! levels — feet + CoM (15 rows) / a 10-D gaze task on five image points / joint limits (30
+//! rows, active near the limits only) / posture (30 rows) — timed as forward kinematics +
+//! feature update + solve, and the solve alone, for the default path (`SolveMode::Fast`:
+//! certified pivoted Cholesky) and the reference path (`SolveMode::Reference`: one
+//! eigendecomposition per level), and against eq. (7) written out densely with nalgebra on the
+//! same Jacobians and errors, all in the same run.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use nalgebra::{DMatrix, DMatrixView, DVector, Isometry3, Point3, Translation3, Vector3};
+use std::hint::black_box;
+use vigil_wholebody::kinematics::{com, forward_kinematics};
+use vigil_wholebody::sot::{
+    ComTask, FramePoseTask, GazeTask, JointLimitTask, Level, PostureTask, SolveMode, Stack, Task,
+};
+use vigil_wholebody::{Data, Frame, Model};
+
+const MODEL: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../datasets/robots/hrp2c/hrp2c.model.json"
+);
+
+/// Five world points in front of the head camera with their desired normalised image
+/// coordinates, and the buffers the per-step feature update writes.
+struct Features {
+    camera: usize,
+    points: [Point3<f64>; 5],
+    desired: [f64; 10],
+    /// L_s, 10×6 column-major.
+    interaction: [f64; 60],
+    error: [f64; 10],
+}
+
+impl Features {
+    fn new(model: &Model, data: &Data) -> Features {
+        let camera = model.camera_id("head_camera").unwrap();
+        let pose = data.camera_optical_pose(camera);
+        let local = [
+            [0.0, 0.0, 2.0],
+            [0.3, 0.2, 2.2],
+            [-0.25, 0.15, 1.8],
+            [0.2, -0.3, 2.5],
+            [-0.3, -0.2, 2.1],
+        ];
+        let points = local.map(|[x, y, z]| pose.transform_point(&Point3::new(x, y, z)));
+        let mut desired = [0.0; 10];
+        for (i, [x, y, z]) in local.iter().enumerate() {
+            desired[2 * i] = x / z + 0.05;
+            desired[2 * i + 1] = y / z - 0.03;
+        }
+        Features {
+            camera,
+            points,
+            desired,
+            interaction: [0.0; 60],
+            error: [0.0; 10],
+        }
+    }
+
+    /// Point features `(X/Z, Y/Z)` in the optical frame, their error and interaction matrix.
+    fn update(&mut self, data: &Data) {
+        let pose = data.camera_optical_pose(self.camera);
+        for (i, p) in self.points.iter().enumerate() {
+            let c = pose.inverse_transform_point(p);
+            let (x, y, z) = (c.x / c.z, c.y / c.z, c.z);
+            self.error[2 * i] = x - self.desired[2 * i];
+            self.error[2 * i + 1] = y - self.desired[2 * i + 1];
+            let rows = [
+                [-1.0 / z, 0.0, x / z, x * y, -(1.0 + x * x), y],
+                [0.0, -1.0 / z, y / z, 1.0 + y * y, -x * y, -x],
+            ];
+            for (k, row) in rows.iter().enumerate() {
+                for (col, &v) in row.iter().enumerate() {
+                    self.interaction[2 * i + k + 10 * col] = v;
+                }
+            }
+        }
+    }
+
+    fn feed(&self, stack: &mut Stack) {
+        let gaze = stack.task_mut::<GazeTask>(1, 0).unwrap();
+        let l = DMatrixView::from_slice(&self.interaction, 10, 6);
+        gaze.set_features(l, &self.error).unwrap();
+    }
+}
+
+/// Feet and CoM a centimetre or two from the home pose (level 0), the gaze (level 1), joint
+/// limits (level 2), the home posture (level 3).
+fn four_levels(model: &Model, data: &Data) -> Stack {
+    let shift = Translation3::new(0.01, -0.01, 0.02);
+    let mut top: Vec<Box<dyn Task>> = Vec::new();
+    for foot in ["left_foot", "right_foot"] {
+        let frame = Frame::Site(model.site_id(foot).unwrap());
+        let target: Isometry3<f64> = shift * data.frame_pose(frame);
+        top.push(Box::new(FramePoseTask::new(model, foot, frame, target)));
+    }
+    let target = com(model, data) + Vector3::new(0.02, 0.0, -0.01);
+    top.push(Box::new(ComTask::new(model, target, false)));
+    let camera = model.camera_id("head_camera").unwrap();
+    let gaze = GazeTask::new(model, "gaze", camera, 10).unwrap();
+    let home = model.keyframe("home").unwrap().clone();
+    let levels = vec![
+        Level::new(top, 10.0, 1e-3),
+        Level::new(vec![Box::new(gaze)], 5.0, 1e-2),
+        Level::new(vec![Box::new(JointLimitTask::new(model, 0.05))], 10.0, 1e-2),
+        Level::new(vec![Box::new(PostureTask::new(model, home))], 1.0, 1e-2),
+    ];
+    Stack::new(model, levels).unwrap()
+}
+
+/// Eq. (7) written out densely with nalgebra: explicit inverse of `J̃J̃ᵀ + k²I`, SVD
+/// pseudo-inverse for the projector (the baseline).
+fn eq7_dense(levels: &[(DMatrix<f64>, DVector<f64>, f64, f64)], n: usize) -> DVector<f64> {
+    let mut qdot = DVector::zeros(n);
+    let mut projector = DMatrix::identity(n, n);
+    for (jac, error, gain, damping) in levels {
+        let projected = jac * &projector;
+        let m = jac.nrows();
+        let gram = &projected * projected.transpose() + DMatrix::identity(m, m) * damping.powi(2);
+        let residual = -error * *gain - jac * &qdot;
+        qdot += &projector * projected.transpose() * gram.try_inverse().unwrap() * residual;
+        let pinv = projected.clone().pseudo_inverse(1e-9).unwrap();
+        projector -= pinv * projected;
+    }
+    qdot
+}
+
+fn sot(c: &mut Criterion) {
+    let model = Model::from_json_file(MODEL).expect("the committed hrp2c model loads");
+    let mut data = Data::new(&model);
+    let home = model.keyframe("home").expect("home keyframe").clone();
+    forward_kinematics(&model, &mut data, home.as_slice()).unwrap();
+    let mut features = Features::new(&model, &data);
+    let mut stack = four_levels(&model, &data);
+    let mut qdot = DVector::zeros(model.nv);
+    features.update(&data);
+    features.feed(&mut stack);
+    stack.solve(&model, &data, &mut qdot).unwrap();
+    let active: Vec<usize> = (0..4)
+        .map(|i| {
+            let jac = stack.jacobian(i);
+            (0..jac.nrows())
+                .filter(|&r| jac.row(r).amax() > 0.0)
+                .count()
+        })
+        .collect();
+    println!("active rows per level: {active:?}");
+    let dense: Vec<_> = stack
+        .levels()
+        .iter()
+        .enumerate()
+        .map(|(i, level)| {
+            let (jac, error) = (stack.jacobian(i).clone(), stack.error(i).clone());
+            (jac, error, level.gain, level.damping)
+        })
+        .collect();
+    let expected = eq7_dense(&dense, model.nv);
+    println!(
+        "solve vs dense eq. (7): relative difference {:e}",
+        (&qdot - &expected).amax() / expected.amax()
+    );
+
+    let mut group = c.benchmark_group("hrp2c sot step");
+    for (mode, label) in [
+        (SolveMode::Fast, "fast"),
+        (SolveMode::Reference, "reference"),
+    ] {
+        stack.set_mode(mode);
+        group.bench_function(format!("fk + gaze features + solve ({label})"), |b| {
+            b.iter(|| {
+                forward_kinematics(&model, &mut data, black_box(home.as_slice())).unwrap();
+                features.update(&data);
+                features.feed(&mut stack);
+                stack.solve(&model, &data, &mut qdot).unwrap();
+                black_box(&qdot);
+            })
+        });
+        group.bench_function(format!("solve ({label})"), |b| {
+            b.iter(|| {
+                stack.solve(&model, black_box(&data), &mut qdot).unwrap();
+                black_box(&qdot);
+            })
+        });
+    }
+    group.bench_function("dense nalgebra eq. 7 (baseline, solve only)", |b| {
+        b.iter(|| black_box(eq7_dense(black_box(&dense), model.nv)))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, sot);
+criterion_main!(benches);
