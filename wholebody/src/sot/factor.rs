@@ -18,6 +18,10 @@
 //! rank-r level is `J̃ᵀ V_r(Σ_r² + k²)⁻¹V_rᵀ ρ = U (WᵀW + k²I)⁻¹ Wᵀ ρ` (push-through identity,
 //! with `J̃ = W L⁻¹ J̃_p`).
 
+use faer::linalg::matmul::matmul;
+use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
+use faer::{Accum, MatMut, MatRef, Par};
+
 /// Scratch space of the factorisation of an a×a Gram matrix (sized once).
 pub(super) struct PivotedCholesky {
     /// Remaining diagonal of the Schur complement.
@@ -31,10 +35,13 @@ pub(super) struct PivotedCholesky {
     small: Vec<f64>,
     /// Largest diagonal entry of the last Gram matrix (a lower bound on λ_max).
     largest: f64,
+    /// The non-pivot columns of J̃ᵀ (n×(a − r)).
+    gathered: Vec<f64>,
 }
 
 impl PivotedCholesky {
-    pub(super) fn new(a: usize) -> PivotedCholesky {
+    /// Buffers for an a×a Gram matrix of a level with n-vector rows.
+    pub(super) fn new(a: usize, n: usize) -> PivotedCholesky {
         PivotedCholesky {
             diagonal: vec![0.0; a],
             chosen: vec![false; a],
@@ -42,6 +49,7 @@ impl PivotedCholesky {
             factor: vec![0.0; a * a],
             small: vec![0.0; a * a],
             largest: 0.0,
+            gathered: vec![0.0; n * a],
         }
     }
 
@@ -79,16 +87,16 @@ impl PivotedCholesky {
             let s = d[p].sqrt();
             let (done, column) = w.split_at_mut(r * a);
             let column = &mut column[..a];
-            for i in 0..a {
-                column[i] = if self.chosen[i] {
-                    0.0
-                } else {
-                    let mut x = gram[i + p * a];
-                    for j in 0..r {
-                        x -= done[i + j * a] * done[p + j * a];
-                    }
-                    x / s
-                };
+            column.copy_from_slice(&gram[p * a..(p + 1) * a]);
+            for previous in done.chunks_exact(a) {
+                let c = previous[p];
+                for (x, &y) in column.iter_mut().zip(previous) {
+                    *x -= c * y;
+                }
+            }
+            let scale = 1.0 / s;
+            for (i, x) in column.iter_mut().enumerate() {
+                *x = if self.chosen[i] { 0.0 } else { *x * scale };
             }
             column[p] = s;
             self.chosen[p] = true;
@@ -100,24 +108,27 @@ impl PivotedCholesky {
             }
         }
         let r = self.pivots.len();
-        // ‖L⁻¹‖²_F with L[k][j] = W[p_k][j], by forward substitution column by column.
-        let inverse = &mut self.small[..r * r];
+        // ‖L⁻¹‖²_F with L[k][j] = W[p_k][j]: L gathered, then L⁻¹ column by column.
+        let (l, column) = (&mut self.small[..r * r], &mut self.gathered[..r]);
+        for (k, &p) in self.pivots.iter().enumerate() {
+            for j in 0..=k {
+                l[k + j * r] = w[p + j * a];
+            }
+        }
         let mut norm2 = 0.0;
         for c in 0..r {
-            for k in 0..r {
-                let mut x = if k == c { 1.0 } else { 0.0 };
-                if k > c {
-                    for j in c..k {
-                        x -= w[self.pivots[k] + j * a] * inverse[j + c * r];
-                    }
-                }
-                let x = if k < c {
-                    0.0
-                } else {
-                    x / w[self.pivots[k] + k * a]
-                };
-                inverse[k + c * r] = x;
+            column.fill(0.0);
+            column[c] = 1.0;
+            for j in c..r {
+                let x = column[j] / l[j + j * r];
+                column[j] = x;
                 norm2 += x * x;
+                for (y, &lk) in column[j + 1..]
+                    .iter_mut()
+                    .zip(&l[j + 1 + j * r..(j + 1) * r])
+                {
+                    *y -= lk * x;
+                }
             }
         }
         (1.0 / norm2 > tau * trace).then_some(r)
@@ -128,56 +139,55 @@ impl PivotedCholesky {
         self.largest
     }
 
-    /// Writes into `left` (n×r) the orthonormal basis `U = J̃_pᵀ L⁻ᵀ` of the row space of the
-    /// level, from `projected_t` (J̃ᵀ, n×a) and the last [`factor`](PivotedCholesky::factor).
-    pub(super) fn basis(&self, projected_t: &[f64], n: usize, a: usize, left: &mut [f64]) {
-        let w = &self.factor;
+    /// Writes into `left` (n×r) the basis `U = J̃_pᵀ L⁻ᵀ` of the row space of the level
+    /// (orthonormal up to the Gram matrix's rounding), from `projected_t` (J̃ᵀ, n×a) and the
+    /// last [`factor`](PivotedCholesky::factor).
+    pub(super) fn basis(&mut self, projected_t: &[f64], n: usize, a: usize, left: &mut [f64]) {
+        let r = self.pivots.len();
+        let l = &mut self.small[..r * r];
         for (k, &p) in self.pivots.iter().enumerate() {
-            let (done, column) = left.split_at_mut(k * n);
-            let column = &mut column[..n];
-            column.copy_from_slice(&projected_t[p * n..(p + 1) * n]);
-            for j in 0..k {
-                let l = w[p + j * a];
-                for (x, &u) in column.iter_mut().zip(&done[j * n..(j + 1) * n]) {
-                    *x -= l * u;
-                }
-            }
-            let scale = 1.0 / w[p + k * a];
-            for x in column.iter_mut() {
-                *x *= scale;
+            left[k * n..(k + 1) * n].copy_from_slice(&projected_t[p * n..(p + 1) * n]);
+            for j in 0..=k {
+                l[k + j * r] = self.factor[p + j * a];
             }
         }
+        solve_right_transposed(l, r, left, n);
     }
 
     /// `‖(I − UUᵀ) J̃ᵀ_q‖²_F` over the non-pivot columns `q` of `projected_t` (J̃ᵀ, n×a), with
-    /// `left` the basis from [`basis`](PivotedCholesky::basis): the squared distance of the
+    /// `left` the orthonormal basis (after
+    /// [`reorthonormalize`](PivotedCholesky::reorthonormalize)): the squared distance of the
     /// dropped rows from the row space kept, computed directly (not from the Gram matrix,
-    /// whose rounding is of order ε·λ_max). `scratch` has length n.
-    pub(super) fn dropped(
-        &self,
-        projected_t: &[f64],
-        n: usize,
-        a: usize,
-        left: &[f64],
-        scratch: &mut [f64],
-    ) -> f64 {
+    /// whose rounding is of order ε·λ_max).
+    pub(super) fn dropped(&mut self, projected_t: &[f64], n: usize, a: usize, left: &[f64]) -> f64 {
         let r = self.pivots.len();
-        let mut total = 0.0;
-        for q in (0..a).filter(|&q| !self.chosen[q]) {
-            scratch.copy_from_slice(&projected_t[q * n..(q + 1) * n]);
-            for u in left[..n * r].chunks_exact(n) {
-                let c: f64 = u
-                    .iter()
-                    .zip(&projected_t[q * n..(q + 1) * n])
-                    .map(|(x, y)| x * y)
-                    .sum();
-                for (x, &y) in scratch.iter_mut().zip(u) {
-                    *x -= c * y;
-                }
-            }
-            total += scratch.iter().map(|x| x * x).sum::<f64>();
+        let q = a - r;
+        let rest = &mut self.gathered[..n * q];
+        for (column, c) in rest
+            .chunks_exact_mut(n)
+            .zip((0..a).filter(|&c| !self.chosen[c]))
+        {
+            column.copy_from_slice(&projected_t[c * n..(c + 1) * n]);
         }
-        total
+        let basis = MatRef::from_column_major_slice(&left[..n * r], n, r);
+        let coefficients = &mut self.small[..r * q];
+        matmul(
+            MatMut::from_column_major_slice_mut(coefficients, r, q),
+            Accum::Replace,
+            basis.transpose(),
+            MatRef::from_column_major_slice(rest, n, q),
+            1.0,
+            Par::Seq,
+        );
+        matmul(
+            MatMut::from_column_major_slice_mut(rest, n, q),
+            Accum::Add,
+            basis,
+            MatRef::from_column_major_slice(coefficients, r, q),
+            -1.0,
+            Par::Seq,
+        );
+        rest.iter().map(|x| x * x).sum()
     }
 
     /// Writes into `out` (length r) the coefficients `z = (WᵀW + k²I)⁻¹ Wᵀ ρ` of the damped
@@ -231,27 +241,18 @@ impl PivotedCholesky {
     ) -> Result<(), ()> {
         let r = self.pivots.len();
         let m = &mut self.small[..r * r];
-        for i in 0..r {
-            for j in 0..=i {
-                m[i + j * r] = dot(&left[i * n..(i + 1) * n], &left[j * n..(j + 1) * n]);
-            }
-        }
+        let basis = MatRef::from_column_major_slice(&left[..n * r], n, r);
+        matmul(
+            MatMut::from_column_major_slice_mut(m, r, r),
+            Accum::Replace,
+            basis.transpose(),
+            basis,
+            1.0,
+            Par::Seq,
+        );
         cholesky(m, r)?;
-        // R = Lᵀ: U′ = U L⁻ᵀ column by column (forward substitution), z ← Lᵀ z.
-        for k in 0..r {
-            let (done, column) = left.split_at_mut(k * n);
-            let column = &mut column[..n];
-            for j in 0..k {
-                let l = m[k + j * r];
-                for (x, &u) in column.iter_mut().zip(&done[j * n..(j + 1) * n]) {
-                    *x -= l * u;
-                }
-            }
-            let scale = 1.0 / m[k + k * r];
-            for x in column.iter_mut() {
-                *x *= scale;
-            }
-        }
+        // R = Lᵀ: U′ = U L⁻ᵀ, z ← Lᵀ z.
+        solve_right_transposed(m, r, left, n);
         for i in 0..r {
             z[i] = (i..r).map(|k| m[k + i * r] * z[k]).sum();
         }
@@ -259,9 +260,12 @@ impl PivotedCholesky {
     }
 }
 
-/// `x · y`.
-fn dot(x: &[f64], y: &[f64]) -> f64 {
-    x.iter().zip(y).map(|(a, b)| a * b).sum()
+/// `X ← X L⁻ᵀ` for X (n×r, column-major in `x`) and the lower-triangular r×r `l` (column-major;
+/// its upper triangle is not read), i.e. `L Xᵀ = Xᵀ` by faer's triangular solve.
+fn solve_right_transposed(l: &[f64], r: usize, x: &mut [f64], n: usize) {
+    let l = MatRef::from_column_major_slice(&l[..r * r], r, r);
+    let xt = MatMut::from_column_major_slice_mut(&mut x[..n * r], n, r).transpose_mut();
+    solve_lower_triangular_in_place(l, xt, Par::Seq);
 }
 
 /// In-place Cholesky factorisation `M = LLᵀ` of the r×r symmetric matrix in `m` (column-major;
@@ -278,12 +282,13 @@ fn cholesky(m: &mut [f64], r: usize) -> Result<(), ()> {
         }
         let diagonal = diagonal.sqrt();
         m[j + j * r] = diagonal;
+        let scale = 1.0 / diagonal;
         for i in j + 1..r {
             let mut x = m[i + j * r];
             for k in 0..j {
                 x -= m[i + k * r] * m[j + k * r];
             }
-            m[i + j * r] = x / diagonal;
+            m[i + j * r] = x * scale;
         }
     }
     Ok(())

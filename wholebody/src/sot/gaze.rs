@@ -143,9 +143,14 @@ impl Task for GazeTask {
         })?;
         // J = L_s · J_c, column by column (a k×6 by 6-vector product; nalgebra's dynamic gemm
         // would allocate a packing buffer).
+        let k = self.error.len();
+        let interaction = self.interaction.as_slice();
         for (mut out, screw) in jac.column_iter_mut().zip(self.camera_jac.column_iter()) {
-            for (r, x) in out.iter_mut().enumerate() {
-                *x = (0..6).map(|c| self.interaction[(r, c)] * screw[c]).sum();
+            out.fill(0.0);
+            for (l, &v) in interaction.chunks_exact(k).zip(screw.iter()) {
+                for (x, &y) in out.iter_mut().zip(l) {
+                    *x += y * v;
+                }
             }
         }
         Ok(())

@@ -70,8 +70,6 @@ struct Workspace {
     error: DVector<f64>,
     /// Indices of the active rows of `jac`.
     active: Vec<usize>,
-    /// Whether each row of `jac` has a non-zero entry.
-    nonzero: Vec<bool>,
     residual: Vec<f64>,
     /// Jᵀ of the active rows (n×a).
     jac_t: Vec<f64>,
@@ -86,8 +84,6 @@ struct Workspace {
     /// Right singular vectors V (a×a): the eigenvectors of J̃J̃ᵀ.
     right: Vec<f64>,
     coefficients: Vec<f64>,
-    /// An n-vector of scratch space.
-    scratch: Vec<f64>,
     /// Number of columns of `left` that span the level's row space.
     rank: usize,
     pivoted: PivotedCholesky,
@@ -106,7 +102,6 @@ impl Workspace {
             jac: DMatrix::zeros(m, n),
             error: DVector::zeros(m),
             active: Vec::with_capacity(m),
-            nonzero: vec![false; m],
             residual: vec![0.0; m],
             jac_t: vec![0.0; n * m],
             projected_t: vec![0.0; n * m],
@@ -115,9 +110,8 @@ impl Workspace {
             left: vec![0.0; n * m],
             right: vec![0.0; m * m],
             coefficients: vec![0.0; m],
-            scratch: vec![0.0; n],
             rank: 0,
-            pivoted: PivotedCholesky::new(m),
+            pivoted: PivotedCholesky::new(m, n),
             memory: MemBuffer::new(scratch),
         }
     }
@@ -225,6 +219,8 @@ impl Stack {
         }
         qdot.fill(0.0);
         self.projector.fill_with_identity();
+        // While no level has constrained the motion, P = I: skip the products with it.
+        let mut identity = true;
         let last = self.levels.len().saturating_sub(1);
         for (i, (level, w)) in self.levels.iter_mut().zip(&mut self.workspaces).enumerate() {
             let mut row = 0;
@@ -234,34 +230,34 @@ impl Stack {
                 task.jacobian(model, data, w.jac.rows_mut(row, m))?;
                 row += m;
             }
-            // Active rows: their Jᵀ columns and residual −λ e − J q̇.
+            // Active rows: their Jᵀ columns (packed at the front) and residual −λ e − J q̇.
             let m = w.jac.nrows();
-            w.nonzero.fill(false);
-            for column in w.jac.as_slice().chunks_exact(m) {
-                for (flag, &x) in w.nonzero.iter_mut().zip(column) {
-                    *flag |= x != 0.0;
+            let jac = w.jac.as_slice();
+            w.active.clear();
+            for r in 0..m {
+                let column = &mut w.jac_t[w.active.len() * n..(w.active.len() + 1) * n];
+                for (c, x) in column.iter_mut().enumerate() {
+                    *x = jac[r + c * m];
+                }
+                if column.iter().any(|&x| x != 0.0) {
+                    let jq = dot(column, qdot.as_slice());
+                    w.residual[w.active.len()] = -level.gain * w.error[r] - jq;
+                    w.active.push(r);
                 }
             }
-            w.active.clear();
-            w.active.extend((0..m).filter(|&r| w.nonzero[r]));
             let a = w.active.len();
             if a == 0 {
                 continue;
             }
-            let jac = w.jac.as_slice();
-            for (k, &r) in w.active.iter().enumerate() {
-                let column = &mut w.jac_t[k * n..(k + 1) * n];
-                for (c, x) in column.iter_mut().enumerate() {
-                    *x = jac[r + c * m];
-                }
-                let jq = dot(column, qdot.as_slice());
-                w.residual[k] = -level.gain * w.error[r] - jq;
+            if identity {
+                w.projected_t[..n * a].copy_from_slice(&w.jac_t[..n * a]);
+            } else {
+                project_rows(
+                    &self.projector,
+                    &w.jac_t[..n * a],
+                    &mut w.projected_t[..n * a],
+                );
             }
-            project_rows(
-                &self.projector,
-                &w.jac_t[..n * a],
-                &mut w.projected_t[..n * a],
-            );
             fill_gram(&w.projected_t[..n * a], n, &mut w.gram[..a * a]);
             let k2 = level.damping * level.damping;
             let pivoted = match self.mode {
@@ -299,7 +295,11 @@ impl Stack {
             }
             // The step lies in the range of P up to rounding; projecting it once more keeps
             // rounding in near-null directions of J̃ out of the higher levels' velocities.
-            qdot.gemv(1.0, &self.projector, &self.step, 1.0);
+            if identity {
+                *qdot += &self.step;
+            } else {
+                qdot.gemv(1.0, &self.projector, &self.step, 1.0);
+            }
             if i == last {
                 break;
             }
@@ -315,6 +315,7 @@ impl Stack {
                 -1.0,
                 Par::Seq,
             );
+            identity &= w.rank == 0;
         }
         Ok(())
     }
@@ -385,7 +386,7 @@ fn pivoted(w: &mut Workspace, n: usize, a: usize, k2: f64) -> Result<Option<usiz
     w.pivoted.coefficients(a, k2, &w.residual[..a], z)?;
     w.pivoted.reorthonormalize(left, n, z)?;
     if rank < a {
-        let dropped = w.pivoted.dropped(projected_t, n, a, left, &mut w.scratch);
+        let dropped = w.pivoted.dropped(projected_t, n, a, left);
         if dropped > MODEL_TOLERANCE * MODEL_TOLERANCE * w.pivoted.largest() {
             return Ok(None);
         }
