@@ -111,9 +111,12 @@ fn the_four_level_step_matches_the_reference_path_and_the_svd() {
 fn each_level_keeps_the_velocities_of_the_levels_above_it() {
     let mut worst = 0.0_f64;
     at_random_configurations(|model, data, full, qdot| {
-        // The same stack truncated after level `top`: levels 0..=top must see the same J q̇.
-        for top in 0..3 {
+        // The same stack without the levels between `top` and the last one: levels 0..=top
+        // must see the same J q̇ (the last level is solved without a projector, so it stays
+        // last in both).
+        for top in 0..2 {
             let levels: Vec<Level> = (0..=top)
+                .chain([3])
                 .map(|i| {
                     let level = &full.levels()[i];
                     let rows = Replay {

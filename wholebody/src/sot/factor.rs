@@ -212,22 +212,7 @@ impl PivotedCholesky {
             m[i + i * r] += k2;
             out[i] = wi.iter().zip(residual).map(|(x, y)| x * y).sum();
         }
-        cholesky(m, r)?;
-        for i in 0..r {
-            let mut x = out[i];
-            for k in 0..i {
-                x -= m[i + k * r] * out[k];
-            }
-            out[i] = x / m[i + i * r];
-        }
-        for i in (0..r).rev() {
-            let mut x = out[i];
-            for k in i + 1..r {
-                x -= m[k + i * r] * out[k];
-            }
-            out[i] = x / m[i + i * r];
-        }
-        Ok(())
+        cholesky_solve(m, r, out)
     }
 
     /// Makes the basis `left` (n×r, orthonormal up to the Gram matrix's rounding, ≈ ε·κ²)
@@ -266,6 +251,37 @@ fn solve_right_transposed(l: &[f64], r: usize, x: &mut [f64], n: usize) {
     let l = MatRef::from_column_major_slice(&l[..r * r], r, r);
     let xt = MatMut::from_column_major_slice_mut(&mut x[..n * r], n, r).transpose_mut();
     solve_lower_triangular_in_place(l, xt, Par::Seq);
+}
+
+/// `rhs ← (G + k²I)⁻¹ rhs` for the a×a Gram matrix in `gram` (column-major, overwritten by the
+/// Cholesky factor): the damped step of a level whose projector is not needed, with no rank
+/// decision (as a damped least-squares inverse has none). `Err` if not positive definite.
+pub(super) fn damped_solve(gram: &mut [f64], a: usize, k2: f64, rhs: &mut [f64]) -> Result<(), ()> {
+    for d in 0..a {
+        gram[d + d * a] += k2;
+    }
+    cholesky_solve(gram, a, rhs)
+}
+
+/// `rhs ← M⁻¹ rhs` for the r×r symmetric positive definite `m` (column-major, lower triangle
+/// overwritten by its Cholesky factor).
+fn cholesky_solve(m: &mut [f64], r: usize, rhs: &mut [f64]) -> Result<(), ()> {
+    cholesky(m, r)?;
+    for i in 0..r {
+        let mut x = rhs[i];
+        for k in 0..i {
+            x -= m[i + k * r] * rhs[k];
+        }
+        rhs[i] = x / m[i + i * r];
+    }
+    for i in (0..r).rev() {
+        let mut x = rhs[i];
+        for k in i + 1..r {
+            x -= m[k + i * r] * rhs[k];
+        }
+        rhs[i] = x / m[i + i * r];
+    }
+    Ok(())
 }
 
 /// In-place Cholesky factorisation `M = LLᵀ` of the r×r symmetric matrix in `m` (column-major;

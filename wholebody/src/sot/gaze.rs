@@ -24,6 +24,7 @@ pub struct GazeTask {
     interaction: DMatrix<f64>,
     error: DVector<f64>,
     camera_jac: Matrix6xX<f64>,
+    product: DMatrix<f64>,
 }
 
 impl GazeTask {
@@ -49,6 +50,7 @@ impl GazeTask {
             interaction: DMatrix::zeros(dim, 6),
             error: DVector::zeros(dim),
             camera_jac: Matrix6xX::zeros(model.nv),
+            product: DMatrix::zeros(dim, model.nv),
         })
     }
 
@@ -141,18 +143,20 @@ impl Task for GazeTask {
                 source,
             }
         })?;
-        // J = L_s · J_c, column by column (a k×6 by 6-vector product; nalgebra's dynamic gemm
-        // would allocate a packing buffer).
+        // J = L_s · J_c into a contiguous buffer, column by column (k×6 by 6-vector products),
+        // then copied into the stack's rows.
         let k = self.error.len();
         let interaction = self.interaction.as_slice();
-        for (mut out, screw) in jac.column_iter_mut().zip(self.camera_jac.column_iter()) {
+        let columns = self.product.as_mut_slice().chunks_exact_mut(k);
+        for (out, screw) in columns.zip(self.camera_jac.as_slice().chunks_exact(6)) {
             out.fill(0.0);
-            for (l, &v) in interaction.chunks_exact(k).zip(screw.iter()) {
+            for (l, &v) in interaction.chunks_exact(k).zip(screw) {
                 for (x, &y) in out.iter_mut().zip(l) {
                     *x += y * v;
                 }
             }
         }
+        jac.copy_from(&self.product);
         Ok(())
     }
 }

@@ -1,6 +1,6 @@
 //! [`Level`]s of tasks and the [`Stack`] that solves them (see the module documentation).
 
-use super::factor::PivotedCholesky;
+use super::factor::{PivotedCholesky, damped_solve};
 use super::{SotError, Task};
 use crate::model::{Data, Model};
 use faer::diag::DiagMut;
@@ -260,6 +260,22 @@ impl Stack {
             }
             fill_gram(&w.projected_t[..n * a], n, &mut w.gram[..a * a]);
             let k2 = level.damping * level.damping;
+            if i == last && k2 > 0.0 {
+                // No projector needed: (J̃J̃ᵀ + k²I) y = residual by Cholesky, step = J̃ᵀ y.
+                let y = &mut w.coefficients[..a];
+                y.copy_from_slice(&w.residual[..a]);
+                damped_solve(&mut w.gram[..a * a], a, k2, y)
+                    .map_err(|()| SotError::Decomposition { level: i })?;
+                let projected_t = DMatrixView::from_slice(&w.projected_t[..n * a], n, a);
+                let y = DVectorView::from_slice(&w.coefficients[..a], a);
+                self.step.gemv(1.0, &projected_t, &y, 0.0);
+                if identity {
+                    *qdot += &self.step;
+                } else {
+                    qdot.gemv(1.0, &self.projector, &self.step, 1.0);
+                }
+                break;
+            }
             let pivoted = match self.mode {
                 SolveMode::Fast => {
                     pivoted(w, n, a, k2).map_err(|()| SotError::Decomposition { level: i })?
