@@ -253,26 +253,16 @@ fn solve_right_transposed(l: &[f64], r: usize, x: &mut [f64], n: usize) {
     solve_lower_triangular_in_place(l, xt, Par::Seq);
 }
 
-/// `rhs ← (G + k²I)⁻¹ rhs` for the a×a Gram matrix in `gram` (column-major, overwritten by the
-/// Cholesky factor): the damped step of a level whose projector is not needed, with no rank
-/// decision (as a damped least-squares inverse has none). `Err` if not positive definite.
-pub(super) fn damped_solve(gram: &mut [f64], a: usize, k2: f64, rhs: &mut [f64]) -> Result<(), ()> {
-    for d in 0..a {
-        gram[d + d * a] += k2;
-    }
-    cholesky_solve(gram, a, rhs)
-}
-
 /// `rhs ← M⁻¹ rhs` for the r×r symmetric positive definite `m` (column-major, lower triangle
 /// overwritten by its Cholesky factor).
 fn cholesky_solve(m: &mut [f64], r: usize, rhs: &mut [f64]) -> Result<(), ()> {
     cholesky(m, r)?;
-    for i in 0..r {
-        let mut x = rhs[i];
-        for k in 0..i {
-            x -= m[i + k * r] * rhs[k];
+    for k in 0..r {
+        let x = rhs[k] / m[k + k * r];
+        rhs[k] = x;
+        for (y, &l) in rhs[k + 1..r].iter_mut().zip(&m[k + 1 + k * r..(k + 1) * r]) {
+            *y -= l * x;
         }
-        rhs[i] = x / m[i + i * r];
     }
     for i in (0..r).rev() {
         let mut x = rhs[i];
@@ -289,22 +279,24 @@ fn cholesky_solve(m: &mut [f64], r: usize, rhs: &mut [f64]) -> Result<(), ()> {
 /// definite.
 fn cholesky(m: &mut [f64], r: usize) -> Result<(), ()> {
     for j in 0..r {
-        let mut diagonal = m[j + j * r];
-        for k in 0..j {
-            diagonal -= m[j + k * r] * m[j + k * r];
+        // Left-looking, by columns: M[j.., j] −= Σ_{k<j} L[j.., k] L[j, k].
+        let (done, rest) = m.split_at_mut(j * r);
+        let column = &mut rest[j..r];
+        for previous in done.chunks_exact(r) {
+            let c = previous[j];
+            for (x, &l) in column.iter_mut().zip(&previous[j..]) {
+                *x -= c * l;
+            }
         }
+        let diagonal = column[0];
         if diagonal.is_nan() || diagonal <= 0.0 {
             return Err(());
         }
         let diagonal = diagonal.sqrt();
-        m[j + j * r] = diagonal;
         let scale = 1.0 / diagonal;
-        for i in j + 1..r {
-            let mut x = m[i + j * r];
-            for k in 0..j {
-                x -= m[i + k * r] * m[j + k * r];
-            }
-            m[i + j * r] = x * scale;
+        column[0] = diagonal;
+        for x in &mut column[1..] {
+            *x *= scale;
         }
     }
     Ok(())

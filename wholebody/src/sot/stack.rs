@@ -1,13 +1,15 @@
 //! [`Level`]s of tasks and the [`Stack`] that solves them (see the module documentation).
 
-use super::factor::{PivotedCholesky, damped_solve};
+use super::factor::PivotedCholesky;
 use super::{SotError, Task};
 use crate::model::{Data, Model};
 use faer::diag::DiagMut;
-use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::linalg::cholesky::llt::factor::{cholesky_in_place, cholesky_in_place_scratch};
+use faer::linalg::cholesky::llt::solve::{solve_in_place_scratch, solve_in_place_with_conj};
 use faer::linalg::evd::{ComputeEigenvectors, self_adjoint_evd, self_adjoint_evd_scratch};
 use faer::linalg::matmul::matmul;
-use faer::{Accum, MatMut, MatRef, Par};
+use faer::{Accum, Conj, MatMut, MatRef, Par};
 use nalgebra::{DMatrix, DMatrixView, DVector, DVectorView};
 use std::any::Any;
 
@@ -92,12 +94,16 @@ struct Workspace {
 
 impl Workspace {
     fn new(m: usize, n: usize) -> Workspace {
-        let scratch = self_adjoint_evd_scratch::<f64>(
-            m,
-            ComputeEigenvectors::Yes,
-            Par::Seq,
-            Default::default(),
-        );
+        let scratch = StackReq::any_of(&[
+            self_adjoint_evd_scratch::<f64>(
+                m,
+                ComputeEigenvectors::Yes,
+                Par::Seq,
+                Default::default(),
+            ),
+            cholesky_in_place_scratch::<f64>(m, Par::Seq, Default::default()),
+            solve_in_place_scratch::<f64>(m, 1, Par::Seq),
+        ]);
         Workspace {
             jac: DMatrix::zeros(m, n),
             error: DVector::zeros(m),
@@ -262,10 +268,7 @@ impl Stack {
             let k2 = level.damping * level.damping;
             if i == last && k2 > 0.0 {
                 // No projector needed: (J̃J̃ᵀ + k²I) y = residual by Cholesky, step = J̃ᵀ y.
-                let y = &mut w.coefficients[..a];
-                y.copy_from_slice(&w.residual[..a]);
-                damped_solve(&mut w.gram[..a * a], a, k2, y)
-                    .map_err(|()| SotError::Decomposition { level: i })?;
+                damped_solve(w, a, k2).map_err(|()| SotError::Decomposition { level: i })?;
                 let projected_t = DMatrixView::from_slice(&w.projected_t[..n * a], n, a);
                 let y = DVectorView::from_slice(&w.coefficients[..a], a);
                 self.step.gemv(1.0, &projected_t, &y, 0.0);
@@ -387,6 +390,32 @@ fn fill_gram(projected_t: &[f64], n: usize, gram: &mut [f64]) {
         1.0,
         Par::Seq,
     );
+}
+
+/// `coefficients = (J̃J̃ᵀ + k²I)⁻¹ residual` by an in-place Cholesky factorisation (faer) of
+/// the a×a Gram matrix plus `k2` on its diagonal: the damped step of a level whose projector
+/// is not needed, with no rank decision.
+fn damped_solve(w: &mut Workspace, a: usize, k2: f64) -> Result<(), ()> {
+    let gram = &mut w.gram[..a * a];
+    for d in 0..a {
+        gram[d + d * a] += k2;
+    }
+    let factor = MatMut::from_column_major_slice_mut(gram, a, a);
+    let stack = MemStack::new(&mut w.memory);
+    cholesky_in_place(
+        factor,
+        Default::default(),
+        Par::Seq,
+        stack,
+        Default::default(),
+    )
+    .map_err(|_| ())?;
+    w.coefficients[..a].copy_from_slice(&w.residual[..a]);
+    let factor = MatRef::from_column_major_slice(&w.gram[..a * a], a, a);
+    let rhs = MatMut::from_column_major_slice_mut(&mut w.coefficients[..a], a, 1);
+    let stack = MemStack::new(&mut w.memory);
+    solve_in_place_with_conj(factor, Conj::No, rhs, Par::Seq, stack);
+    Ok(())
 }
 
 /// The level's projector basis (`left`, n×r) and damped-step coefficients from the pivoted
