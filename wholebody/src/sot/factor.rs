@@ -18,9 +18,12 @@
 //! rank-r level is `J̃ᵀ V_r(Σ_r² + k²)⁻¹V_rᵀ ρ = U (WᵀW + k²I)⁻¹ Wᵀ ρ` (push-through identity,
 //! with `J̃ = W L⁻¹ J̃_p`).
 
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::linalg::cholesky::llt::factor::{cholesky_in_place, cholesky_in_place_scratch};
+use faer::linalg::cholesky::llt::solve::{solve_in_place_scratch, solve_in_place_with_conj};
 use faer::linalg::matmul::matmul;
 use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
-use faer::{Accum, MatMut, MatRef, Par};
+use faer::{Accum, Conj, MatMut, MatRef, Par};
 
 /// Scratch space of the factorisation of an a×a Gram matrix (sized once).
 pub(super) struct PivotedCholesky {
@@ -37,6 +40,8 @@ pub(super) struct PivotedCholesky {
     largest: f64,
     /// The non-pivot columns of J̃ᵀ (n×(a − r)).
     gathered: Vec<f64>,
+    /// faer's scratch space for the r×r Cholesky factorisations and solves.
+    memory: MemBuffer,
 }
 
 impl PivotedCholesky {
@@ -50,6 +55,10 @@ impl PivotedCholesky {
             small: vec![0.0; a * a],
             largest: 0.0,
             gathered: vec![0.0; n * a],
+            memory: MemBuffer::new(StackReq::any_of(&[
+                cholesky_in_place_scratch::<f64>(a, Par::Seq, Default::default()),
+                solve_in_place_scratch::<f64>(a, 1, Par::Seq),
+            ])),
         }
     }
 
@@ -212,7 +221,7 @@ impl PivotedCholesky {
             m[i + i * r] += k2;
             out[i] = wi.iter().zip(residual).map(|(x, y)| x * y).sum();
         }
-        cholesky_solve(m, r, out)
+        cholesky_solve(m, r, out, &mut self.memory)
     }
 
     /// Makes the basis `left` (n×r, orthonormal up to the Gram matrix's rounding, ≈ ε·κ²)
@@ -235,7 +244,7 @@ impl PivotedCholesky {
             1.0,
             Par::Seq,
         );
-        cholesky(m, r)?;
+        cholesky(m, r, &mut self.memory)?;
         // R = Lᵀ: U′ = U L⁻ᵀ, z ← Lᵀ z.
         solve_right_transposed(m, r, left, n);
         for i in 0..r {
@@ -255,49 +264,31 @@ fn solve_right_transposed(l: &[f64], r: usize, x: &mut [f64], n: usize) {
 
 /// `rhs ← M⁻¹ rhs` for the r×r symmetric positive definite `m` (column-major, lower triangle
 /// overwritten by its Cholesky factor).
-fn cholesky_solve(m: &mut [f64], r: usize, rhs: &mut [f64]) -> Result<(), ()> {
-    cholesky(m, r)?;
-    for k in 0..r {
-        let x = rhs[k] / m[k + k * r];
-        rhs[k] = x;
-        for (y, &l) in rhs[k + 1..r].iter_mut().zip(&m[k + 1 + k * r..(k + 1) * r]) {
-            *y -= l * x;
-        }
-    }
-    for i in (0..r).rev() {
-        let mut x = rhs[i];
-        for k in i + 1..r {
-            x -= m[k + i * r] * rhs[k];
-        }
-        rhs[i] = x / m[i + i * r];
-    }
+fn cholesky_solve(
+    m: &mut [f64],
+    r: usize,
+    rhs: &mut [f64],
+    memory: &mut MemBuffer,
+) -> Result<(), ()> {
+    cholesky(m, r, memory)?;
+    let factor = MatRef::from_column_major_slice(&m[..r * r], r, r);
+    let rhs = MatMut::from_column_major_slice_mut(&mut rhs[..r], r, 1);
+    solve_in_place_with_conj(factor, Conj::No, rhs, Par::Seq, MemStack::new(memory));
     Ok(())
 }
 
-/// In-place Cholesky factorisation `M = LLᵀ` of the r×r symmetric matrix in `m` (column-major;
-/// the lower triangle is read and overwritten by L). `Err` if M is not numerically positive
-/// definite.
-fn cholesky(m: &mut [f64], r: usize) -> Result<(), ()> {
-    for j in 0..r {
-        // Left-looking, by columns: M[j.., j] −= Σ_{k<j} L[j.., k] L[j, k].
-        let (done, rest) = m.split_at_mut(j * r);
-        let column = &mut rest[j..r];
-        for previous in done.chunks_exact(r) {
-            let c = previous[j];
-            for (x, &l) in column.iter_mut().zip(&previous[j..]) {
-                *x -= c * l;
-            }
-        }
-        let diagonal = column[0];
-        if diagonal.is_nan() || diagonal <= 0.0 {
-            return Err(());
-        }
-        let diagonal = diagonal.sqrt();
-        let scale = 1.0 / diagonal;
-        column[0] = diagonal;
-        for x in &mut column[1..] {
-            *x *= scale;
-        }
-    }
-    Ok(())
+/// In-place Cholesky factorisation `M = LLᵀ` (faer) of the r×r symmetric matrix in `m`
+/// (column-major; the lower triangle is read and overwritten by L). `Err` if M is not
+/// numerically positive definite.
+fn cholesky(m: &mut [f64], r: usize, memory: &mut MemBuffer) -> Result<(), ()> {
+    let factor = MatMut::from_column_major_slice_mut(&mut m[..r * r], r, r);
+    cholesky_in_place(
+        factor,
+        Default::default(),
+        Par::Seq,
+        MemStack::new(memory),
+        Default::default(),
+    )
+    .map(|_| ())
+    .map_err(|_| ())
 }
