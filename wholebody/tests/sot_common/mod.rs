@@ -108,6 +108,37 @@ pub fn feed_gaze(stack: &mut Stack, data: &Data, points: &[Point3<f64>], desired
     gaze.set_features(l.as_view(), e.as_slice()).unwrap();
 }
 
+/// [`feed_gaze`] without allocating: `interaction` (10×6 column-major) and `error` are the
+/// caller's buffers, `desired` the desired normalised coordinates of five points.
+pub fn feed_gaze_from(
+    stack: &mut Stack,
+    data: &Data,
+    points: &[Point3<f64>],
+    desired: &[f64; 10],
+    interaction: &mut [f64; 60],
+    error: &mut [f64; 10],
+) {
+    let gaze = stack.task_mut::<GazeTask>(1, 0).unwrap();
+    let pose = data.camera_optical_pose(gaze.camera());
+    for (i, p) in points.iter().enumerate() {
+        let c = pose.inverse_transform_point(p);
+        let (x, y, z) = (c.x / c.z, c.y / c.z, c.z);
+        error[2 * i] = x - desired[2 * i];
+        error[2 * i + 1] = y - desired[2 * i + 1];
+        let rows = [
+            [-1.0 / z, 0.0, x / z, x * y, -(1.0 + x * x), y],
+            [0.0, -1.0 / z, y / z, 1.0 + y * y, -x * y, -x],
+        ];
+        for (k, row) in rows.iter().enumerate() {
+            for (col, &v) in row.iter().enumerate() {
+                interaction[2 * i + k + 10 * col] = v;
+            }
+        }
+    }
+    let l = nalgebra::DMatrixView::from_slice(interaction, 10, 6);
+    gaze.set_features(l, error).unwrap();
+}
+
 /// Relative singular-value threshold of the stack's rank decisions.
 pub const RANK_TOLERANCE: f64 = 1e-6;
 
