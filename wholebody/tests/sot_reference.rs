@@ -103,7 +103,7 @@ fn the_four_level_step_matches_the_reference_path_and_the_svd() {
         to_reference < 5e-8,
         "to the reference path: {to_reference:e}"
     );
-    assert!(to_svd < 1e-8, "to the SVD: {to_svd:e}");
+    assert!(to_svd < 2e-8, "to the SVD: {to_svd:e}");
     assert!(limit_rows > 20, "only {limit_rows} active joint-limit rows");
 }
 

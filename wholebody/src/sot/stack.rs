@@ -340,22 +340,18 @@ impl Stack {
     }
 }
 
-/// `out = P · Jᵀ` (both n×a, column-major), skipping the zero entries of `Jᵀ` (task Jacobians
-/// are sparse: a foot's touches its leg and the free joint, a posture row a single joint).
-/// Hand-written because nalgebra's dynamic gemm allocates a packing buffer.
+/// `out = P · Jᵀ` (both n×a, column-major), by faer's matrix product.
 fn project_rows(projector: &DMatrix<f64>, jac_t: &[f64], out: &mut [f64]) {
     let n = projector.nrows();
-    let p = projector.as_slice();
-    for (column, target) in jac_t.chunks_exact(n).zip(out.chunks_exact_mut(n)) {
-        target.fill(0.0);
-        for (j, &x) in column.iter().enumerate() {
-            if x != 0.0 {
-                for (t, &pj) in target.iter_mut().zip(&p[j * n..(j + 1) * n]) {
-                    *t += x * pj;
-                }
-            }
-        }
-    }
+    let a = jac_t.len() / n;
+    matmul(
+        MatMut::from_column_major_slice_mut(out, n, a),
+        Accum::Replace,
+        MatRef::from_column_major_slice(projector.as_slice(), n, n),
+        MatRef::from_column_major_slice(jac_t, n, a),
+        1.0,
+        Par::Seq,
+    );
 }
 
 /// `x · y` with four independent accumulators (a single running sum is bound by the latency of
