@@ -12,13 +12,17 @@
 //!
 //! The projector uses the exact (rank-truncated) pseudo-inverse, so that a lower level never
 //! changes the velocity of a higher one (`J₁ q̇` is the same with and without level 2), while the
-//! velocity itself uses the damped inverse (bounded near singularities). Both come from one
-//! eigendecomposition `J̃ᵢJ̃ᵢᵀ = V Σ² Vᵀ` (faer's self-adjoint EVD of the small m×m Gram matrix)
-//! per level, i.e. the SVD `J̃ᵢᵀ = U Σ Vᵀ` with `U = J̃ᵢᵀ V Σ⁻¹`:
-//! `J̃ᵢᵀ(J̃ᵢJ̃ᵢᵀ + k²I)⁻¹ = U diag(σ/(σ² + k²)) Vᵀ` and `J̃ᵢ⁺J̃ᵢ = U_r U_rᵀ` over the singular
-//! values above a relative 1e-6. Each level's update is multiplied by `Pᵢ₋₁` once more, so that
-//! rounding in near-null directions cannot leak into higher levels. [`Stack::solve`] does
-//! not allocate: every buffer is sized when the stack is built.
+//! velocity itself uses the damped inverse (bounded near singularities); singular values below
+//! a relative 1e-6 count as zero. Both come from one factorisation of the small m×m Gram matrix
+//! `J̃ᵢJ̃ᵢᵀ` per level, chosen by [`SolveMode`]: by default a pivoted Cholesky whose rank
+//! decision is certified to be the eigendecomposition's (falling back to it otherwise), with
+//! `J̃ᵢ⁺J̃ᵢ = UUᵀ` for an orthonormal basis U of the pivot rows; or, as the reference, faer's
+//! self-adjoint EVD `J̃ᵢJ̃ᵢᵀ = V Σ² Vᵀ`, i.e. the SVD `J̃ᵢᵀ = U Σ Vᵀ`, with
+//! `J̃ᵢᵀ(J̃ᵢJ̃ᵢᵀ + k²I)⁻¹ = U diag(σ/(σ² + k²)) Vᵀ`. A damped last level needs no projector
+//! and is solved by one Cholesky factorisation of `J̃J̃ᵀ + k²I`. Each level's update is
+//! multiplied by `Pᵢ₋₁` once more, so that rounding in near-null directions cannot leak into
+//! higher levels. [`Stack::solve`] does not allocate: every buffer is sized when the stack is
+//! built. `docs/sot.md` has the derivations and the measured accuracy.
 //!
 //! Visual tasks use [`GazeTask`]: the caller (the servo crate) sets the interaction matrix
 //! `L_s` and the feature error each step, the task's Jacobian is `L_s · J_c`, where `J_c` is
