@@ -72,6 +72,8 @@ struct Workspace {
     error: DVector<f64>,
     /// Indices of the active rows of `jac`.
     active: Vec<usize>,
+    /// Per row, the OR of its entries' bits without the sign bit (non-zero iff active).
+    row_bits: Vec<u64>,
     residual: Vec<f64>,
     /// Jᵀ of the active rows (n×a).
     jac_t: Vec<f64>,
@@ -108,6 +110,7 @@ impl Workspace {
             jac: DMatrix::zeros(m, n),
             error: DVector::zeros(m),
             active: Vec::with_capacity(m),
+            row_bits: vec![0; m],
             residual: vec![0.0; m],
             jac_t: vec![0.0; n * m],
             projected_t: vec![0.0; n * m],
@@ -224,7 +227,11 @@ impl Stack {
             });
         }
         qdot.fill(0.0);
-        self.projector.fill_with_identity();
+        // P = I, by a plain fill and its diagonal (nalgebra's `fill_with_identity` branches per entry).
+        self.projector.as_mut_slice().fill(0.0);
+        for d in 0..n {
+            self.projector[(d, d)] = 1.0;
+        }
         // While no level has constrained the motion, P = I: skip the products with it.
         let mut identity = true;
         let last = self.levels.len().saturating_sub(1);
@@ -238,20 +245,28 @@ impl Stack {
             }
             // Active rows: their Jᵀ columns (packed at the front) and residual −λ e − J q̇.
             let m = w.jac.nrows();
+            // Active rows first (an OR of each row's bits, ±0 counting as zero, over the
+            // contiguous columns of J), then only their Jᵀ columns gathered.
             let jac = w.jac.as_slice();
-            w.active.clear();
-            for r in 0..m {
-                let column = &mut w.jac_t[w.active.len() * n..(w.active.len() + 1) * n];
-                for (c, x) in column.iter_mut().enumerate() {
-                    *x = jac[r + c * m];
-                }
-                if column.iter().any(|&x| x != 0.0) {
-                    let jq = dot(column, qdot.as_slice());
-                    w.residual[w.active.len()] = -level.gain * w.error[r] - jq;
-                    w.active.push(r);
+            let bits = &mut w.row_bits[..m];
+            bits.fill(0);
+            for column in jac.chunks_exact(m) {
+                for (b, x) in bits.iter_mut().zip(column) {
+                    *b |= x.to_bits() << 1;
                 }
             }
+            w.active.clear();
+            w.active.extend((0..m).filter(|&r| w.row_bits[r] != 0));
             let a = w.active.len();
+            for (c, column) in jac.chunks_exact(m).enumerate() {
+                for (k, &r) in w.active.iter().enumerate() {
+                    w.jac_t[k * n + c] = column[r];
+                }
+            }
+            for (k, &r) in w.active.iter().enumerate() {
+                let jq = dot(&w.jac_t[k * n..(k + 1) * n], qdot.as_slice());
+                w.residual[k] = -level.gain * w.error[r] - jq;
+            }
             if a == 0 {
                 continue;
             }

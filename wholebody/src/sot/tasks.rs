@@ -173,7 +173,7 @@ impl Task for PostureTask {
         _: &Data,
         mut jac: DMatrixViewMut<'_, f64>,
     ) -> Result<(), SotError> {
-        jac.fill(0.0);
+        zero(&mut jac);
         for (row, &(_, d)) in self.joints.iter().enumerate() {
             jac[(row, d)] = 1.0;
         }
@@ -253,12 +253,20 @@ impl Task for JointLimitTask {
         data: &Data,
         mut jac: DMatrixViewMut<'_, f64>,
     ) -> Result<(), SotError> {
-        jac.fill(0.0);
+        zero(&mut jac);
         for row in 0..self.joints.len() {
             if self.excess(data.configuration(), row) != 0.0 {
                 jac[(row, self.joints[row].1)] = 1.0;
             }
         }
         Ok(())
+    }
+}
+
+/// Zeroes `jac` column by column (each column is contiguous; nalgebra's `fill` on a view walks
+/// it entry by entry with its strides).
+fn zero(jac: &mut DMatrixViewMut<'_, f64>) {
+    for mut column in jac.column_iter_mut() {
+        column.as_mut_slice().fill(0.0);
     }
 }
