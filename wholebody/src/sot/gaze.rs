@@ -5,6 +5,8 @@
 use super::{SotError, Task};
 use crate::kinematics::camera_jacobian;
 use crate::model::{Data, Frame, Model};
+use faer::linalg::matmul::matmul;
+use faer::{Accum, MatMut, MatRef, Par};
 use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut, DVector, DVectorViewMut, Matrix6xX};
 
 /// A visual task of dimension k on camera `camera`: error `e = s − s*` (k features, in the
@@ -143,19 +145,18 @@ impl Task for GazeTask {
                 source,
             }
         })?;
-        // J = L_s · J_c into a contiguous buffer, column by column (k×6 by 6-vector products),
-        // then copied into the stack's rows.
+        // J = L_s · J_c into a contiguous buffer by faer's matrix product (k×6 by 6×nv), then
+        // copied into the stack's rows.
         let k = self.error.len();
-        let interaction = self.interaction.as_slice();
-        let columns = self.product.as_mut_slice().chunks_exact_mut(k);
-        for (out, screw) in columns.zip(self.camera_jac.as_slice().chunks_exact(6)) {
-            out.fill(0.0);
-            for (l, &v) in interaction.chunks_exact(k).zip(screw) {
-                for (x, &y) in out.iter_mut().zip(l) {
-                    *x += y * v;
-                }
-            }
-        }
+        let n = self.camera_jac.ncols();
+        matmul(
+            MatMut::from_column_major_slice_mut(self.product.as_mut_slice(), k, n),
+            Accum::Replace,
+            MatRef::from_column_major_slice(self.interaction.as_slice(), k, 6),
+            MatRef::from_column_major_slice(self.camera_jac.as_slice(), 6, n),
+            1.0,
+            Par::Seq,
+        );
         jac.copy_from(&self.product);
         Ok(())
     }
