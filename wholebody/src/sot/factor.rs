@@ -210,17 +210,28 @@ impl PivotedCholesky {
         out: &mut [f64],
     ) -> Result<(), ()> {
         let r = self.pivots.len();
-        let w = &self.factor;
+        // WᵀW + k²I and Wᵀρ by faer's matrix product (W: the first r columns of `factor`).
+        let w = MatRef::from_column_major_slice(&self.factor[..a * r], a, r);
         let m = &mut self.small[..r * r];
+        matmul(
+            MatMut::from_column_major_slice_mut(m, r, r),
+            Accum::Replace,
+            w.transpose(),
+            w,
+            1.0,
+            Par::Seq,
+        );
         for i in 0..r {
-            let wi = &w[i * a..(i + 1) * a];
-            for j in 0..=i {
-                let wj = &w[j * a..(j + 1) * a];
-                m[i + j * r] = wi.iter().zip(wj).map(|(x, y)| x * y).sum();
-            }
             m[i + i * r] += k2;
-            out[i] = wi.iter().zip(residual).map(|(x, y)| x * y).sum();
         }
+        matmul(
+            MatMut::from_column_major_slice_mut(&mut out[..r], r, 1),
+            Accum::Replace,
+            w.transpose(),
+            MatRef::from_column_major_slice(&residual[..a], a, 1),
+            1.0,
+            Par::Seq,
+        );
         cholesky_solve(m, r, out, &mut self.memory)
     }
 
