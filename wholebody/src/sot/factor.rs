@@ -40,6 +40,8 @@ pub(super) struct PivotedCholesky {
     largest: f64,
     /// The non-pivot columns of J̃ᵀ (n×(a − r)).
     gathered: Vec<f64>,
+    /// L⁻¹ (r×r) for the certificate.
+    inverse: Vec<f64>,
     /// faer's scratch space for the r×r Cholesky factorisations and solves.
     memory: MemBuffer,
 }
@@ -55,6 +57,7 @@ impl PivotedCholesky {
             small: vec![0.0; a * a],
             largest: 0.0,
             gathered: vec![0.0; n * a],
+            inverse: vec![0.0; a * a],
             memory: MemBuffer::new(StackReq::any_of(&[
                 cholesky_in_place_scratch::<f64>(a, Par::Seq, Default::default()),
                 solve_in_place_scratch::<f64>(a, 1, Par::Seq),
@@ -117,29 +120,24 @@ impl PivotedCholesky {
             }
         }
         let r = self.pivots.len();
-        // ‖L⁻¹‖²_F with L[k][j] = W[p_k][j]: L gathered, then L⁻¹ column by column.
-        let (l, column) = (&mut self.small[..r * r], &mut self.gathered[..r]);
+        // ‖L⁻¹‖²_F with L[k][j] = W[p_k][j]: L gathered, then L⁻¹ by faer's triangular solve of L X = I.
+        let l = &mut self.small[..r * r];
         for (k, &p) in self.pivots.iter().enumerate() {
             for j in 0..=k {
                 l[k + j * r] = w[p + j * a];
             }
         }
-        let mut norm2 = 0.0;
+        let inverse = &mut self.inverse[..r * r];
+        inverse.fill(0.0);
         for c in 0..r {
-            column.fill(0.0);
-            column[c] = 1.0;
-            for j in c..r {
-                let x = column[j] / l[j + j * r];
-                column[j] = x;
-                norm2 += x * x;
-                for (y, &lk) in column[j + 1..]
-                    .iter_mut()
-                    .zip(&l[j + 1 + j * r..(j + 1) * r])
-                {
-                    *y -= lk * x;
-                }
-            }
+            inverse[c + c * r] = 1.0;
         }
+        solve_lower_triangular_in_place(
+            MatRef::from_column_major_slice(l, r, r),
+            MatMut::from_column_major_slice_mut(inverse, r, r),
+            Par::Seq,
+        );
+        let norm2: f64 = inverse.iter().map(|x| x * x).sum();
         (1.0 / norm2 > tau * trace).then_some(r)
     }
 
