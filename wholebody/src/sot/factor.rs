@@ -100,12 +100,16 @@ impl PivotedCholesky {
             let (done, column) = w.split_at_mut(r * a);
             let column = &mut column[..a];
             column.copy_from_slice(&gram[p * a..(p + 1) * a]);
-            for previous in done.chunks_exact(a) {
-                let c = previous[p];
-                for (x, &y) in column.iter_mut().zip(previous) {
-                    *x -= c * y;
-                }
-            }
+            // column −= W[:, ..r] · W[p, ..r]ᵀ by faer's matrix product.
+            let done = MatRef::from_column_major_slice(done, a, r);
+            matmul(
+                MatMut::from_column_major_slice_mut(column, a, 1),
+                Accum::Add,
+                done,
+                done.row(p).transpose().as_mat(),
+                -1.0,
+                Par::Seq,
+            );
             let scale = 1.0 / s;
             for (i, x) in column.iter_mut().enumerate() {
                 *x = if self.chosen[i] { 0.0 } else { *x * scale };
