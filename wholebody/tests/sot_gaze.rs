@@ -3,65 +3,16 @@
 //! above it servoes five world points into place without moving the feet, and bad features are
 //! rejected by name.
 
-use nalgebra::{DMatrix, DVector, Point3};
+use nalgebra::{DMatrix, DVector};
 use vigil_wholebody::kinematics::{com, forward_kinematics, integrate};
 use vigil_wholebody::sot::{
     ComTask, FramePoseTask, GazeTask, Level, PostureTask, SotError, Stack, Task,
 };
 use vigil_wholebody::{Data, Frame, Model};
 
-const MODEL: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../datasets/robots/hrp2c/hrp2c.model.json"
-);
+mod sot_common;
 
-/// Five points about 2 m in front of the home camera, not coplanar (world frame, m).
-fn scene(model: &Model, data: &Data) -> Vec<Point3<f64>> {
-    let camera = data.camera_optical_pose(model.camera_id("head_camera").unwrap());
-    [
-        [0.0, 0.0, 2.0],
-        [0.3, 0.2, 2.2],
-        [-0.25, 0.15, 1.8],
-        [0.2, -0.3, 2.5],
-        [-0.3, -0.2, 2.1],
-    ]
-    .iter()
-    .map(|&[x, y, z]| camera.transform_point(&Point3::new(x, y, z)))
-    .collect()
-}
-
-/// Normalised image coordinates `(X/Z, Y/Z)` of `points` in the optical frame of `camera`.
-fn project(data: &Data, camera: usize, points: &[Point3<f64>]) -> DVector<f64> {
-    let pose = data.camera_optical_pose(camera);
-    let mut s = DVector::zeros(2 * points.len());
-    for (i, p) in points.iter().enumerate() {
-        let c = pose.inverse_transform_point(p);
-        s[2 * i] = c.x / c.z;
-        s[2 * i + 1] = c.y / c.z;
-    }
-    s
-}
-
-/// The classic interaction matrix of point features (Chaumette & Hutchinson 2006), 2 rows per
-/// point, for the optical-frame screw `(v, ω)`.
-fn point_interaction(data: &Data, camera: usize, points: &[Point3<f64>]) -> DMatrix<f64> {
-    let pose = data.camera_optical_pose(camera);
-    let mut l = DMatrix::zeros(2 * points.len(), 6);
-    for (i, p) in points.iter().enumerate() {
-        let c = pose.inverse_transform_point(p);
-        let (x, y, z) = (c.x / c.z, c.y / c.z, c.z);
-        let rows = [
-            [-1.0 / z, 0.0, x / z, x * y, -(1.0 + x * x), y],
-            [0.0, -1.0 / z, y / z, 1.0 + y * y, -x * y, -x],
-        ];
-        for (k, row) in rows.iter().enumerate() {
-            for (col, &v) in row.iter().enumerate() {
-                l[(2 * i + k, col)] = v;
-            }
-        }
-    }
-    l
-}
+use sot_common::{MODEL, point_interaction, project, scene};
 
 /// The home pose with the chest, neck and arms moved a little (every joint stays in range).
 fn bent(model: &Model) -> DVector<f64> {
