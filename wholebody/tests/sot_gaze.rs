@@ -137,7 +137,7 @@ fn a_stack_with_feet_and_com_above_the_gaze_servoes_five_points_without_moving_t
             .unwrap();
         stack.solve(&model, &data, &mut qdot).unwrap();
         alone.solve(&model, &data, &mut qdot_alone).unwrap();
-        let j1 = stack.jacobian(0);
+        let j1 = &stack.jacobian(0);
         worst_priority = worst_priority.max((j1 * &qdot - j1 * &qdot_alone).amax());
         integrate(
             &model,

@@ -130,7 +130,7 @@ fn each_level_keeps_the_velocities_of_the_levels_above_it() {
             let mut partial = DVector::zeros(model.nv);
             truncated.solve(model, data, &mut partial).unwrap();
             for i in 0..=top {
-                let jac = full.jacobian(i);
+                let jac = &full.jacobian(i);
                 let scale = (jac * &partial).amax().max(1e-3);
                 worst = worst.max((jac * qdot - jac * &partial).amax() / scale);
             }

@@ -18,12 +18,9 @@
 //! rank-r level is `J̃ᵀ V_r(Σ_r² + k²)⁻¹V_rᵀ ρ = U (WᵀW + k²I)⁻¹ Wᵀ ρ` (push-through identity,
 //! with `J̃ = W L⁻¹ J̃_p`).
 
-use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
-use faer::linalg::cholesky::llt::factor::{cholesky_in_place, cholesky_in_place_scratch};
-use faer::linalg::cholesky::llt::solve::{solve_in_place_scratch, solve_in_place_with_conj};
+use super::dense;
 use faer::linalg::matmul::matmul;
-use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
-use faer::{Accum, Conj, MatMut, MatRef, Par};
+use faer::{Accum, MatMut, MatRef, Par};
 
 /// Scratch space of the factorisation of an a×a Gram matrix (sized once).
 pub(super) struct PivotedCholesky {
@@ -40,10 +37,8 @@ pub(super) struct PivotedCholesky {
     largest: f64,
     /// The non-pivot columns of J̃ᵀ (n×(a − r)).
     gathered: Vec<f64>,
-    /// L⁻¹ (r×r) for the certificate.
-    inverse: Vec<f64>,
-    /// faer's scratch space for the r×r Cholesky factorisations and solves.
-    memory: MemBuffer,
+    /// Scratch column for the certificate's `‖L⁻¹‖_F`.
+    scratch: Vec<f64>,
 }
 
 impl PivotedCholesky {
@@ -57,11 +52,7 @@ impl PivotedCholesky {
             small: vec![0.0; a * a],
             largest: 0.0,
             gathered: vec![0.0; n * a],
-            inverse: vec![0.0; a * a],
-            memory: MemBuffer::new(StackReq::any_of(&[
-                cholesky_in_place_scratch::<f64>(a, Par::Seq, Default::default()),
-                solve_in_place_scratch::<f64>(a, 1, Par::Seq),
-            ])),
+            scratch: vec![0.0; a],
         }
     }
 
@@ -100,16 +91,12 @@ impl PivotedCholesky {
             let (done, column) = w.split_at_mut(r * a);
             let column = &mut column[..a];
             column.copy_from_slice(&gram[p * a..(p + 1) * a]);
-            // column −= W[:, ..r] · W[p, ..r]ᵀ by faer's matrix product.
-            let done = MatRef::from_column_major_slice(done, a, r);
-            matmul(
-                MatMut::from_column_major_slice_mut(column, a, 1),
-                Accum::Add,
-                done,
-                done.row(p).transpose().as_mat(),
-                -1.0,
-                Par::Seq,
-            );
+            // column −= W[:, ..r] · W[p, ..r]ᵀ
+            let row = &mut self.scratch[..r];
+            for (k, x) in row.iter_mut().enumerate() {
+                *x = done[p + k * a];
+            }
+            dense::subtract_product(done, a, row, column);
             let scale = 1.0 / s;
             for (i, x) in column.iter_mut().enumerate() {
                 *x = if self.chosen[i] { 0.0 } else { *x * scale };
@@ -124,24 +111,14 @@ impl PivotedCholesky {
             }
         }
         let r = self.pivots.len();
-        // ‖L⁻¹‖²_F with L[k][j] = W[p_k][j]: L gathered, then L⁻¹ by faer's triangular solve of L X = I.
+        // ‖L⁻¹‖²_F with L[k][j] = W[p_k][j] (L gathered).
         let l = &mut self.small[..r * r];
         for (k, &p) in self.pivots.iter().enumerate() {
             for j in 0..=k {
                 l[k + j * r] = w[p + j * a];
             }
         }
-        let inverse = &mut self.inverse[..r * r];
-        inverse.fill(0.0);
-        for c in 0..r {
-            inverse[c + c * r] = 1.0;
-        }
-        solve_lower_triangular_in_place(
-            MatRef::from_column_major_slice(l, r, r),
-            MatMut::from_column_major_slice_mut(inverse, r, r),
-            Par::Seq,
-        );
-        let norm2: f64 = inverse.iter().map(|x| x * x).sum();
+        let norm2 = dense::inverse_norm2(l, r, &mut self.scratch[..r]);
         (1.0 / norm2 > tau * trace).then_some(r)
     }
 
@@ -162,7 +139,7 @@ impl PivotedCholesky {
                 l[k + j * r] = self.factor[p + j * a];
             }
         }
-        solve_right_transposed(l, r, left, n);
+        dense::solve_right_transposed(l, r, left, n);
     }
 
     /// `‖(I − UUᵀ) J̃ᵀ_q‖²_F` over the non-pivot columns `q` of `projected_t` (J̃ᵀ, n×a), with
@@ -234,7 +211,10 @@ impl PivotedCholesky {
             1.0,
             Par::Seq,
         );
-        cholesky_solve(m, r, out, &mut self.memory)
+        dense::cholesky(m, r)?;
+        dense::solve_lower(m, r, &mut out[..r]);
+        dense::solve_lower_transposed(m, r, &mut out[..r]);
+        Ok(())
     }
 
     /// Makes the basis `left` (n×r, orthonormal up to the Gram matrix's rounding, ≈ ε·κ²)
@@ -257,51 +237,12 @@ impl PivotedCholesky {
             1.0,
             Par::Seq,
         );
-        cholesky(m, r, &mut self.memory)?;
+        dense::cholesky(m, r)?;
         // R = Lᵀ: U′ = U L⁻ᵀ, z ← Lᵀ z.
-        solve_right_transposed(m, r, left, n);
+        dense::solve_right_transposed(m, r, left, n);
         for i in 0..r {
             z[i] = (i..r).map(|k| m[k + i * r] * z[k]).sum();
         }
         Ok(())
     }
-}
-
-/// `X ← X L⁻ᵀ` for X (n×r, column-major in `x`) and the lower-triangular r×r `l` (column-major;
-/// its upper triangle is not read), i.e. `L Xᵀ = Xᵀ` by faer's triangular solve.
-fn solve_right_transposed(l: &[f64], r: usize, x: &mut [f64], n: usize) {
-    let l = MatRef::from_column_major_slice(&l[..r * r], r, r);
-    let xt = MatMut::from_column_major_slice_mut(&mut x[..n * r], n, r).transpose_mut();
-    solve_lower_triangular_in_place(l, xt, Par::Seq);
-}
-
-/// `rhs ← M⁻¹ rhs` for the r×r symmetric positive definite `m` (column-major, lower triangle
-/// overwritten by its Cholesky factor).
-fn cholesky_solve(
-    m: &mut [f64],
-    r: usize,
-    rhs: &mut [f64],
-    memory: &mut MemBuffer,
-) -> Result<(), ()> {
-    cholesky(m, r, memory)?;
-    let factor = MatRef::from_column_major_slice(&m[..r * r], r, r);
-    let rhs = MatMut::from_column_major_slice_mut(&mut rhs[..r], r, 1);
-    solve_in_place_with_conj(factor, Conj::No, rhs, Par::Seq, MemStack::new(memory));
-    Ok(())
-}
-
-/// In-place Cholesky factorisation `M = LLᵀ` (faer) of the r×r symmetric matrix in `m`
-/// (column-major; the lower triangle is read and overwritten by L). `Err` if M is not
-/// numerically positive definite.
-fn cholesky(m: &mut [f64], r: usize, memory: &mut MemBuffer) -> Result<(), ()> {
-    let factor = MatMut::from_column_major_slice_mut(&mut m[..r * r], r, r);
-    cholesky_in_place(
-        factor,
-        Default::default(),
-        Par::Seq,
-        MemStack::new(memory),
-        Default::default(),
-    )
-    .map(|_| ())
-    .map_err(|_| ())
 }

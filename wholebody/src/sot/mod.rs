@@ -29,6 +29,7 @@
 //! the camera velocity screw in its optical frame from
 //! [`camera_jacobian`](crate::kinematics::camera_jacobian).
 
+mod dense;
 mod error;
 mod factor;
 mod gaze;

@@ -1,15 +1,14 @@
 //! [`Level`]s of tasks and the [`Stack`] that solves them (see the module documentation).
 
+use super::dense::{self, dot};
 use super::factor::PivotedCholesky;
 use super::{SotError, Task};
 use crate::model::{Data, Model};
 use faer::diag::DiagMut;
-use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
-use faer::linalg::cholesky::llt::factor::{cholesky_in_place, cholesky_in_place_scratch};
-use faer::linalg::cholesky::llt::solve::{solve_in_place_scratch, solve_in_place_with_conj};
+use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::evd::{ComputeEigenvectors, self_adjoint_evd, self_adjoint_evd_scratch};
 use faer::linalg::matmul::matmul;
-use faer::{Accum, Conj, MatMut, MatRef, Par};
+use faer::{Accum, MatMut, MatRef, Par};
 use nalgebra::{DMatrix, DMatrixView, DVector, DVectorView};
 use std::any::Any;
 
@@ -70,6 +69,11 @@ impl Level {
 struct Workspace {
     jac: DMatrix<f64>,
     error: DVector<f64>,
+    /// Per row of a selection level (every task's rows select one velocity coordinate, see
+    /// [`Task::selection`]), the coordinate selected, or `None` for a zero row.
+    columns: Vec<Option<usize>>,
+    /// Whether the last solve treated the level as a selection (`jac` is then not filled).
+    selected: bool,
     /// Indices of the active rows of `jac`.
     active: Vec<usize>,
     /// Per row, the OR of its entries' bits without the sign bit (non-zero iff active).
@@ -96,19 +100,17 @@ struct Workspace {
 
 impl Workspace {
     fn new(m: usize, n: usize) -> Workspace {
-        let scratch = StackReq::any_of(&[
-            self_adjoint_evd_scratch::<f64>(
-                m,
-                ComputeEigenvectors::Yes,
-                Par::Seq,
-                Default::default(),
-            ),
-            cholesky_in_place_scratch::<f64>(m, Par::Seq, Default::default()),
-            solve_in_place_scratch::<f64>(m, 1, Par::Seq),
-        ]);
+        let scratch = self_adjoint_evd_scratch::<f64>(
+            m,
+            ComputeEigenvectors::Yes,
+            Par::Seq,
+            Default::default(),
+        );
         Workspace {
             jac: DMatrix::zeros(m, n),
             error: DVector::zeros(m),
+            columns: vec![None; m],
+            selected: false,
             active: Vec::with_capacity(m),
             row_bits: vec![0; m],
             residual: vec![0.0; m],
@@ -200,9 +202,19 @@ impl Stack {
         task.downcast_mut::<T>()
     }
 
-    /// The stacked Jacobian of level `level` at the last [`solve`](Stack::solve).
-    pub fn jacobian(&self, level: usize) -> &DMatrix<f64> {
-        &self.workspaces[level].jac
+    /// The stacked Jacobian of level `level` at the last [`solve`](Stack::solve) (m×nv).
+    pub fn jacobian(&self, level: usize) -> DMatrix<f64> {
+        let w = &self.workspaces[level];
+        if !w.selected {
+            return w.jac.clone();
+        }
+        let mut jac = DMatrix::zeros(w.jac.nrows(), w.jac.ncols());
+        for (r, c) in w.columns.iter().enumerate() {
+            if let Some(j) = *c {
+                jac[(r, j)] = 1.0;
+            }
+        }
+        jac
     }
 
     /// The stacked error of level `level` at the last [`solve`](Stack::solve).
@@ -237,49 +249,30 @@ impl Stack {
         let last = self.levels.len().saturating_sub(1);
         for (i, (level, w)) in self.levels.iter_mut().zip(&mut self.workspaces).enumerate() {
             let mut row = 0;
+            // A level whose tasks all select velocity coordinates (posture, joint limits) is
+            // read off the projector; the reference path always forms the products.
+            let mut selected = self.mode == SolveMode::Fast;
             for task in &mut level.tasks {
                 let m = task.dim();
                 task.error(model, data, w.error.rows_mut(row, m))?;
-                task.jacobian(model, data, w.jac.rows_mut(row, m))?;
+                selected &= task.selection(model, data, &mut w.columns[row..row + m]);
                 row += m;
             }
-            // Active rows: their Jᵀ columns (packed at the front) and residual −λ e − J q̇.
-            let m = w.jac.nrows();
-            // Active rows first (an OR of each row's bits, ±0 counting as zero, over the
-            // contiguous columns of J), then only their Jᵀ columns gathered.
-            let jac = w.jac.as_slice();
-            let bits = &mut w.row_bits[..m];
-            bits.fill(0);
-            for column in jac.chunks_exact(m) {
-                for (b, x) in bits.iter_mut().zip(column) {
-                    *b |= x.to_bits() << 1;
+            w.selected = selected;
+            let a = if selected {
+                gather_selection(w, &self.projector, qdot, level.gain)
+            } else {
+                let mut row = 0;
+                for task in &mut level.tasks {
+                    let m = task.dim();
+                    task.jacobian(model, data, w.jac.rows_mut(row, m))?;
+                    row += m;
                 }
-            }
-            w.active.clear();
-            w.active.extend((0..m).filter(|&r| w.row_bits[r] != 0));
-            let a = w.active.len();
-            for (c, column) in jac.chunks_exact(m).enumerate() {
-                for (k, &r) in w.active.iter().enumerate() {
-                    w.jac_t[k * n + c] = column[r];
-                }
-            }
-            for (k, &r) in w.active.iter().enumerate() {
-                let jq = dot(&w.jac_t[k * n..(k + 1) * n], qdot.as_slice());
-                w.residual[k] = -level.gain * w.error[r] - jq;
-            }
+                gather_dense(w, &self.projector, identity, qdot, level.gain)
+            };
             if a == 0 {
                 continue;
             }
-            if identity {
-                w.projected_t[..n * a].copy_from_slice(&w.jac_t[..n * a]);
-            } else {
-                project_rows(
-                    &self.projector,
-                    &w.jac_t[..n * a],
-                    &mut w.projected_t[..n * a],
-                );
-            }
-            fill_gram(&w.projected_t[..n * a], n, &mut w.gram[..a * a]);
             let k2 = level.damping * level.damping;
             if i == last && k2 > 0.0 {
                 // No projector needed: (J̃J̃ᵀ + k²I) y = residual by Cholesky, step = J̃ᵀ y.
@@ -355,6 +348,81 @@ impl Stack {
     }
 }
 
+/// A dense level's active rows (rows of J with a non-zero entry), their residuals
+/// `−λ e − J q̇`, `J̃ᵀ = P Jᵀ` and the Gram matrix `J̃J̃ᵀ`, packed at the front of the level's
+/// buffers; returns the number of active rows.
+fn gather_dense(
+    w: &mut Workspace,
+    projector: &DMatrix<f64>,
+    identity: bool,
+    qdot: &DVector<f64>,
+    gain: f64,
+) -> usize {
+    let (m, n) = w.jac.shape();
+    // Active rows first (an OR of each row's bits, ±0 counting as zero, over the contiguous
+    // columns of J), then only their Jᵀ columns gathered.
+    let jac = w.jac.as_slice();
+    let bits = &mut w.row_bits[..m];
+    bits.fill(0);
+    for column in jac.chunks_exact(m) {
+        for (b, x) in bits.iter_mut().zip(column) {
+            *b |= x.to_bits() << 1;
+        }
+    }
+    w.active.clear();
+    w.active.extend((0..m).filter(|&r| w.row_bits[r] != 0));
+    let a = w.active.len();
+    for (c, column) in jac.chunks_exact(m).enumerate() {
+        for (k, &r) in w.active.iter().enumerate() {
+            w.jac_t[k * n + c] = column[r];
+        }
+    }
+    for (k, &r) in w.active.iter().enumerate() {
+        let jq = dot(&w.jac_t[k * n..(k + 1) * n], qdot.as_slice());
+        w.residual[k] = -gain * w.error[r] - jq;
+    }
+    if a == 0 {
+        return 0;
+    }
+    if identity {
+        w.projected_t[..n * a].copy_from_slice(&w.jac_t[..n * a]);
+    } else {
+        project_rows(projector, &w.jac_t[..n * a], &mut w.projected_t[..n * a]);
+    }
+    fill_gram(&w.projected_t[..n * a], n, &mut w.gram[..a * a]);
+    a
+}
+
+/// The same for a selection level, whose active row k selects coordinate `j_k`: its residual
+/// is `−λ e − q̇_j`, its row of `J̃ = J P` is row `j` of P, i.e. `J̃ᵀ` has P's columns (P is
+/// symmetric), and `J̃J̃ᵀ = J P Pᵀ Jᵀ = J P Jᵀ` (P is an orthogonal projector) has the entries
+/// `P[j_a, j_b]`: no products at all.
+fn gather_selection(
+    w: &mut Workspace,
+    projector: &DMatrix<f64>,
+    qdot: &DVector<f64>,
+    gain: f64,
+) -> usize {
+    let n = projector.nrows();
+    w.active.clear();
+    w.active
+        .extend((0..w.columns.len()).filter(|&r| w.columns[r].is_some()));
+    let a = w.active.len();
+    let p = projector.as_slice();
+    for (k, &r) in w.active.iter().enumerate() {
+        let j = w.columns[r].unwrap_or_default();
+        w.residual[k] = -gain * w.error[r] - qdot[j];
+        w.projected_t[k * n..(k + 1) * n].copy_from_slice(&p[j * n..(j + 1) * n]);
+    }
+    for (b, &rb) in w.active.iter().enumerate() {
+        let column = &p[w.columns[rb].unwrap_or_default() * n..][..n];
+        for (k, &ra) in w.active.iter().enumerate() {
+            w.gram[k + b * a] = column[w.columns[ra].unwrap_or_default()];
+        }
+    }
+    a
+}
+
 /// `out = P · Jᵀ` (both n×a, column-major), by faer's matrix product.
 fn project_rows(projector: &DMatrix<f64>, jac_t: &[f64], out: &mut [f64]) {
     let n = projector.nrows();
@@ -367,25 +435,6 @@ fn project_rows(projector: &DMatrix<f64>, jac_t: &[f64], out: &mut [f64]) {
         1.0,
         Par::Seq,
     );
-}
-
-/// `x · y` with four independent accumulators (a single running sum is bound by the latency of
-/// floating-point addition).
-fn dot(x: &[f64], y: &[f64]) -> f64 {
-    let mut acc = [0.0; 4];
-    let (xc, yc) = (x.chunks_exact(4), y.chunks_exact(4));
-    let tail: f64 = xc
-        .remainder()
-        .iter()
-        .zip(yc.remainder())
-        .map(|(a, b)| a * b)
-        .sum();
-    for (a, b) in xc.zip(yc) {
-        for k in 0..4 {
-            acc[k] += a[k] * b[k];
-        }
-    }
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 /// The Gram matrix `J̃J̃ᵀ` (a×a, column-major) of `J̃ᵀ` (n×a), by faer's matrix product.
@@ -411,21 +460,11 @@ fn damped_solve(w: &mut Workspace, a: usize, k2: f64) -> Result<(), ()> {
     for d in 0..a {
         gram[d + d * a] += k2;
     }
-    let factor = MatMut::from_column_major_slice_mut(gram, a, a);
-    let stack = MemStack::new(&mut w.memory);
-    cholesky_in_place(
-        factor,
-        Default::default(),
-        Par::Seq,
-        stack,
-        Default::default(),
-    )
-    .map_err(|_| ())?;
-    w.coefficients[..a].copy_from_slice(&w.residual[..a]);
-    let factor = MatRef::from_column_major_slice(&w.gram[..a * a], a, a);
-    let rhs = MatMut::from_column_major_slice_mut(&mut w.coefficients[..a], a, 1);
-    let stack = MemStack::new(&mut w.memory);
-    solve_in_place_with_conj(factor, Conj::No, rhs, Par::Seq, stack);
+    dense::cholesky(gram, a)?;
+    let y = &mut w.coefficients[..a];
+    y.copy_from_slice(&w.residual[..a]);
+    dense::solve_lower(gram, a, y);
+    dense::solve_lower_transposed(gram, a, y);
     Ok(())
 }
 

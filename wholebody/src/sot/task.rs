@@ -32,4 +32,15 @@ pub trait Task: std::any::Any {
         data: &Data,
         jac: DMatrixViewMut<'_, f64>,
     ) -> Result<(), SotError>;
+
+    /// For a task whose every Jacobian row is either zero or a unit row `e_jᵀ` (it selects one
+    /// velocity coordinate, as a posture or joint-limit task does): writes into `columns`
+    /// (length [`dim`](Task::dim)) the index `j` of each row's 1, or `None` for a zero row,
+    /// and returns `true`. The rows must be those [`jacobian`](Task::jacobian) would write at
+    /// the same kinematics. [`Stack::solve`](super::Stack::solve) then reads the projected
+    /// rows off its projector instead of forming products with them. The default, for dense
+    /// Jacobians, returns `false`.
+    fn selection(&self, _model: &Model, _data: &Data, _columns: &mut [Option<usize>]) -> bool {
+        false
+    }
 }

@@ -179,6 +179,13 @@ impl Task for PostureTask {
         }
         Ok(())
     }
+
+    fn selection(&self, _: &Model, _: &Data, columns: &mut [Option<usize>]) -> bool {
+        for (c, &(_, d)) in columns.iter_mut().zip(&self.joints) {
+            *c = Some(d);
+        }
+        true
+    }
 }
 
 /// Keeps every limited hinge and slide joint inside its range, as an equality task that is
@@ -260,6 +267,14 @@ impl Task for JointLimitTask {
             }
         }
         Ok(())
+    }
+
+    fn selection(&self, _: &Model, data: &Data, columns: &mut [Option<usize>]) -> bool {
+        for (row, c) in columns.iter_mut().enumerate() {
+            let active = self.excess(data.configuration(), row) != 0.0;
+            *c = active.then_some(self.joints[row].1);
+        }
+        true
     }
 }
 

@@ -115,7 +115,7 @@ fn lower_levels_never_change_the_velocity_of_higher_ones() {
         alone.solve(&model, &data, &mut qdot_alone).unwrap();
         full.solve(&model, &data, &mut qdot_full).unwrap();
         let j1 = alone.jacobian(0);
-        worst = worst.max((j1 * &qdot_full - j1 * &qdot_alone).amax());
+        worst = worst.max((&j1 * &qdot_full - &j1 * &qdot_alone).amax());
         smallest_change = smallest_change.min((&qdot_full - &qdot_alone).amax());
     }
     println!("largest change of J1 q̇ when levels 2 and 3 are added: {worst:e}");
@@ -335,4 +335,42 @@ fn solve_matches_eq7_written_out_densely() {
         to_reference < 1e-10,
         "to the reference path: {to_reference:e}"
     );
+}
+
+#[test]
+fn selection_tasks_report_the_rows_their_jacobian_writes() {
+    let model = Model::from_json_file(MODEL).unwrap();
+    let mut data = Data::new(&model);
+    let mut noise = Noise(0x5e1ec7);
+    let home = model.keyframe("home").unwrap().clone();
+    // Near the limits (spread 1 rad, clamped into range) so that many joint-limit rows are active.
+    let mut tasks: Vec<Box<dyn Task>> = vec![
+        Box::new(PostureTask::new(&model, home)),
+        Box::new(JointLimitTask::new(&model, 0.2)),
+    ];
+    let mut active = 0;
+    for _ in 0..50 {
+        let q = perturbed_home(&model, &mut noise, 1.0);
+        forward_kinematics(&model, &mut data, q.as_slice()).unwrap();
+        for task in &mut tasks {
+            let m = task.dim();
+            let mut columns = vec![Some(usize::MAX); m];
+            assert!(task.selection(&model, &data, &mut columns));
+            let mut jac = DMatrix::from_element(m, model.nv, f64::NAN);
+            task.jacobian(&model, &data, jac.rows_mut(0, m)).unwrap();
+            let mut expected = DMatrix::zeros(m, model.nv);
+            for (r, c) in columns.iter().enumerate() {
+                if let Some(j) = *c {
+                    expected[(r, j)] = 1.0;
+                    active += 1;
+                }
+            }
+            assert_eq!(jac, expected, "task {}", task.name());
+        }
+    }
+    println!("{active} selected rows checked");
+    // Dense tasks do not claim to be selections.
+    let frame = site(&model, "left_foot");
+    let pose = FramePoseTask::new(&model, "foot", frame, *data.frame_pose(frame));
+    assert!(!pose.selection(&model, &data, &mut [None; 6]));
 }

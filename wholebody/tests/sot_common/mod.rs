@@ -150,7 +150,7 @@ pub fn eq7_svd(stack: &Stack, n: usize) -> DVector<f64> {
     let mut qdot = DVector::zeros(n);
     let mut projector = DMatrix::identity(n, n);
     for (i, level) in stack.levels().iter().enumerate() {
-        let (jac, error) = (stack.jacobian(i), stack.error(i));
+        let (jac, error) = (&stack.jacobian(i), stack.error(i));
         let projected = jac * &projector;
         let residual = -error * level.gain - jac * &qdot;
         let svd = projected.clone().svd(true, true);

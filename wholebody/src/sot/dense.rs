@@ -1,0 +1,284 @@
+//! Small dense kernels for the solver's per-level matrices (column-major, a few dozen rows at
+//! most): Cholesky factorisation, triangular solves and the pivoted factorisation's column
+//! update, written as plain loops over contiguous columns.
+//!
+//! At these sizes a general library routine spends more time choosing its blocking and kernels
+//! than on the arithmetic (faer's Cholesky of a 30×30 matrix: 1.6 µs; this loop: see
+//! `docs/sot.md`). Each kernel is compiled twice — for the baseline target and with AVX2 — and
+//! picks the AVX2 version at run time when the CPU has it (no build flags). Both versions run
+//! the same operations in the same order (no fused multiply-add, no reassociation), so they
+//! give the same results bit for bit.
+
+/// Defines a kernel `fn $name` that runs its body compiled with AVX2 when the CPU supports it,
+/// and for the baseline target otherwise.
+macro_rules! kernel {
+    ($(#[$doc:meta])* fn $name:ident($($arg:ident: $ty:ty),* $(,)?) $(-> $ret:ty)? $body:block) => {
+        $(#[$doc])*
+        pub(super) fn $name($($arg: $ty),*) $(-> $ret)? {
+            #[inline(always)]
+            fn body($($arg: $ty),*) $(-> $ret)? $body
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx2")]
+                fn avx2($($arg: $ty),*) $(-> $ret)? {
+                    body($($arg),*)
+                }
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    // SAFETY: the CPU supports AVX2, checked just above.
+                    return unsafe { avx2($($arg),*) };
+                }
+            }
+            body($($arg),*)
+        }
+    };
+}
+
+kernel! {
+    /// `M = LLᵀ` in place for the n×n symmetric matrix in `m` (column-major, leading dimension
+    /// n): the lower triangle is read and overwritten by L, the strict upper triangle is not
+    /// touched. `Err` if a pivot is not positive (M not numerically positive definite, or NaN).
+    fn cholesky(m: &mut [f64], n: usize) -> Result<(), ()> {
+        // Left-looking: column j takes the updates of the columns before it, then is scaled.
+        for j in 0..n {
+            let (done, rest) = m.split_at_mut(j * n);
+            let column = &mut rest[j..n];
+            // column −= L[j.., ..j] · L[j, ..j]ᵀ, four columns of L at a time.
+            axpy_columns(&done[j..], n, j, |k| done[j + k * n], column);
+            let pivot = column[0];
+            if pivot.is_nan() || pivot <= 0.0 {
+                return Err(());
+            }
+            let s = pivot.sqrt();
+            column[0] = s;
+            let scale = 1.0 / s;
+            for x in &mut column[1..] {
+                *x *= scale;
+            }
+        }
+        Ok(())
+    }
+}
+
+kernel! {
+    /// `b ← L⁻¹ b` for the n×n lower-triangular `l` (column-major; its upper triangle is not
+    /// read) and a vector `b` of length n.
+    fn solve_lower(l: &[f64], n: usize, b: &mut [f64]) {
+        for j in 0..n {
+            let column = &l[j * n..(j + 1) * n];
+            let x = b[j] / column[j];
+            b[j] = x;
+            for (y, c) in b[j + 1..n].iter_mut().zip(&column[j + 1..]) {
+                *y -= x * c;
+            }
+        }
+    }
+}
+
+kernel! {
+    /// `b ← L⁻ᵀ b` for the n×n lower-triangular `l` (column-major; its upper triangle is not
+    /// read) and a vector `b` of length n.
+    fn solve_lower_transposed(l: &[f64], n: usize, b: &mut [f64]) {
+        for j in (0..n).rev() {
+            let column = &l[j * n..(j + 1) * n];
+            let (head, tail) = b.split_at_mut(j + 1);
+            let s = dot(&column[j + 1..], &tail[..n - j - 1]);
+            head[j] = (head[j] - s) / column[j];
+        }
+    }
+}
+
+kernel! {
+    /// `X ← X L⁻ᵀ` for X (rows×r, column-major in `x`) and the r×r lower-triangular `l`
+    /// (column-major; its upper triangle is not read): column j of the result is
+    /// `(X_j − Σ_{k<j} L_jk Y_k) / L_jj`.
+    fn solve_right_transposed(l: &[f64], r: usize, x: &mut [f64], rows: usize) {
+        for j in 0..r {
+            let (done, rest) = x.split_at_mut(j * rows);
+            let column = &mut rest[..rows];
+            axpy_columns(done, rows, j, |k| l[j + k * r], column);
+            let scale = 1.0 / l[j + j * r];
+            for y in column.iter_mut() {
+                *y *= scale;
+            }
+        }
+    }
+}
+
+kernel! {
+    /// `‖L⁻¹‖²_F` for the r×r lower-triangular `l` (column-major; its upper triangle is not
+    /// read), column by column of `L⁻¹` (forward substitution on the unit vectors), with
+    /// `scratch` of length ≥ r.
+    fn inverse_norm2(l: &[f64], r: usize, scratch: &mut [f64]) -> f64 {
+        let mut total = 0.0;
+        for c in 0..r {
+            // Column c of L⁻¹ is zero above row c.
+            let x = &mut scratch[c..r];
+            x.fill(0.0);
+            x[0] = 1.0;
+            for j in c..r {
+                let column = &l[j * r..(j + 1) * r];
+                let v = x[j - c] / column[j];
+                x[j - c] = v;
+                total += v * v;
+                for (y, a) in x[j - c + 1..].iter_mut().zip(&column[j + 1..]) {
+                    *y -= v * a;
+                }
+            }
+        }
+        total
+    }
+}
+
+kernel! {
+    /// `y ← y − A x` for A (rows×k, column-major with leading dimension `ld` ≥ rows, in `a`),
+    /// `x` of length k and `y` of length rows.
+    fn subtract_product(a: &[f64], ld: usize, x: &[f64], y: &mut [f64]) {
+        axpy_columns(a, ld, x.len(), |k| x[k], y);
+    }
+}
+
+/// `y ← y − Σ_{k<count} s(k) A_k` for the columns `A_k = a[k·ld..k·ld + y.len()]`, four
+/// columns per pass over `y` (one load and store of `y` per four columns); inlined into the
+/// kernels that call it.
+#[inline(always)]
+fn axpy_columns(a: &[f64], ld: usize, count: usize, s: impl Fn(usize) -> f64, y: &mut [f64]) {
+    let rows = y.len();
+    let mut k = 0;
+    while k + 4 <= count {
+        let (s0, s1, s2, s3) = (s(k), s(k + 1), s(k + 2), s(k + 3));
+        let c0 = &a[k * ld..k * ld + rows];
+        let c1 = &a[(k + 1) * ld..(k + 1) * ld + rows];
+        let c2 = &a[(k + 2) * ld..(k + 2) * ld + rows];
+        let c3 = &a[(k + 3) * ld..(k + 3) * ld + rows];
+        for i in 0..rows {
+            y[i] -= ((s0 * c0[i] + s1 * c1[i]) + s2 * c2[i]) + s3 * c3[i];
+        }
+        k += 4;
+    }
+    while k < count {
+        let sk = s(k);
+        for (t, c) in y.iter_mut().zip(&a[k * ld..k * ld + rows]) {
+            *t -= sk * c;
+        }
+        k += 1;
+    }
+}
+
+/// `x · y` with four independent accumulators (a single running sum is bound by the latency of
+/// floating-point addition); inlined into the kernels that call it.
+#[inline(always)]
+pub(super) fn dot(x: &[f64], y: &[f64]) -> f64 {
+    let mut acc = [0.0; 4];
+    let (xc, yc) = (x.chunks_exact(4), y.chunks_exact(4));
+    let tail: f64 = xc
+        .remainder()
+        .iter()
+        .zip(yc.remainder())
+        .map(|(a, b)| a * b)
+        .sum();
+    for (a, b) in xc.zip(yc) {
+        for k in 0..4 {
+            acc[k] += a[k] * b[k];
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
+#[cfg(test)]
+mod tests {
+    //! Each kernel against nalgebra's own factorisation and solves on random matrices.
+
+    use super::*;
+    use nalgebra::DMatrix;
+
+    /// A deterministic random n×n symmetric positive definite matrix `BBᵀ + 0.1 I`.
+    fn spd(n: usize, seed: u64) -> DMatrix<f64> {
+        let mut state = seed;
+        let b = DMatrix::from_fn(n, n, |_, _| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        });
+        &b * b.transpose() + DMatrix::identity(n, n) * 0.1
+    }
+
+    #[test]
+    fn cholesky_and_solves_match_nalgebra() {
+        for (n, seed) in [(1, 1), (3, 2), (6, 3), (15, 4), (30, 5), (37, 6)] {
+            let m = spd(n, seed);
+            let expected = m.clone().cholesky().unwrap().l();
+            let mut factor = m.as_slice().to_vec();
+            cholesky(&mut factor, n).unwrap();
+            let l = DMatrix::from_column_slice(n, n, &factor).lower_triangle();
+            assert!((&l - &expected).amax() < 1e-12 * expected.amax(), "n = {n}");
+            // The strict upper triangle is left as it was.
+            for j in 0..n {
+                for i in 0..j {
+                    assert_eq!(factor[i + j * n], m[(i, j)]);
+                }
+            }
+            let b: Vec<f64> = (0..n).map(|i| (i as f64 + 1.0).sin()).collect();
+            let mut y = b.clone();
+            solve_lower(&factor, n, &mut y);
+            let y_expected = expected.solve_lower_triangular(&DMatrix::from_column_slice(n, 1, &b));
+            let y_expected = y_expected.unwrap();
+            let mut x = y.clone();
+            solve_lower_transposed(&factor, n, &mut x);
+            let x_expected = m
+                .clone()
+                .cholesky()
+                .unwrap()
+                .solve(&DMatrix::from_column_slice(n, 1, &b));
+            for i in 0..n {
+                assert!(
+                    (y[i] - y_expected[i]).abs() < 1e-10 * y_expected.amax(),
+                    "n = {n}"
+                );
+                assert!(
+                    (x[i] - x_expected[i]).abs() < 1e-10 * x_expected.amax(),
+                    "n = {n}"
+                );
+            }
+            let inverse = expected.clone().try_inverse().unwrap();
+            let mut scratch = vec![0.0; n];
+            let norm2 = inverse_norm2(&factor, n, &mut scratch);
+            let expected_norm2 = inverse.norm_squared();
+            assert!(
+                (norm2 - expected_norm2).abs() < 1e-10 * expected_norm2,
+                "n = {n}"
+            );
+        }
+    }
+
+    #[test]
+    fn not_positive_definite_is_an_error() {
+        let mut m = spd(5, 9).as_slice().to_vec();
+        m[2 + 2 * 5] = -1.0;
+        assert_eq!(cholesky(&mut m, 5), Err(()));
+        let mut m = spd(4, 10).as_slice().to_vec();
+        m[0] = f64::NAN;
+        assert_eq!(cholesky(&mut m, 4), Err(()));
+    }
+
+    #[test]
+    fn right_solve_and_product_match_nalgebra() {
+        let (rows, r) = (36, 15);
+        let l = spd(r, 11).cholesky().unwrap().l();
+        let x = DMatrix::from_fn(rows, r, |i, j| ((i * 7 + j * 3) as f64).cos());
+        let expected = &x * l.transpose().try_inverse().unwrap();
+        let mut got = x.as_slice().to_vec();
+        solve_right_transposed(l.as_slice(), r, &mut got, rows);
+        let got = DMatrix::from_column_slice(rows, r, &got);
+        assert!((&got - &expected).amax() < 1e-10 * expected.amax());
+
+        let a = DMatrix::from_fn(rows + 4, 7, |i, j| ((i + 2 * j) as f64).sin());
+        let v: Vec<f64> = (0..7).map(|k| 0.3 * k as f64 - 1.0).collect();
+        let mut y = vec![1.0; rows];
+        subtract_product(a.as_slice(), rows + 4, &v, &mut y);
+        for (i, &yi) in y.iter().enumerate() {
+            let expected = 1.0 - (0..7).map(|k| a[(i, k)] * v[k]).sum::<f64>();
+            assert!((yi - expected).abs() < 1e-13);
+        }
+    }
+}
