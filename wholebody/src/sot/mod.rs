@@ -42,4 +42,4 @@ pub use error::SotError;
 pub use gaze::GazeTask;
 pub use stack::{Level, SolveMode, Stack};
 pub use task::Task;
-pub use tasks::{ComTask, FramePoseTask, JointLimitTask, PostureTask};
+pub use tasks::{ComTask, FramePoseTask, JointLimitTask, PoseComponents, PostureTask};

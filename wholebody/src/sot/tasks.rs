@@ -1,10 +1,13 @@
-//! Built-in tasks: a 6-D frame pose (feet, hands, head), the centre of mass (3-D or its
-//! ground projection), a posture, and joint-limit avoidance.
+//! Built-in tasks: a frame pose, all six rows or a selection of them (feet, hands, head,
+//! attitudes), the centre of mass (3-D or its ground projection), a posture, and joint-limit
+//! avoidance.
 
 use super::{SotError, Task};
 use crate::kinematics::{com, com_jacobian, frame_jacobian};
 use crate::model::{Data, Frame, JointKind, Model};
-use nalgebra::{DMatrixViewMut, DVector, DVectorViewMut, Isometry3, Matrix3xX, Matrix6xX, Vector3};
+use nalgebra::{
+    DMatrixViewMut, DVector, DVectorViewMut, Isometry3, Matrix3xX, Matrix6xX, Vector3, Vector6,
+};
 
 fn model_error(task: &str) -> impl FnOnce(crate::ModelError) -> SotError + '_ {
     move |source| SotError::Model {
@@ -13,26 +16,99 @@ fn model_error(task: &str) -> impl FnOnce(crate::ModelError) -> SotError + '_ {
     }
 }
 
-/// Drives a frame to a target pose in the world frame. Error (6): position difference
-/// `p − p*` (m, world), then the rotation vector of `R·R*ᵀ` (rad, world); Jacobian: the frame's
-/// world-aligned 6×nv Jacobian (exact for the position rows, first order for the rotation rows).
+/// Which of a [`FramePoseTask`]'s six rows are kept: position x, y, z (rows 0–2) then rotation
+/// vector x, y, z (rows 3–5), all in the world frame. The kept rows stay in that order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PoseComponents {
+    mask: u8,
+}
+
+impl PoseComponents {
+    /// All six rows: the full pose.
+    pub const fn all() -> Self {
+        PoseComponents { mask: 0b11_1111 }
+    }
+
+    /// The position rows 0–2 only (m, world); the orientation is left free.
+    pub const fn position() -> Self {
+        PoseComponents { mask: 0b00_0111 }
+    }
+
+    /// The rotation-vector rows 3–5 only (rad, world); the position is left free.
+    pub const fn orientation() -> Self {
+        PoseComponents { mask: 0b11_1000 }
+    }
+
+    /// Any selection: `position[k]` keeps position axis k (world x, y, z), `rotation[k]` the
+    /// rotation vector's axis k.
+    pub const fn axes(position: [bool; 3], rotation: [bool; 3]) -> Self {
+        let mut mask = 0;
+        let mut k = 0;
+        while k < 3 {
+            mask |= (position[k] as u8) << k | (rotation[k] as u8) << (k + 3);
+            k += 1;
+        }
+        PoseComponents { mask }
+    }
+
+    /// Number of kept rows (0–6).
+    pub const fn dim(self) -> usize {
+        self.mask.count_ones() as usize
+    }
+
+    /// Whether row `row` (0–5) of the full pose task is kept.
+    pub const fn contains(self, row: usize) -> bool {
+        row < 6 && self.mask & (1 << row) != 0
+    }
+
+    /// The kept rows of the full task, in increasing order.
+    fn rows(self) -> impl Iterator<Item = usize> {
+        (0..6).filter(move |&row| self.contains(row))
+    }
+}
+
+/// Drives a frame to a target pose in the world frame, or only the selected
+/// [`PoseComponents`] of it. Full error (6): position difference `p − p*` (m, world), then the
+/// rotation vector of `R·R*ᵀ` (rad, world); full Jacobian: the frame's world-aligned 6×nv
+/// Jacobian (exact for the position rows, first order for the rotation rows). The task's error
+/// and Jacobian are the selected rows of these, in order; the target's unselected part is
+/// ignored.
 pub struct FramePoseTask {
     name: String,
     frame: Frame,
+    components: PoseComponents,
     /// Target pose in the world frame.
     pub target: Isometry3<f64>,
     jac: Matrix6xX<f64>,
 }
 
 impl FramePoseTask {
-    /// A pose task on `frame` of `model`, towards `target` (world frame).
+    /// A full (6-D) pose task on `frame` of `model`, towards `target` (world frame).
     pub fn new(model: &Model, name: &str, frame: Frame, target: Isometry3<f64>) -> Self {
+        Self::with_components(model, name, frame, target, PoseComponents::all())
+    }
+
+    /// A pose task on `frame` of `model` towards `target` (world frame) that keeps only the
+    /// rows of `components` (e.g. [`PoseComponents::orientation`] for an attitude task).
+    pub fn with_components(
+        model: &Model,
+        name: &str,
+        frame: Frame,
+        target: Isometry3<f64>,
+        components: PoseComponents,
+    ) -> Self {
         FramePoseTask {
             name: name.to_string(),
             frame,
+            components,
             target,
             jac: Matrix6xX::zeros(model.nv),
         }
+    }
+
+    /// The rows this task keeps.
+    pub fn components(&self) -> PoseComponents {
+        self.components
     }
 }
 
@@ -42,7 +118,7 @@ impl Task for FramePoseTask {
     }
 
     fn dim(&self) -> usize {
-        6
+        self.components.dim()
     }
 
     fn error(
@@ -54,8 +130,10 @@ impl Task for FramePoseTask {
         let pose = data.frame_pose(self.frame);
         let dp = pose.translation.vector - self.target.translation.vector;
         let dr = (pose.rotation * self.target.rotation.inverse()).scaled_axis();
-        e.fixed_rows_mut::<3>(0).copy_from(&dp);
-        e.fixed_rows_mut::<3>(3).copy_from(&dr);
+        let full = Vector6::new(dp.x, dp.y, dp.z, dr.x, dr.y, dr.z);
+        for (k, row) in self.components.rows().enumerate() {
+            e[k] = full[row];
+        }
         Ok(())
     }
 
@@ -66,7 +144,13 @@ impl Task for FramePoseTask {
         mut jac: DMatrixViewMut<'_, f64>,
     ) -> Result<(), SotError> {
         frame_jacobian(model, data, self.frame, &mut self.jac).map_err(model_error(&self.name))?;
-        jac.copy_from(&self.jac);
+        if self.components == PoseComponents::all() {
+            jac.copy_from(&self.jac);
+        } else {
+            for (k, row) in self.components.rows().enumerate() {
+                jac.row_mut(k).copy_from(&self.jac.row(row));
+            }
+        }
         Ok(())
     }
 }

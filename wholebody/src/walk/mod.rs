@@ -9,7 +9,7 @@
 //! |---|---|---|---|
 //! | 1 | `left_foot`, `right_foot` site poses (6-D each) + the 3-D CoM (2-D with `planar_com`) | 1/T | `damping` (1e-2) |
 //! | 2 | joint limits (buffer zone `joint_limit_margin`) | 20 /s | 1e-3 |
-//! | 3 | pelvis and chest attitudes (upright, mean yaw of the feet) | 20 /s | 1e-2 |
+//! | 3 | pelvis and chest attitudes: orientation-only body poses ([`PoseComponents::orientation`](crate::sot::PoseComponents::orientation)), upright, mean yaw of the feet | 20 /s | 1e-2 |
 //! | 4 | half-sitting posture (`home` keyframe, every hinge) | 1 /s | 1e-2 |
 //!
 //! Level 1's rate 1/T makes each step a (damped) Newton step towards the next sample's targets
@@ -24,12 +24,10 @@
 //! Frames and units: world frame (z up, ground at z = 0), metres, radians, seconds; `q` in the
 //! model's (MuJoCo's) qpos order, poses as position + quaternion (w, x, y, z).
 
-mod attitude;
 mod error;
 mod image_points;
 mod tracker;
 
-pub use attitude::AttitudeTask;
 pub use error::WalkError;
 pub use image_points::ImagePointsTask;
 pub use tracker::{

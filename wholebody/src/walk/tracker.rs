@@ -1,11 +1,13 @@
 //! [`track`]: the whole-body motion that follows a walking pattern, with its tracking errors
 //! and joint-limit clearance.
 
-use super::{AttitudeTask, WalkError};
+use super::WalkError;
 use crate::kinematics::{com, forward_kinematics, integrate};
 use crate::model::{Data, Frame, JointKind, Model};
 use crate::pattern::{FootState, Pattern, PatternParams, SoleRectangle, wrap_angle};
-use crate::sot::{ComTask, FramePoseTask, JointLimitTask, Level, PostureTask, Stack, Task};
+use crate::sot::{
+    ComTask, FramePoseTask, JointLimitTask, Level, PoseComponents, PostureTask, Stack, Task,
+};
 use nalgebra::{DVector, Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 
 /// Tolerances and gains of the whole-body tracking (see the module documentation for the
@@ -319,8 +321,8 @@ impl Tracker {
             task.target = towards(&c, &wanted, params.max_target_step);
         }
         for index in 0..2 {
-            if let Some(task) = self.stack.task_mut::<AttitudeTask>(2, index) {
-                task.target = targets.attitude;
+            if let Some(task) = self.stack.task_mut::<FramePoseTask>(2, index) {
+                task.target.rotation = targets.attitude;
             }
         }
     }
@@ -466,19 +468,18 @@ pub fn track(
         )),
         Box::new(ComTask::new(model, first.com, params.planar_com)),
     ];
-    let attitude: Vec<Box<dyn Task>> = vec![
-        Box::new(AttitudeTask::new(
+    let upright = |name: &str, body: usize| -> Box<dyn Task> {
+        Box::new(FramePoseTask::with_components(
             model,
-            "pelvis attitude",
-            model.root_body,
-            first.attitude,
-        )),
-        Box::new(AttitudeTask::new(
-            model,
-            "chest attitude",
-            model.body_id("chest")?,
-            first.attitude,
-        )),
+            name,
+            Frame::Body(body),
+            Isometry3::from_parts(Translation3::identity(), first.attitude),
+            PoseComponents::orientation(),
+        ))
+    };
+    let attitude = vec![
+        upright("pelvis attitude", model.root_body),
+        upright("chest attitude", model.body_id("chest")?),
     ];
     let posture: Vec<Box<dyn Task>> = vec![Box::new(PostureTask::new(model, home))];
     let levels = vec![
