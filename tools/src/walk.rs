@@ -359,7 +359,8 @@ impl SotBenchmark {
                 .map(|r| Point3::new(r[0], r[1], r[2]))
                 .collect(),
             desired.rows().into_iter().map(|r| [r[0], r[1]]).collect(),
-        );
+        )
+        .map_err(value_error)?;
         let home = model.keyframe("home").map_err(value_error)?.clone();
         let levels = vec![
             Level::new(top, 10.0, 1e-3),

@@ -28,13 +28,14 @@ pub enum SotError {
         /// Index of the level.
         level: usize,
     },
-    /// A task's features (set by the caller each step) have the wrong shape or a non-finite
-    /// entry.
+    /// A task's features (set by the caller each step, or computed by the task from its
+    /// inputs) have the wrong shape or a non-finite entry, or cannot be formed (an image point
+    /// behind the camera).
     #[error("task {task:?}: {field}: {reason}")]
     Features {
         /// The task's name.
         task: String,
-        /// The rejected input (`interaction`, `error`, `dim`).
+        /// The rejected input (`interaction`, `error`, `dim`, `points`).
         field: &'static str,
         /// Why it is rejected.
         reason: String,
