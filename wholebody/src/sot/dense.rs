@@ -106,26 +106,31 @@ kernel! {
 
 kernel! {
     /// `‖L⁻¹‖²_F` for the r×r lower-triangular `l` (column-major; its upper triangle is not
-    /// read), column by column of `L⁻¹` (forward substitution on the unit vectors), with
-    /// `scratch` of length ≥ r.
+    /// read), from the upper-triangular `X = L⁻ᵀ` built column by column in `scratch` (length
+    /// ≥ r²): `X_j = (e_j − Σ_{k<j} L_jk X_k) / L_jj`, where `X_k` is zero below row k.
     fn inverse_norm2(l: &[f64], r: usize, scratch: &mut [f64]) -> f64 {
         let mut total = 0.0;
-        for c in 0..r {
-            // Column c of L⁻¹ is zero above row c.
-            let x = &mut scratch[c..r];
-            x.fill(0.0);
-            x[0] = 1.0;
-            for j in c..r {
-                let column = &l[j * r..(j + 1) * r];
-                let v = x[j - c] / column[j];
-                x[j - c] = v;
-                total += v * v;
-                for (y, a) in x[j - c + 1..].iter_mut().zip(&column[j + 1..]) {
-                    *y -= v * a;
-                }
+        for j in 0..r {
+            let (done, rest) = scratch.split_at_mut(j * r);
+            let column = &mut rest[..=j];
+            column.fill(0.0);
+            column[j] = 1.0;
+            axpy_columns(done, r, j, |k| l[j + k * r], column);
+            let scale = 1.0 / l[j + j * r];
+            for x in column.iter_mut() {
+                *x *= scale;
+                total += *x * *x;
             }
         }
         total
+    }
+}
+
+kernel! {
+    /// `y ← y + A x` for A (rows×k, column-major with leading dimension `ld` ≥ rows, in `a`),
+    /// `x` of length k and `y` of length rows.
+    fn add_product(a: &[f64], ld: usize, x: &[f64], y: &mut [f64]) {
+        axpy_columns(a, ld, x.len(), |k| -x[k], y);
     }
 }
 
@@ -241,7 +246,7 @@ mod tests {
                 );
             }
             let inverse = expected.clone().try_inverse().unwrap();
-            let mut scratch = vec![0.0; n];
+            let mut scratch = vec![0.0; n * n];
             let norm2 = inverse_norm2(&factor, n, &mut scratch);
             let expected_norm2 = inverse.norm_squared();
             assert!(
@@ -274,11 +279,13 @@ mod tests {
 
         let a = DMatrix::from_fn(rows + 4, 7, |i, j| ((i + 2 * j) as f64).sin());
         let v: Vec<f64> = (0..7).map(|k| 0.3 * k as f64 - 1.0).collect();
-        let mut y = vec![1.0; rows];
+        let (mut y, mut z) = (vec![1.0; rows], vec![1.0; rows]);
         subtract_product(a.as_slice(), rows + 4, &v, &mut y);
-        for (i, &yi) in y.iter().enumerate() {
-            let expected = 1.0 - (0..7).map(|k| a[(i, k)] * v[k]).sum::<f64>();
-            assert!((yi - expected).abs() < 1e-13);
+        add_product(a.as_slice(), rows + 4, &v, &mut z);
+        for i in 0..rows {
+            let product = (0..7).map(|k| a[(i, k)] * v[k]).sum::<f64>();
+            assert!((y[i] - (1.0 - product)).abs() < 1e-13);
+            assert!((z[i] - (1.0 + product)).abs() < 1e-13);
         }
     }
 }

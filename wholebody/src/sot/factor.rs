@@ -37,7 +37,7 @@ pub(super) struct PivotedCholesky {
     largest: f64,
     /// The non-pivot columns of J̃ᵀ (n×(a − r)).
     gathered: Vec<f64>,
-    /// Scratch column for the certificate's `‖L⁻¹‖_F`.
+    /// Scratch space for a row of W and the certificate's `L⁻ᵀ` (a×a).
     scratch: Vec<f64>,
 }
 
@@ -52,7 +52,7 @@ impl PivotedCholesky {
             small: vec![0.0; a * a],
             largest: 0.0,
             gathered: vec![0.0; n * a],
-            scratch: vec![0.0; a],
+            scratch: vec![0.0; a * a],
         }
     }
 
@@ -118,7 +118,7 @@ impl PivotedCholesky {
                 l[k + j * r] = w[p + j * a];
             }
         }
-        let norm2 = dense::inverse_norm2(l, r, &mut self.scratch[..r]);
+        let norm2 = dense::inverse_norm2(l, r, &mut self.scratch[..r * r]);
         (1.0 / norm2 > tau * trace).then_some(r)
     }
 

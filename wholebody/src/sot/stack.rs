@@ -74,6 +74,8 @@ struct Workspace {
     columns: Vec<Option<usize>>,
     /// Whether the last solve treated the level as a selection (`jac` is then not filled).
     selected: bool,
+    /// The coordinates selected by the active rows of a selection level.
+    selected_columns: Vec<usize>,
     /// Indices of the active rows of `jac`.
     active: Vec<usize>,
     /// Per row, the OR of its entries' bits without the sign bit (non-zero iff active).
@@ -111,6 +113,7 @@ impl Workspace {
             error: DVector::zeros(m),
             columns: vec![None; m],
             selected: false,
+            selected_columns: Vec::with_capacity(m),
             active: Vec::with_capacity(m),
             row_bits: vec![0; m],
             residual: vec![0.0; m],
@@ -277,14 +280,10 @@ impl Stack {
             if i == last && k2 > 0.0 {
                 // No projector needed: (J̃J̃ᵀ + k²I) y = residual by Cholesky, step = J̃ᵀ y.
                 damped_solve(w, a, k2).map_err(|()| SotError::Decomposition { level: i })?;
-                let projected_t = DMatrixView::from_slice(&w.projected_t[..n * a], n, a);
-                let y = DVectorView::from_slice(&w.coefficients[..a], a);
-                self.step.gemv(1.0, &projected_t, &y, 0.0);
-                if identity {
-                    *qdot += &self.step;
-                } else {
-                    qdot.gemv(1.0, &self.projector, &self.step, 1.0);
-                }
+                self.step.fill(0.0);
+                let step = self.step.as_mut_slice();
+                dense::add_product(&w.projected_t, n, &w.coefficients[..a], step);
+                add_projected(&self.projector, identity, step, qdot);
                 break;
             }
             let pivoted = match self.mode {
@@ -295,9 +294,9 @@ impl Stack {
             };
             if let Some(rank) = pivoted {
                 w.rank = rank;
-                let left = DMatrixView::from_slice(&w.left[..n * rank], n, rank);
-                let coefficients = DVectorView::from_slice(&w.coefficients[..rank], rank);
-                self.step.gemv(1.0, &left, &coefficients, 0.0);
+                self.step.fill(0.0);
+                let step = self.step.as_mut_slice();
+                dense::add_product(&w.left, n, &w.coefficients[..rank], step);
             } else {
                 decompose(w, n, a).map_err(|()| SotError::Decomposition { level: i })?;
                 w.rank = a;
@@ -320,13 +319,7 @@ impl Stack {
                 let coefficients = DVectorView::from_slice(&w.coefficients[..a], a);
                 self.step.gemv(1.0, &left, &coefficients, 0.0);
             }
-            // The step lies in the range of P up to rounding; projecting it once more keeps
-            // rounding in near-null directions of J̃ out of the higher levels' velocities.
-            if identity {
-                *qdot += &self.step;
-            } else {
-                qdot.gemv(1.0, &self.projector, &self.step, 1.0);
-            }
+            add_projected(&self.projector, identity, self.step.as_slice(), qdot);
             if i == last {
                 break;
             }
@@ -409,18 +402,37 @@ fn gather_selection(
         .extend((0..w.columns.len()).filter(|&r| w.columns[r].is_some()));
     let a = w.active.len();
     let p = projector.as_slice();
+    w.selected_columns.clear();
     for (k, &r) in w.active.iter().enumerate() {
         let j = w.columns[r].unwrap_or_default();
+        w.selected_columns.push(j);
         w.residual[k] = -gain * w.error[r] - qdot[j];
         w.projected_t[k * n..(k + 1) * n].copy_from_slice(&p[j * n..(j + 1) * n]);
     }
-    for (b, &rb) in w.active.iter().enumerate() {
-        let column = &p[w.columns[rb].unwrap_or_default() * n..][..n];
-        for (k, &ra) in w.active.iter().enumerate() {
-            w.gram[k + b * a] = column[w.columns[ra].unwrap_or_default()];
+    for (b, &jb) in w.selected_columns.iter().enumerate() {
+        let column = &p[jb * n..(jb + 1) * n];
+        for (g, &ja) in w.gram[b * a..(b + 1) * a]
+            .iter_mut()
+            .zip(&w.selected_columns)
+        {
+            *g = column[ja];
         }
     }
     a
+}
+
+/// `q̇ += P · step`, or `q̇ += step` while P is the identity: the step lies in the range of P
+/// up to rounding, and projecting it once more keeps rounding in near-null directions of J̃
+/// out of the higher levels' velocities.
+fn add_projected(projector: &DMatrix<f64>, identity: bool, step: &[f64], qdot: &mut DVector<f64>) {
+    let qdot = qdot.as_mut_slice();
+    if identity {
+        for (q, s) in qdot.iter_mut().zip(step) {
+            *q += s;
+        }
+    } else {
+        dense::add_product(projector.as_slice(), projector.nrows(), step, qdot);
+    }
 }
 
 /// `out = P · Jᵀ` (both n×a, column-major), by faer's matrix product.
