@@ -137,7 +137,35 @@ pub struct Stack {
     workspaces: Vec<Workspace>,
     projector: DMatrix<f64>,
     step: DVector<f64>,
+    complement: Complement,
     mode: SolveMode,
+}
+
+/// Scratch space of [`damped_selection`] (sized for nv).
+struct Complement {
+    /// Per velocity coordinate, whether the level selects it.
+    selected: Vec<bool>,
+    /// The coordinates it does not select.
+    rows: Vec<usize>,
+    /// Two n-vectors.
+    full: Vec<f64>,
+    projected: Vec<f64>,
+    /// `N_bb` (b×b) and the b-vector solved with it.
+    block: Vec<f64>,
+    small: Vec<f64>,
+}
+
+impl Complement {
+    fn new(n: usize) -> Complement {
+        Complement {
+            selected: vec![false; n],
+            rows: Vec::with_capacity(n),
+            full: vec![0.0; n],
+            projected: vec![0.0; n],
+            block: vec![0.0; n * n],
+            small: vec![0.0; n],
+        }
+    }
 }
 
 impl Stack {
@@ -179,6 +207,7 @@ impl Stack {
             workspaces,
             projector: DMatrix::identity(model.nv, model.nv),
             step: DVector::zeros(model.nv),
+            complement: Complement::new(model.nv),
             mode: SolveMode::default(),
         })
     }
@@ -277,6 +306,20 @@ impl Stack {
                 continue;
             }
             let k2 = level.damping * level.damping;
+            if i == last && k2 > 0.0 && selected {
+                let done = damped_selection(
+                    w,
+                    &self.projector,
+                    k2,
+                    &mut self.complement,
+                    self.step.as_mut_slice(),
+                )
+                .map_err(|()| SotError::Decomposition { level: i })?;
+                if done {
+                    add_projected(&self.projector, identity, self.step.as_slice(), qdot);
+                    break;
+                }
+            }
             if i == last && k2 > 0.0 {
                 // No projector needed: (J̃J̃ᵀ + k²I) y = residual by Cholesky, step = J̃ᵀ y.
                 damped_solve(w, a, k2).map_err(|()| SotError::Decomposition { level: i })?;
@@ -419,6 +462,74 @@ fn gather_selection(
         }
     }
     a
+}
+
+/// The step `P Sᵀ y` of a damped last level that selects distinct coordinates `s` (the active
+/// rows' `selected_columns`; b the others) with `y = (P_ss + k²I)⁻¹ ρ`, written into `step`
+/// without factoring the a×a matrix: for the orthogonal projector P, `M = P + k²I` has the
+/// inverse `N = βI + (α − β)P` (α = 1/(1 + k²), β = 1/k²), and the inverse of its principal
+/// block is `M_ss⁻¹ = N_ss − N_sb N_bb⁻¹ N_bs`, so that only the b×b block `N_bb` is factored:
+/// `y = βρ + (α − β)[P(Sᵀρ − Bᵀt)]_s` with `N_bb t = (α − β)[P Sᵀρ]_b`. Returns `Ok(false)`
+/// (nothing written) when a coordinate is selected twice or b is not the smaller side.
+fn damped_selection(
+    w: &mut Workspace,
+    projector: &DMatrix<f64>,
+    k2: f64,
+    c: &mut Complement,
+    step: &mut [f64],
+) -> Result<bool, ()> {
+    let n = projector.nrows();
+    let columns = &w.selected_columns;
+    let a = columns.len();
+    c.selected.fill(false);
+    for &j in columns {
+        if c.selected[j] {
+            return Ok(false);
+        }
+        c.selected[j] = true;
+    }
+    c.rows.clear();
+    c.rows.extend((0..n).filter(|&j| !c.selected[j]));
+    let b = c.rows.len();
+    if b >= a {
+        return Ok(false);
+    }
+    let (alpha, beta) = (1.0 / (1.0 + k2), 1.0 / k2);
+    let g = alpha - beta;
+    let p = projector.as_slice();
+    let rho = &w.residual[..a];
+    // u = P Sᵀρ
+    c.full.fill(0.0);
+    for (&j, &r) in columns.iter().zip(rho) {
+        c.full[j] = r;
+    }
+    c.projected.fill(0.0);
+    dense::add_product(p, n, &c.full, &mut c.projected);
+    // N_bb t = g u_b, N_bb = βI + g P_bb
+    let (block, t) = (&mut c.block[..b * b], &mut c.small[..b]);
+    for (k, &jk) in c.rows.iter().enumerate() {
+        t[k] = g * c.projected[jk];
+        for (i, &ji) in c.rows.iter().enumerate() {
+            block[i + k * b] = g * p[ji + jk * n];
+        }
+        block[k + k * b] += beta;
+    }
+    dense::cholesky(block, b)?;
+    dense::solve_lower(block, b, t);
+    dense::solve_lower_transposed(block, b, t);
+    // y = βρ + g [P(Sᵀρ − Bᵀt)]_s, then step = P Sᵀy.
+    for (&j, &tk) in c.rows.iter().zip(t.iter()) {
+        c.full[j] = -tk;
+    }
+    c.projected.fill(0.0);
+    dense::add_product(p, n, &c.full, &mut c.projected);
+    c.full.fill(0.0);
+    for (&j, &r) in columns.iter().zip(rho) {
+        c.full[j] = beta * r + g * c.projected[j];
+    }
+    step.fill(0.0);
+    dense::add_product(p, n, &c.full, step);
+    Ok(true)
 }
 
 /// `q̇ += P · step`, or `q̇ += step` while P is the identity: the step lies in the range of P

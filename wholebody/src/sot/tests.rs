@@ -374,3 +374,56 @@ fn selection_tasks_report_the_rows_their_jacobian_writes() {
     let pose = FramePoseTask::new(&model, "foot", frame, *data.frame_pose(frame));
     assert!(!pose.selection(&model, &data, &mut [None; 6]));
 }
+
+#[test]
+fn every_form_of_a_damped_selection_as_last_level_matches_the_reference_path() {
+    let model = Model::from_json_file(MODEL).unwrap();
+    let mut data = Data::new(&model);
+    let mut noise = Noise(0xda3bed);
+    let home = model.keyframe("home").unwrap().clone();
+    // A posture (30 distinct coordinates, 6 left: the block-inverse path), the same posture
+    // twice (a coordinate selected twice: factored directly) and joint limits alone (fewer
+    // selected than left: factored directly).
+    let lasts: [fn(&Model, &DVector<f64>) -> Level; 3] = [
+        |model, home| {
+            Level::new(
+                vec![Box::new(PostureTask::new(model, home.clone()))],
+                1.0,
+                1e-2,
+            )
+        },
+        |model, home| {
+            Level::new(
+                vec![
+                    Box::new(PostureTask::new(model, home.clone())),
+                    Box::new(PostureTask::new(model, home.clone() * 0.5)),
+                ],
+                1.0,
+                1e-2,
+            )
+        },
+        |model, _| Level::new(vec![Box::new(JointLimitTask::new(model, 0.3))], 1.0, 1e-2),
+    ];
+    for (which, last) in lasts.iter().enumerate() {
+        let mut worst = 0.0_f64;
+        for _ in 0..20 {
+            let q = perturbed_home(&model, &mut noise, 0.6);
+            forward_kinematics(&model, &mut data, q.as_slice()).unwrap();
+            let mut offset = || noise.uniform(-0.02, 0.02);
+            let top = feet_and_com(&model, &data, &mut offset);
+            let mut fast = Stack::new(
+                &model,
+                vec![top, gaze_level(&model, &data), last(&model, &home)],
+            )
+            .unwrap();
+            let (mut q_fast, mut q_reference) =
+                (DVector::zeros(model.nv), DVector::zeros(model.nv));
+            fast.solve(&model, &data, &mut q_fast).unwrap();
+            fast.set_mode(SolveMode::Reference);
+            fast.solve(&model, &data, &mut q_reference).unwrap();
+            worst = worst.max((&q_fast - &q_reference).amax() / q_reference.amax());
+        }
+        println!("last level {which}: largest relative difference to the reference {worst:e}");
+        assert!(worst < 1e-9, "last level {which}: {worst:e}");
+    }
+}
