@@ -1,13 +1,17 @@
 //! Small dense kernels for the solver's per-level matrices (column-major, a few dozen rows at
-//! most): Cholesky factorisation, triangular solves and the pivoted factorisation's column
-//! update, written as plain loops over contiguous columns.
+//! most): Cholesky factorisation, single-vector triangular solves, the certificate's `‖L⁻¹‖_F`
+//! and matrix–vector products, written as plain loops over contiguous columns.
 //!
 //! At these sizes a general library routine spends more time choosing its blocking and kernels
-//! than on the arithmetic (faer's Cholesky of a 30×30 matrix: 1.6 µs; this loop: see
-//! `docs/sot.md`). Each kernel is compiled twice — for the baseline target and with AVX2 — and
+//! than on the arithmetic: faer's Cholesky of a 30×30 matrix takes 1.55 µs, this loop 0.84 µs
+//! (same run). Each kernel is compiled twice — for the baseline target and with AVX2 — and
 //! picks the AVX2 version at run time when the CPU has it (no build flags). Both versions run
 //! the same operations in the same order (no fused multiply-add, no reassociation), so they
-//! give the same results bit for bit.
+//! give the same results bit for bit. The triangular solve with many right-hand sides stays
+//! with faer, whose blocked kernel is faster there (36×15: 279 ns against 306 ns).
+
+use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
+use faer::{MatMut, MatRef, Par};
 
 /// Defines a kernel `fn $name` that runs its body compiled with AVX2 when the CPU supports it,
 /// and for the baseline target otherwise.
@@ -87,21 +91,13 @@ kernel! {
     }
 }
 
-kernel! {
-    /// `X ← X L⁻ᵀ` for X (rows×r, column-major in `x`) and the r×r lower-triangular `l`
-    /// (column-major; its upper triangle is not read): column j of the result is
-    /// `(X_j − Σ_{k<j} L_jk Y_k) / L_jj`.
-    fn solve_right_transposed(l: &[f64], r: usize, x: &mut [f64], rows: usize) {
-        for j in 0..r {
-            let (done, rest) = x.split_at_mut(j * rows);
-            let column = &mut rest[..rows];
-            axpy_columns(done, rows, j, |k| l[j + k * r], column);
-            let scale = 1.0 / l[j + j * r];
-            for y in column.iter_mut() {
-                *y *= scale;
-            }
-        }
-    }
+/// `X ← X L⁻ᵀ` for X (rows×r, column-major in `x`) and the r×r lower-triangular `l`
+/// (column-major; its upper triangle is not read), i.e. `L Xᵀ = Xᵀ`, by faer's triangular
+/// solve (faster than a loop here: it has many right-hand sides).
+pub(super) fn solve_right_transposed(l: &[f64], r: usize, x: &mut [f64], rows: usize) {
+    let l = MatRef::from_column_major_slice(&l[..r * r], r, r);
+    let xt = MatMut::from_column_major_slice_mut(&mut x[..rows * r], rows, r).transpose_mut();
+    solve_lower_triangular_in_place(l, xt, Par::Seq);
 }
 
 kernel! {
