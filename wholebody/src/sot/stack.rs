@@ -292,7 +292,7 @@ impl Stack {
             }
             w.selected = selected;
             let a = if selected {
-                gather_selection(w, &self.projector, qdot, level.gain)
+                gather_selection(w, qdot, level.gain)
             } else {
                 let mut row = 0;
                 for task in &mut level.tasks {
@@ -319,6 +319,9 @@ impl Stack {
                     add_projected(&self.projector, identity, self.step.as_slice(), qdot);
                     break;
                 }
+            }
+            if selected {
+                fill_selection(w, &self.projector);
             }
             if i == last && k2 > 0.0 {
                 // No projector needed: (J̃J̃ᵀ + k²I) y = residual by Cholesky, step = J̃ᵀ y.
@@ -430,26 +433,29 @@ fn gather_dense(
 }
 
 /// The same for a selection level, whose active row k selects coordinate `j_k`: its residual
-/// is `−λ e − q̇_j`, its row of `J̃ = J P` is row `j` of P, i.e. `J̃ᵀ` has P's columns (P is
-/// symmetric), and `J̃J̃ᵀ = J P Pᵀ Jᵀ = J P Jᵀ` (P is an orthogonal projector) has the entries
-/// `P[j_a, j_b]`: no products at all.
-fn gather_selection(
-    w: &mut Workspace,
-    projector: &DMatrix<f64>,
-    qdot: &DVector<f64>,
-    gain: f64,
-) -> usize {
-    let n = projector.nrows();
+/// `−λ e − q̇_j` and the coordinates selected (`selected_columns`); returns the number of
+/// active rows. [`fill_selection`] then writes `J̃ᵀ` and `J̃J̃ᵀ` if the level needs them.
+fn gather_selection(w: &mut Workspace, qdot: &DVector<f64>, gain: f64) -> usize {
     w.active.clear();
     w.active
         .extend((0..w.columns.len()).filter(|&r| w.columns[r].is_some()));
-    let a = w.active.len();
-    let p = projector.as_slice();
     w.selected_columns.clear();
     for (k, &r) in w.active.iter().enumerate() {
         let j = w.columns[r].unwrap_or_default();
         w.selected_columns.push(j);
         w.residual[k] = -gain * w.error[r] - qdot[j];
+    }
+    w.active.len()
+}
+
+/// A selection level's `J̃ᵀ` and Gram matrix: its row of `J̃ = J P` for coordinate j is row j
+/// of P, i.e. `J̃ᵀ` has P's columns (P is symmetric), and `J̃J̃ᵀ = J P Pᵀ Jᵀ = J P Jᵀ` (P is an
+/// orthogonal projector) has the entries `P[j_a, j_b]`: no products at all.
+fn fill_selection(w: &mut Workspace, projector: &DMatrix<f64>) {
+    let n = projector.nrows();
+    let a = w.selected_columns.len();
+    let p = projector.as_slice();
+    for (k, &j) in w.selected_columns.iter().enumerate() {
         w.projected_t[k * n..(k + 1) * n].copy_from_slice(&p[j * n..(j + 1) * n]);
     }
     for (b, &jb) in w.selected_columns.iter().enumerate() {
@@ -461,7 +467,6 @@ fn gather_selection(
             *g = column[ja];
         }
     }
-    a
 }
 
 /// The step `P Sᵀ y` of a damped last level that selects distinct coordinates `s` (the active
