@@ -39,12 +39,37 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<(
             }
             _ => {
                 let parent_pose = &data.body_pose[parent];
-                (
-                    parent_pose.translation.vector + data.body_rot[parent] * body.pos,
-                    parent_pose.rotation * body.quat,
-                )
+                let pos = parent_pose.translation.vector + data.body_rot[parent] * body.pos;
+                // Most bodies are not turned in their parent: skip the identity product.
+                let quat = if body.quat == UnitQuaternion::identity() {
+                    parent_pose.rotation
+                } else {
+                    parent_pose.rotation * body.quat
+                };
+                (pos, quat)
             }
         };
+        // A body with one hinge at its origin (the usual case): the hinge's world axis is the
+        // same before and after its own rotation, so it is read off the body's final rotation
+        // matrix, and the anchor is the body's origin.
+        let single = model.joints.get(body.joints.start);
+        if let Some(joint) = single.filter(|j| {
+            body.joints.len() == 1 && j.kind == JointKind::Hinge && j.pos == Vector3::zeros()
+        }) {
+            let a = joint.qpos_adr;
+            let local = UnitQuaternion::from_axis_angle(
+                &Unit::new_unchecked(joint.axis),
+                q[a] - model.qpos0[a],
+            );
+            quat = UnitQuaternion::new_normalize(*(quat * local).quaternion());
+            let rot = quat.to_rotation_matrix().into_inner();
+            data.dof_axis[joint.dof_adr] = rot * joint.axis;
+            data.dof_anchor[joint.dof_adr] = pos;
+            data.body_pose[b] = Isometry3::from_parts(Translation3::from(pos), quat);
+            data.body_rot[b] = rot;
+            data.body_com[b] = pos + rot * body.com;
+            continue;
+        }
         for j in body.joints.clone() {
             let joint = &model.joints[j];
             let a = joint.qpos_adr;
