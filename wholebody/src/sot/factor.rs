@@ -60,7 +60,7 @@ impl PivotedCholesky {
     /// certified rank r, or `None` when the rank decision at threshold `tau` (on eigenvalues)
     /// is not certain.
     pub(super) fn factor(&mut self, gram: &[f64], a: usize, tau: f64) -> Option<usize> {
-        let (d, w) = (&mut self.diagonal[..a], &mut self.factor[..a * a]);
+        let d = &mut self.diagonal[..a];
         let mut largest = 0.0_f64;
         for (i, x) in d.iter_mut().enumerate() {
             *x = gram[i + i * a];
@@ -73,6 +73,10 @@ impl PivotedCholesky {
         if largest <= 0.0 {
             return Some(0);
         }
+        if self.full_rank(gram, a, tau * trace) {
+            return Some(a);
+        }
+        let (d, w) = (&mut self.diagonal[..a], &mut self.factor[..a * a]);
         let stop = tau * largest;
         for r in 0..a {
             let (mut rest, mut p) = (0.0, usize::MAX);
@@ -120,6 +124,31 @@ impl PivotedCholesky {
         }
         let norm2 = dense::inverse_norm2(l, r, &mut self.scratch[..r * r]);
         (1.0 / norm2 > tau * trace).then_some(r)
+    }
+
+    /// The usual case first: the unpivoted Cholesky factor `L` of `gram` (a×a) with the
+    /// certificate `1/‖L⁻¹‖²_F > threshold` (= τ·tr G) proves every eigenvalue above the
+    /// threshold, i.e. full rank r = a, the decision the eigendecomposition would make; W = L
+    /// with the pivots in their natural order. `false` (state to be rebuilt by the pivoted
+    /// loop) otherwise.
+    fn full_rank(&mut self, gram: &[f64], a: usize, threshold: f64) -> bool {
+        let w = &mut self.factor[..a * a];
+        w.copy_from_slice(&gram[..a * a]);
+        if dense::cholesky(w, a).is_err() {
+            return false;
+        }
+        let norm2 = dense::inverse_norm2(w, a, &mut self.scratch[..a * a]);
+        if 1.0 / norm2 <= threshold || !norm2.is_finite() {
+            return false;
+        }
+        // W is read as a full a×r matrix: clear the strict upper triangle Cholesky left.
+        for j in 1..a {
+            w[j * a..j * a + j].fill(0.0);
+        }
+        self.chosen[..a].fill(true);
+        self.pivots.clear();
+        self.pivots.extend(0..a);
+        true
     }
 
     /// The largest diagonal entry of the last factored Gram matrix (≤ λ_max = σ²_max).
