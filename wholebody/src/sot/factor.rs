@@ -35,6 +35,8 @@ pub(super) struct PivotedCholesky {
     small: Vec<f64>,
     /// Largest diagonal entry of the last Gram matrix (a lower bound on λ_max).
     largest: f64,
+    /// Whether the last pivoted factorisation stopped before the full rank.
+    deficient: bool,
     /// The non-pivot columns of J̃ᵀ (n×(a − r)).
     gathered: Vec<f64>,
     /// Scratch space for a row of W and the certificate's `L⁻ᵀ` (a×a).
@@ -51,6 +53,7 @@ impl PivotedCholesky {
             factor: vec![0.0; a * a],
             small: vec![0.0; a * a],
             largest: 0.0,
+            deficient: false,
             gathered: vec![0.0; n * a],
             scratch: vec![0.0; a * a],
         }
@@ -73,7 +76,9 @@ impl PivotedCholesky {
         if largest <= 0.0 {
             return Some(0);
         }
-        if self.full_rank(gram, a, tau * trace) {
+        // A level that was rank-deficient at the last step (a gaze task with more features
+        // than camera freedoms) most likely still is: go straight to the pivoted loop.
+        if !self.deficient && self.full_rank(gram, a, tau * trace) {
             return Some(a);
         }
         let (d, w) = (&mut self.diagonal[..a], &mut self.factor[..a * a]);
@@ -115,6 +120,7 @@ impl PivotedCholesky {
             }
         }
         let r = self.pivots.len();
+        self.deficient = r < a;
         // ‖L⁻¹‖²_F with L[k][j] = W[p_k][j] (L gathered).
         let l = &mut self.small[..r * r];
         for (k, &p) in self.pivots.iter().enumerate() {

@@ -285,7 +285,8 @@ impl Task for PostureTask {
 /// above the feet and CoM, at the price of a velocity that switches on when a joint enters the
 /// buffer (no smooth activation).
 pub struct JointLimitTask {
-    margin: f64,
+    /// Per limited joint: its qpos and dof addresses and the range inside its buffers,
+    /// `[lo + margin, hi − margin]`.
     joints: Vec<(usize, usize, [f64; 2])>,
 }
 
@@ -297,20 +298,24 @@ impl JointLimitTask {
             .joints
             .iter()
             .filter(|j| j.kind != JointKind::Free)
-            .filter_map(|j| j.range.map(|range| (j.qpos_adr, j.dof_adr, range)))
+            .filter_map(|j| {
+                j.range.map(|[lo, hi]| {
+                    let margin = margin.min(0.5 * (hi - lo));
+                    (j.qpos_adr, j.dof_adr, [lo + margin, hi - margin])
+                })
+            })
             .collect();
-        JointLimitTask { margin, joints }
+        JointLimitTask { joints }
     }
 
     /// The signed distance into the buffer zone of joint row `row` at configuration `q`
     /// (0 when outside the buffers).
     fn excess(&self, q: &[f64], row: usize) -> f64 {
-        let (a, _, [lo, hi]) = self.joints[row];
-        let margin = self.margin.min(0.5 * (hi - lo));
-        if q[a] > hi - margin {
-            q[a] - (hi - margin)
-        } else if q[a] < lo + margin {
-            q[a] - (lo + margin)
+        let (a, _, [low, high]) = self.joints[row];
+        if q[a] > high {
+            q[a] - high
+        } else if q[a] < low {
+            q[a] - low
         } else {
             0.0
         }

@@ -5,7 +5,7 @@
 
 use crate::model::{Data, Model};
 use crate::sot::{GazeTask, SotError, Task};
-use nalgebra::{DMatrix, DMatrixViewMut, DVectorViewMut, Point3};
+use nalgebra::{DMatrix, DMatrixViewMut, DVectorViewMut, Isometry3, Point3};
 
 /// The task's name in error messages.
 const NAME: &str = "image points";
@@ -27,6 +27,9 @@ pub struct ImagePointsTask {
     gaze: GazeTask,
     interaction: DMatrix<f64>,
     error: Vec<f64>,
+    /// The optical-frame pose the features were last computed at (`None` after the points or
+    /// their targets change): `error` and `jacobian` at the same kinematics project once.
+    computed_at: Option<Isometry3<f64>>,
 }
 
 impl ImagePointsTask {
@@ -46,6 +49,7 @@ impl ImagePointsTask {
             gaze: GazeTask::new(model, NAME, camera, 2 * n)?,
             interaction: DMatrix::zeros(2 * n, 6),
             error: vec![0.0; 2 * n],
+            computed_at: None,
         })
     }
 
@@ -56,6 +60,7 @@ impl ImagePointsTask {
 
     /// The points in the world frame (m), to move them; their number is fixed.
     pub fn points_mut(&mut self) -> &mut [Point3<f64>] {
+        self.computed_at = None;
         &mut self.points
     }
 
@@ -66,6 +71,7 @@ impl ImagePointsTask {
 
     /// Their desired normalised image coordinates, to move them; their number is fixed.
     pub fn desired_mut(&mut self) -> &mut [[f64; 2]] {
+        self.computed_at = None;
         &mut self.desired
     }
 
@@ -78,6 +84,10 @@ impl ImagePointsTask {
     /// error and interaction matrix.
     fn update(&mut self, data: &Data) -> Result<(), SotError> {
         let pose = data.camera_optical_pose(self.gaze.camera());
+        if self.computed_at == Some(pose) {
+            return Ok(());
+        }
+        self.computed_at = None;
         for (i, (point, desired)) in self.points.iter().zip(&self.desired).enumerate() {
             let p = pose.inverse_transform_point(point);
             let reason = if !p.coords.iter().all(|c| c.is_finite()) {
@@ -114,7 +124,9 @@ impl ImagePointsTask {
             }
         }
         self.gaze
-            .set_features(self.interaction.as_view(), &self.error)
+            .set_features(self.interaction.as_view(), &self.error)?;
+        self.computed_at = Some(pose);
+        Ok(())
     }
 }
 
