@@ -37,6 +37,8 @@ pub(super) struct PivotedCholesky {
     largest: f64,
     /// Whether the last pivoted factorisation stopped before the full rank.
     deficient: bool,
+    /// Whether the last factorisation was the unpivoted full-rank one (W = L).
+    natural: bool,
     /// The non-pivot columns of J̃ᵀ (n×(a − r)).
     gathered: Vec<f64>,
     /// Scratch space for a row of W and the certificate's `L⁻ᵀ` (a×a).
@@ -54,6 +56,7 @@ impl PivotedCholesky {
             small: vec![0.0; a * a],
             largest: 0.0,
             deficient: false,
+            natural: false,
             gathered: vec![0.0; n * a],
             scratch: vec![0.0; a * a],
         }
@@ -71,6 +74,7 @@ impl PivotedCholesky {
         }
         let trace: f64 = d.iter().sum();
         self.largest = largest;
+        self.natural = false;
         self.chosen[..a].fill(false);
         self.pivots.clear();
         if largest <= 0.0 {
@@ -154,6 +158,7 @@ impl PivotedCholesky {
         self.chosen[..a].fill(true);
         self.pivots.clear();
         self.pivots.extend(0..a);
+        self.natural = true;
         true
     }
 
@@ -214,15 +219,35 @@ impl PivotedCholesky {
     }
 
     /// Writes into `out` (length r) the coefficients `z = (WᵀW + k²I)⁻¹ Wᵀ ρ` of the damped
-    /// step `U z`, for the residual `residual` (length a). `Err` if `WᵀW + k²I` is not
+    /// step `U z`, for the residual `residual` (length a) and the factored `gram` (a×a). After
+    /// an unpivoted full-rank factorisation (W = L, `LLᵀ = G`) this is `z = Lᵀ(G + k²I)⁻¹ρ`
+    /// (push-through identity), without forming `WᵀW`. `Err` if the matrix to factor is not
     /// numerically positive definite.
     pub(super) fn coefficients(
         &mut self,
+        gram: &[f64],
         a: usize,
         k2: f64,
         residual: &[f64],
         out: &mut [f64],
     ) -> Result<(), ()> {
+        if self.natural {
+            let m = &mut self.small[..a * a];
+            m.copy_from_slice(&gram[..a * a]);
+            for i in 0..a {
+                m[i + i * a] += k2;
+            }
+            dense::cholesky(m, a)?;
+            let y = &mut self.scratch[..a];
+            y.copy_from_slice(&residual[..a]);
+            dense::solve_lower(m, a, y);
+            dense::solve_lower_transposed(m, a, y);
+            // z = Lᵀy: z_j = Σ_{i ≥ j} L_ij y_i.
+            for (j, z) in out[..a].iter_mut().enumerate() {
+                *z = dense::dot(&self.factor[j * a + j..(j + 1) * a], &y[j..a]);
+            }
+            return Ok(());
+        }
         let r = self.pivots.len();
         // WᵀW + k²I and Wᵀρ by faer's matrix product (W: the first r columns of `factor`).
         let w = MatRef::from_column_major_slice(&self.factor[..a * r], a, r);

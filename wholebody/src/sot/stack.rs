@@ -606,7 +606,8 @@ fn pivoted(w: &mut Workspace, n: usize, a: usize, k2: f64) -> Result<Option<usiz
     let projected_t = &w.projected_t[..n * a];
     let (left, z) = (&mut w.left[..n * rank], &mut w.coefficients[..rank]);
     w.pivoted.basis(projected_t, n, a, left);
-    w.pivoted.coefficients(a, k2, &w.residual[..a], z)?;
+    w.pivoted
+        .coefficients(&w.gram[..a * a], a, k2, &w.residual[..a], z)?;
     w.pivoted.reorthonormalize(left, n, z)?;
     if rank < a {
         let dropped = w.pivoted.dropped(projected_t, n, a, left);
