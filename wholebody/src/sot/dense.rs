@@ -103,13 +103,14 @@ pub(super) fn solve_right_transposed(l: &[f64], r: usize, x: &mut [f64], rows: u
 kernel! {
     /// `‖L⁻¹‖²_F` for the r×r lower-triangular `l` (column-major; its upper triangle is not
     /// read), from the upper-triangular `X = L⁻ᵀ` built column by column in `scratch` (length
-    /// ≥ r²): `X_j = (e_j − Σ_{k<j} L_jk X_k) / L_jj`, where `X_k` is zero below row k.
+    /// ≥ r²; it holds X, r×r column-major with zeros below the diagonal, on return):
+    /// `X_j = (e_j − Σ_{k<j} L_jk X_k) / L_jj`, where `X_k` is zero below row k.
     fn inverse_norm2(l: &[f64], r: usize, scratch: &mut [f64]) -> f64 {
         let mut total = 0.0;
         for j in 0..r {
             let (done, rest) = scratch.split_at_mut(j * r);
+            rest[..r].fill(0.0);
             let column = &mut rest[..=j];
-            column.fill(0.0);
             column[j] = 1.0;
             axpy_columns(done, r, j, |k| l[j + k * r], column);
             let scale = 1.0 / l[j + j * r];

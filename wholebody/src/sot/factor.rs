@@ -171,6 +171,18 @@ impl PivotedCholesky {
     /// (orthonormal up to the Gram matrix's rounding), from `projected_t` (J̃ᵀ, n×a) and the
     /// last [`factor`](PivotedCholesky::factor).
     pub(super) fn basis(&mut self, projected_t: &[f64], n: usize, a: usize, left: &mut [f64]) {
+        if self.natural {
+            // U = J̃ᵀ L⁻ᵀ with the certificate's L⁻ᵀ (still in `scratch`): one product.
+            matmul(
+                MatMut::from_column_major_slice_mut(&mut left[..n * a], n, a),
+                Accum::Replace,
+                MatRef::from_column_major_slice(&projected_t[..n * a], n, a),
+                MatRef::from_column_major_slice(&self.scratch[..a * a], a, a),
+                1.0,
+                Par::Seq,
+            );
+            return;
+        }
         let r = self.pivots.len();
         let l = &mut self.small[..r * r];
         for (k, &p) in self.pivots.iter().enumerate() {
