@@ -22,6 +22,10 @@ use super::dense;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, MatMut, MatRef, Par};
 
+/// The largest `k²/λ_min(G)` for which [`PivotedCholesky::factor`] uses the factor of
+/// `G + k²I` for the basis too (one Cholesky factorisation instead of two).
+const MERGED_CONDITION: f64 = 1e3;
+
 /// Scratch space of the factorisation of an a×a Gram matrix (sized once).
 pub(super) struct PivotedCholesky {
     /// Remaining diagonal of the Schur complement.
@@ -39,6 +43,8 @@ pub(super) struct PivotedCholesky {
     deficient: bool,
     /// Whether the last factorisation was the unpivoted full-rank one (W = L).
     natural: bool,
+    /// Whether that factor is the one of `G + k²I` (k > 0), not of G.
+    damped: bool,
     /// The non-pivot columns of J̃ᵀ (n×(a − r)).
     gathered: Vec<f64>,
     /// Scratch space for a row of W and the certificate's `L⁻ᵀ` (a×a).
@@ -57,15 +63,16 @@ impl PivotedCholesky {
             largest: 0.0,
             deficient: false,
             natural: false,
+            damped: false,
             gathered: vec![0.0; n * a],
             scratch: vec![0.0; a * a],
         }
     }
 
-    /// Factors `gram` (a×a, column-major, symmetric positive semi-definite) and returns its
-    /// certified rank r, or `None` when the rank decision at threshold `tau` (on eigenvalues)
-    /// is not certain.
-    pub(super) fn factor(&mut self, gram: &[f64], a: usize, tau: f64) -> Option<usize> {
+    /// Factors `gram` (a×a, column-major, symmetric positive semi-definite) of a level damped
+    /// by `k2` (= k²) and returns its certified rank r, or `None` when the rank decision at
+    /// threshold `tau` (on eigenvalues) is not certain.
+    pub(super) fn factor(&mut self, gram: &[f64], a: usize, tau: f64, k2: f64) -> Option<usize> {
         let d = &mut self.diagonal[..a];
         let mut largest = 0.0_f64;
         for (i, x) in d.iter_mut().enumerate() {
@@ -82,7 +89,10 @@ impl PivotedCholesky {
         }
         // A level that was rank-deficient at the last step (a gaze task with more features
         // than camera freedoms) most likely still is: go straight to the pivoted loop.
-        if !self.deficient && self.full_rank(gram, a, tau * trace) {
+        if !self.deficient
+            && (self.full_rank(gram, a, tau * trace, k2)
+                || self.full_rank(gram, a, tau * trace, 0.0))
+        {
             return Some(a);
         }
         let (d, w) = (&mut self.diagonal[..a], &mut self.factor[..a * a]);
@@ -136,19 +146,28 @@ impl PivotedCholesky {
         (1.0 / norm2 > tau * trace).then_some(r)
     }
 
-    /// The usual case first: the unpivoted Cholesky factor `L` of `gram` (a×a) with the
-    /// certificate `1/‖L⁻¹‖²_F > threshold` (= τ·tr G) proves every eigenvalue above the
-    /// threshold, i.e. full rank r = a, the decision the eigendecomposition would make; W = L
-    /// with the pivots in their natural order. `false` (state to be rebuilt by the pivoted
-    /// loop) otherwise.
-    fn full_rank(&mut self, gram: &[f64], a: usize, threshold: f64) -> bool {
+    /// The usual case first: the unpivoted Cholesky factor `L` of `G + k²I` (`gram` a×a,
+    /// `k2` = k², 0 for the plain Gram matrix) with the certificate
+    /// `1/‖L⁻¹‖²_F − k² > threshold` (= τ·tr G; λ_min(G) = λ_min(G + k²I) − k²) proves every
+    /// eigenvalue above the threshold, i.e. full rank r = a, the decision the
+    /// eigendecomposition would make; W = L with the pivots in their natural order. With
+    /// k² > 0 the same factor also gives the damped step (see
+    /// [`coefficients`](PivotedCholesky::coefficients)), provided that `k² ≤ 1e3·λ_min(G)` so
+    /// that the basis `J̃ᵀL⁻ᵀ` (with `UᵀU = I − k²L⁻¹L⁻ᵀ`, condition ≤ 1 + k²/λ_min) is
+    /// re-orthonormalised to working precision in one step. `false` (state to be rebuilt by
+    /// the caller) otherwise.
+    fn full_rank(&mut self, gram: &[f64], a: usize, threshold: f64, k2: f64) -> bool {
         let w = &mut self.factor[..a * a];
         w.copy_from_slice(&gram[..a * a]);
+        for d in 0..a {
+            w[d + d * a] += k2;
+        }
         if dense::cholesky(w, a).is_err() {
             return false;
         }
         let norm2 = dense::inverse_norm2(w, a, &mut self.scratch[..a * a]);
-        if 1.0 / norm2 <= threshold || !norm2.is_finite() {
+        let bound = 1.0 / norm2 - k2;
+        if !norm2.is_finite() || bound <= threshold || k2 > MERGED_CONDITION * bound {
             return false;
         }
         // W is read as a full a×r matrix: clear the strict upper triangle Cholesky left.
@@ -159,6 +178,7 @@ impl PivotedCholesky {
         self.pivots.clear();
         self.pivots.extend(0..a);
         self.natural = true;
+        self.damped = k2 > 0.0;
         true
     }
 
@@ -243,6 +263,12 @@ impl PivotedCholesky {
         residual: &[f64],
         out: &mut [f64],
     ) -> Result<(), ()> {
+        if self.natural && self.damped {
+            // L Lᵀ = G + k²I: J̃ᵀ(G + k²I)⁻¹ρ = (J̃ᵀL⁻ᵀ)(L⁻¹ρ) = U z with z = L⁻¹ρ.
+            out[..a].copy_from_slice(&residual[..a]);
+            dense::solve_lower(&self.factor[..a * a], a, &mut out[..a]);
+            return Ok(());
+        }
         if self.natural {
             let m = &mut self.small[..a * a];
             m.copy_from_slice(&gram[..a * a]);

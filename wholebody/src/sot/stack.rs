@@ -600,7 +600,7 @@ fn damped_solve(w: &mut Workspace, a: usize, k2: f64) -> Result<(), ()> {
 /// Cholesky of its Gram matrix; `Ok(None)` when the rank decision is not certified or the
 /// dropped rows are not negligible (the caller then uses the eigendecomposition).
 fn pivoted(w: &mut Workspace, n: usize, a: usize, k2: f64) -> Result<Option<usize>, ()> {
-    let Some(rank) = w.pivoted.factor(&w.gram[..a * a], a, TAU) else {
+    let Some(rank) = w.pivoted.factor(&w.gram[..a * a], a, TAU, k2) else {
         return Ok(None);
     };
     let projected_t = &w.projected_t[..n * a];
