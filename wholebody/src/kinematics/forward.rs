@@ -61,7 +61,9 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<(
                 &Unit::new_unchecked(joint.axis),
                 q[a] - model.qpos0[a],
             );
-            quat = UnitQuaternion::new_normalize(*(quat * local).quaternion());
+            // A product of unit quaternions is unit to rounding: MuJoCo's renormalisation after
+            // each joint changes the result by ~1e-16 only, and is skipped here.
+            quat *= local;
             let rot = quat.to_rotation_matrix().into_inner();
             data.dof_axis[joint.dof_adr] = rot * joint.axis;
             data.dof_anchor[joint.dof_adr] = pos;

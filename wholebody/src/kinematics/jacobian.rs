@@ -85,11 +85,15 @@ pub fn camera_jacobian(
         .rotation
         .to_rotation_matrix();
     let optical_from_world = world_from_optical.matrix().transpose();
-    for mut column in jac.column_iter_mut() {
+    // Only the columns of the camera body's chain of dofs are non-zero.
+    let mut dof = model.body_last_dof[model.frame_body(Frame::Camera(camera))?];
+    while let Some(d) = dof {
+        let mut column = jac.column_mut(d);
         let linear = optical_from_world * column.fixed_rows::<3>(0);
         let angular = optical_from_world * column.fixed_rows::<3>(3);
         column.fixed_rows_mut::<3>(0).copy_from(&linear);
         column.fixed_rows_mut::<3>(3).copy_from(&angular);
+        dof = model.dof_parent[d];
     }
     Ok(())
 }
