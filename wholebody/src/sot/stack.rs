@@ -78,8 +78,6 @@ struct Workspace {
     selected_columns: Vec<usize>,
     /// Indices of the active rows of `jac`.
     active: Vec<usize>,
-    /// Per row, the OR of its entries' bits without the sign bit (non-zero iff active).
-    row_bits: Vec<u64>,
     residual: Vec<f64>,
     /// Jᵀ of the active rows (n×a).
     jac_t: Vec<f64>,
@@ -115,7 +113,6 @@ impl Workspace {
             selected: false,
             selected_columns: Vec::with_capacity(m),
             active: Vec::with_capacity(m),
-            row_bits: vec![0; m],
             residual: vec![0.0; m],
             jac_t: vec![0.0; n * m],
             projected_t: vec![0.0; n * m],
@@ -398,22 +395,24 @@ fn gather_dense(
     gain: f64,
 ) -> usize {
     let (m, n) = w.jac.shape();
-    // Active rows first (an OR of each row's bits, ±0 counting as zero, over the contiguous
-    // columns of J), then only their Jᵀ columns gathered.
+    // Jᵀ of every row (each row of J becomes a contiguous column), then the rows without a
+    // non-zero entry (±0 counting as zero) dropped by moving the active columns to the front.
     let jac = w.jac.as_slice();
-    let bits = &mut w.row_bits[..m];
-    bits.fill(0);
-    for column in jac.chunks_exact(m) {
-        for (b, x) in bits.iter_mut().zip(column) {
-            *b |= x.to_bits() << 1;
+    for (r, row) in w.jac_t[..n * m].chunks_exact_mut(n).enumerate() {
+        for (x, c) in row.iter_mut().zip(0..n) {
+            *x = jac[c * m + r];
         }
     }
     w.active.clear();
-    w.active.extend((0..m).filter(|&r| w.row_bits[r] != 0));
+    w.active.extend((0..m).filter(|&r| {
+        w.jac_t[r * n..(r + 1) * n]
+            .iter()
+            .any(|x| x.to_bits() << 1 != 0)
+    }));
     let a = w.active.len();
-    for (c, column) in jac.chunks_exact(m).enumerate() {
+    if a < m {
         for (k, &r) in w.active.iter().enumerate() {
-            w.jac_t[k * n + c] = column[r];
+            w.jac_t.copy_within(r * n..(r + 1) * n, k * n);
         }
     }
     for (k, &r) in w.active.iter().enumerate() {
