@@ -521,12 +521,12 @@ fn damped_selection(
     dense::cholesky(block, b)?;
     dense::solve_lower(block, b, t);
     dense::solve_lower_transposed(block, b, t);
-    // y = βρ + g [P(Sᵀρ − Bᵀt)]_s, then step = P Sᵀy.
+    // y = βρ + g [P(Sᵀρ − Bᵀt)]_s = βρ + g [u − P_{:b} t]_s, then step = P Sᵀy.
     for (&j, &tk) in c.rows.iter().zip(t.iter()) {
-        c.full[j] = -tk;
+        for (x, pj) in c.projected.iter_mut().zip(&p[j * n..(j + 1) * n]) {
+            *x -= tk * pj;
+        }
     }
-    c.projected.fill(0.0);
-    dense::add_product(p, n, &c.full, &mut c.projected);
     c.full.fill(0.0);
     for (&j, &r) in columns.iter().zip(rho) {
         c.full[j] = beta * r + g * c.projected[j];
