@@ -19,7 +19,11 @@
 //! `J̃ᵢ⁺J̃ᵢ = UUᵀ` for an orthonormal basis U of the pivot rows; or, as the reference, faer's
 //! self-adjoint EVD `J̃ᵢJ̃ᵢᵀ = V Σ² Vᵀ`, i.e. the SVD `J̃ᵢᵀ = U Σ Vᵀ`, with
 //! `J̃ᵢᵀ(J̃ᵢJ̃ᵢᵀ + k²I)⁻¹ = U diag(σ/(σ² + k²)) Vᵀ`. A damped last level needs no projector
-//! and is solved by one Cholesky factorisation of `J̃J̃ᵀ + k²I`. Each level's update is
+//! and is solved by one Cholesky factorisation of `J̃J̃ᵀ + k²I`. The default path also uses
+//! the levels' structure: a full-rank level is factored once, unpivoted, as `G + k²I`; the
+//! rows of a posture or joint-limit task ([`Task::selection`]) are read off the projector; a
+//! damped posture as last level is solved through the closed-form inverse of `P + k²I`
+//! (`docs/sot.md`, "Structure the fast path exploits"). Each level's update is
 //! multiplied by `Pᵢ₋₁` once more, so that rounding in near-null directions cannot leak into
 //! higher levels. [`Stack::solve`] does not allocate: every buffer is sized when the stack is
 //! built. `docs/sot.md` has the derivations and the measured accuracy.
