@@ -1,35 +1,15 @@
 //! The control-loop calls allocate nothing: forward kinematics, frame and CoM Jacobians and a
 //! stack-of-tasks solve are counted by a global allocator that records every allocation.
 
+mod counting_alloc;
+
 use nalgebra::{DVector, Matrix3xX, Matrix6xX, Vector3};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
 use vigil_wholebody::kinematics::{com, com_jacobian, forward_kinematics, frame_jacobian};
 use vigil_wholebody::sot::{ComTask, FramePoseTask, Level, PostureTask, Stack, Task};
 use vigil_wholebody::{Data, Frame, Model};
 
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(layout) }
-    }
-
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: counting_alloc::Counting = counting_alloc::Counting;
 
 const MODEL: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
@@ -63,7 +43,7 @@ fn kinematics_and_the_stack_of_tasks_do_not_allocate() {
     let mut jac_com = Matrix3xX::zeros(model.nv);
     let mut qdot = DVector::zeros(model.nv);
 
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = counting_alloc::allocations();
     for _ in 0..10 {
         forward_kinematics(&model, &mut data, home.as_slice()).unwrap();
         for s in 0..model.sites.len() {
@@ -72,7 +52,7 @@ fn kinematics_and_the_stack_of_tasks_do_not_allocate() {
         com_jacobian(&model, &data, &mut jac_com).unwrap();
         stack.solve(&model, &data, &mut qdot).unwrap();
     }
-    let allocations = ALLOCATIONS.load(Ordering::SeqCst) - before;
+    let allocations = counting_alloc::allocations() - before;
     assert_eq!(
         allocations, 0,
         "{allocations} allocations in 10 control steps"

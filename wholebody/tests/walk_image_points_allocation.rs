@@ -1,36 +1,16 @@
 //! The image-points task's per-step work (projection, interaction matrix, `L_s · J_c`) allocates
 //! nothing after construction.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+mod counting_alloc;
+
 use vigil_wholebody::kinematics::forward_kinematics;
 use vigil_wholebody::nalgebra::{DMatrix, DVector, Point3};
 use vigil_wholebody::sot::Task;
 use vigil_wholebody::walk::ImagePointsTask;
 use vigil_wholebody::{Data, Model};
 
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(layout) }
-    }
-
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: counting_alloc::Counting = counting_alloc::Counting;
 
 const MODEL: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
@@ -51,12 +31,12 @@ fn error_and_jacobian_do_not_allocate() {
         .collect();
     let mut task = ImagePointsTask::new(&model, camera, points, vec![[0.05, 0.0]; 3]).unwrap();
     let (mut e, mut jac) = (DVector::zeros(6), DMatrix::zeros(6, model.nv));
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = counting_alloc::allocations();
     for _ in 0..10 {
         task.error(&model, &data, e.rows_mut(0, 6)).unwrap();
         task.jacobian(&model, &data, jac.rows_mut(0, 6)).unwrap();
     }
-    let allocations = ALLOCATIONS.load(Ordering::SeqCst) - before;
+    let allocations = counting_alloc::allocations() - before;
     assert_eq!(allocations, 0, "{allocations} allocations in 10 steps");
     assert!(e.amax() > 0.0 && jac.amax() > 0.0);
 }
