@@ -7,32 +7,38 @@
 //! (same run). Each kernel is compiled twice — for the baseline target and with AVX2 — and
 //! picks the AVX2 version at run time when the CPU has it (no build flags). Both versions run
 //! the same operations in the same order (no fused multiply-add, no reassociation), so they
-//! give the same results bit for bit. The triangular solve with many right-hand sides stays
+//! give the same results bit for bit (tested against each kernel's `_baseline` twin). The triangular solve with many right-hand sides stays
 //! with faer, whose blocked kernel is faster there (36×15: 279 ns against 306 ns).
 
 use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
 use faer::{MatMut, MatRef, Par};
 
 /// Defines a kernel `fn $name` that runs its body compiled with AVX2 when the CPU supports it,
-/// and for the baseline target otherwise.
+/// and for the baseline target otherwise; `$baseline` is the body alone (the baseline build,
+/// inlined into both; the tests compare the two bit for bit).
 macro_rules! kernel {
-    ($(#[$doc:meta])* fn $name:ident($($arg:ident: $ty:ty),* $(,)?) $(-> $ret:ty)? $body:block) => {
+    (
+        $(#[$doc:meta])*
+        fn $name:ident / $baseline:ident($($arg:ident: $ty:ty),* $(,)?) $(-> $ret:ty)? $body:block
+    ) => {
+        #[doc = concat!("[`", stringify!($name), "`] without run-time dispatch.")]
+        #[inline(always)]
+        pub(super) fn $baseline($($arg: $ty),*) $(-> $ret)? $body
+
         $(#[$doc])*
         pub(super) fn $name($($arg: $ty),*) $(-> $ret)? {
-            #[inline(always)]
-            fn body($($arg: $ty),*) $(-> $ret)? $body
             #[cfg(target_arch = "x86_64")]
             {
                 #[target_feature(enable = "avx2")]
                 fn avx2($($arg: $ty),*) $(-> $ret)? {
-                    body($($arg),*)
+                    $baseline($($arg),*)
                 }
                 if std::arch::is_x86_feature_detected!("avx2") {
                     // SAFETY: the CPU supports AVX2, checked just above.
                     return unsafe { avx2($($arg),*) };
                 }
             }
-            body($($arg),*)
+            $baseline($($arg),*)
         }
     };
 }
@@ -41,7 +47,7 @@ kernel! {
     /// `M = LLᵀ` in place for the n×n symmetric matrix in `m` (column-major, leading dimension
     /// n): the lower triangle is read and overwritten by L, the strict upper triangle is not
     /// touched. `Err` if a pivot is not positive (M not numerically positive definite, or NaN).
-    fn cholesky(m: &mut [f64], n: usize) -> Result<(), ()> {
+    fn cholesky / cholesky_baseline(m: &mut [f64], n: usize) -> Result<(), ()> {
         // Left-looking: column j takes the updates of the columns before it, then is scaled.
         for j in 0..n {
             let (done, rest) = m.split_at_mut(j * n);
@@ -66,7 +72,7 @@ kernel! {
 kernel! {
     /// `b ← L⁻¹ b` for the n×n lower-triangular `l` (column-major; its upper triangle is not
     /// read) and a vector `b` of length n.
-    fn solve_lower(l: &[f64], n: usize, b: &mut [f64]) {
+    fn solve_lower / solve_lower_baseline(l: &[f64], n: usize, b: &mut [f64]) {
         for j in 0..n {
             let column = &l[j * n..(j + 1) * n];
             let x = b[j] / column[j];
@@ -81,7 +87,7 @@ kernel! {
 kernel! {
     /// `b ← L⁻ᵀ b` for the n×n lower-triangular `l` (column-major; its upper triangle is not
     /// read) and a vector `b` of length n.
-    fn solve_lower_transposed(l: &[f64], n: usize, b: &mut [f64]) {
+    fn solve_lower_transposed / solve_lower_transposed_baseline(l: &[f64], n: usize, b: &mut [f64]) {
         for j in (0..n).rev() {
             let column = &l[j * n..(j + 1) * n];
             let (head, tail) = b.split_at_mut(j + 1);
@@ -105,7 +111,7 @@ kernel! {
     /// read), from the upper-triangular `X = L⁻ᵀ` built column by column in `scratch` (length
     /// ≥ r²; it holds X, r×r column-major with zeros below the diagonal, on return):
     /// `X_j = (e_j − Σ_{k<j} L_jk X_k) / L_jj`, where `X_k` is zero below row k.
-    fn inverse_norm2(l: &[f64], r: usize, scratch: &mut [f64]) -> f64 {
+    fn inverse_norm2 / inverse_norm2_baseline(l: &[f64], r: usize, scratch: &mut [f64]) -> f64 {
         let mut total = 0.0;
         for j in 0..r {
             let (done, rest) = scratch.split_at_mut(j * r);
@@ -126,7 +132,7 @@ kernel! {
 kernel! {
     /// `y ← y + A x` for A (rows×k, column-major with leading dimension `ld` ≥ rows, in `a`),
     /// `x` of length k and `y` of length rows.
-    fn add_product(a: &[f64], ld: usize, x: &[f64], y: &mut [f64]) {
+    fn add_product / add_product_baseline(a: &[f64], ld: usize, x: &[f64], y: &mut [f64]) {
         axpy_columns(a, ld, x.len(), |k| -x[k], y);
     }
 }
@@ -134,7 +140,7 @@ kernel! {
 kernel! {
     /// `y ← y − A x` for A (rows×k, column-major with leading dimension `ld` ≥ rows, in `a`),
     /// `x` of length k and `y` of length rows.
-    fn subtract_product(a: &[f64], ld: usize, x: &[f64], y: &mut [f64]) {
+    fn subtract_product / subtract_product_baseline(a: &[f64], ld: usize, x: &[f64], y: &mut [f64]) {
         axpy_columns(a, ld, x.len(), |k| x[k], y);
     }
 }
@@ -250,6 +256,44 @@ mod tests {
                 (norm2 - expected_norm2).abs() < 1e-10 * expected_norm2,
                 "n = {n}"
             );
+        }
+    }
+
+    #[test]
+    fn the_avx2_and_baseline_builds_agree_bit_for_bit() {
+        // On a CPU without AVX2 both calls run the baseline build and agree trivially.
+        for (n, seed) in [(3, 21), (15, 22), (30, 23)] {
+            let m = spd(n, seed);
+            let (mut fast, mut slow) = (m.as_slice().to_vec(), m.as_slice().to_vec());
+            cholesky(&mut fast, n).unwrap();
+            cholesky_baseline(&mut slow, n).unwrap();
+            assert_eq!(fast, slow, "cholesky, n = {n}");
+            let b: Vec<f64> = (0..n).map(|i| (0.7 * i as f64).cos()).collect();
+            let (mut x, mut y) = (b.clone(), b.clone());
+            solve_lower(&fast, n, &mut x);
+            solve_lower_baseline(&fast, n, &mut y);
+            assert_eq!(x, y, "solve_lower, n = {n}");
+            solve_lower_transposed(&fast, n, &mut x);
+            solve_lower_transposed_baseline(&fast, n, &mut y);
+            assert_eq!(x, y, "solve_lower_transposed, n = {n}");
+            let (mut s1, mut s2) = (vec![0.0; n * n], vec![0.0; n * n]);
+            let norms = (
+                inverse_norm2(&fast, n, &mut s1),
+                inverse_norm2_baseline(&fast, n, &mut s2),
+            );
+            assert_eq!(
+                norms.0.to_bits(),
+                norms.1.to_bits(),
+                "inverse_norm2, n = {n}"
+            );
+            assert_eq!(s1, s2, "L⁻ᵀ, n = {n}");
+            let (mut p1, mut p2) = (b.clone(), b.clone());
+            add_product(m.as_slice(), n, &b, &mut p1);
+            add_product_baseline(m.as_slice(), n, &b, &mut p2);
+            assert_eq!(p1, p2, "add_product, n = {n}");
+            subtract_product(m.as_slice(), n, &b, &mut p1);
+            subtract_product_baseline(m.as_slice(), n, &b, &mut p2);
+            assert_eq!(p1, p2, "subtract_product, n = {n}");
         }
     }
 
