@@ -37,6 +37,7 @@ mod dense;
 mod error;
 mod factor;
 mod gaze;
+mod projector;
 mod stack;
 mod task;
 mod tasks;

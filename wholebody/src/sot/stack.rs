@@ -2,6 +2,7 @@
 
 use super::dense::{self, dot};
 use super::factor::PivotedCholesky;
+use super::projector::Projector;
 use super::{SotError, Task};
 use crate::model::{Data, Model};
 use faer::diag::DiagMut;
@@ -132,7 +133,7 @@ impl Workspace {
 pub struct Stack {
     levels: Vec<Level>,
     workspaces: Vec<Workspace>,
-    projector: DMatrix<f64>,
+    projector: Projector,
     step: DVector<f64>,
     complement: Complement,
     mode: SolveMode,
@@ -199,10 +200,13 @@ impl Stack {
             let m = w.error.len();
             decompose(w, model.nv, m).map_err(|()| SotError::Decomposition { level })?;
         }
+        // Each level adds at most its row count of basis columns (zero ones included).
+        let capacity = levels.iter().map(|l| l.dim()).sum();
+        let width = levels.iter().map(|l| l.dim()).max().unwrap_or(0);
         Ok(Stack {
             levels,
             workspaces,
-            projector: DMatrix::identity(model.nv, model.nv),
+            projector: Projector::new(model.nv, capacity, width),
             step: DVector::zeros(model.nv),
             complement: Complement::new(model.nv),
             mode: SolveMode::default(),
@@ -268,13 +272,7 @@ impl Stack {
             });
         }
         qdot.fill(0.0);
-        // P = I, by a plain fill and its diagonal (nalgebra's `fill_with_identity` branches per entry).
-        self.projector.as_mut_slice().fill(0.0);
-        for d in 0..n {
-            self.projector[(d, d)] = 1.0;
-        }
-        // While no level has constrained the motion, P = I: skip the products with it.
-        let mut identity = true;
+        self.projector.reset();
         let last = self.levels.len().saturating_sub(1);
         for (i, (level, w)) in self.levels.iter_mut().zip(&mut self.workspaces).enumerate() {
             let mut row = 0;
@@ -297,7 +295,7 @@ impl Stack {
                     task.jacobian(model, data, w.jac.rows_mut(row, m))?;
                     row += m;
                 }
-                gather_dense(w, &self.projector, identity, qdot, level.gain)
+                gather_dense(w, &mut self.projector, qdot, level.gain)
             };
             if a == 0 {
                 continue;
@@ -306,19 +304,25 @@ impl Stack {
             if i == last && k2 > 0.0 && selected {
                 let done = damped_selection(
                     w,
-                    &self.projector,
+                    &mut self.projector,
                     k2,
                     &mut self.complement,
                     self.step.as_mut_slice(),
                 )
                 .map_err(|()| SotError::Decomposition { level: i })?;
                 if done {
-                    add_projected(&self.projector, identity, self.step.as_slice(), qdot);
+                    self.projector
+                        .add_applied(self.step.as_slice(), qdot.as_mut_slice());
                     break;
                 }
             }
             if selected {
-                fill_selection(w, &self.projector);
+                let a = w.selected_columns.len();
+                self.projector.columns(
+                    &w.selected_columns,
+                    &mut w.projected_t,
+                    &mut w.gram[..a * a],
+                );
             }
             if i == last && k2 > 0.0 {
                 // No projector needed: (J̃J̃ᵀ + k²I) y = residual by Cholesky, step = J̃ᵀ y.
@@ -326,7 +330,7 @@ impl Stack {
                 self.step.fill(0.0);
                 let step = self.step.as_mut_slice();
                 dense::add_product(&w.projected_t, n, &w.coefficients[..a], step);
-                add_projected(&self.projector, identity, step, qdot);
+                self.projector.add_applied(step, qdot.as_mut_slice());
                 break;
             }
             let pivoted = match self.mode {
@@ -362,23 +366,13 @@ impl Stack {
                 let coefficients = DVectorView::from_slice(&w.coefficients[..a], a);
                 self.step.gemv(1.0, &left, &coefficients, 0.0);
             }
-            add_projected(&self.projector, identity, self.step.as_slice(), qdot);
+            self.projector
+                .add_applied(self.step.as_slice(), qdot.as_mut_slice());
             if i == last {
                 break;
             }
             // P −= J̃⁺J̃ = U Uᵀ (U's columns from the eigendecomposition are zero below tolerance)
-            let left = MatRef::from_column_major_slice(&w.left[..n * w.rank], n, w.rank);
-            let projector =
-                MatMut::from_column_major_slice_mut(self.projector.as_mut_slice(), n, n);
-            matmul(
-                projector,
-                Accum::Add,
-                left,
-                left.transpose(),
-                -1.0,
-                Par::Seq,
-            );
-            identity &= w.rank == 0;
+            self.projector.push(&w.left, w.rank);
         }
         Ok(())
     }
@@ -389,8 +383,7 @@ impl Stack {
 /// buffers; returns the number of active rows.
 fn gather_dense(
     w: &mut Workspace,
-    projector: &DMatrix<f64>,
-    identity: bool,
+    projector: &mut Projector,
     qdot: &DVector<f64>,
     gain: f64,
 ) -> usize {
@@ -422,11 +415,7 @@ fn gather_dense(
     if a == 0 {
         return 0;
     }
-    if identity {
-        w.projected_t[..n * a].copy_from_slice(&w.jac_t[..n * a]);
-    } else {
-        project_rows(projector, &w.jac_t[..n * a], &mut w.projected_t[..n * a]);
-    }
+    projector.apply_columns(&w.jac_t[..n * a], a, &mut w.projected_t[..n * a]);
     fill_gram(&w.projected_t[..n * a], n, &mut w.gram[..a * a]);
     a
 }
@@ -447,27 +436,6 @@ fn gather_selection(w: &mut Workspace, qdot: &DVector<f64>, gain: f64) -> usize 
     w.active.len()
 }
 
-/// A selection level's `J̃ᵀ` and Gram matrix: its row of `J̃ = J P` for coordinate j is row j
-/// of P, i.e. `J̃ᵀ` has P's columns (P is symmetric), and `J̃J̃ᵀ = J P Pᵀ Jᵀ = J P Jᵀ` (P is an
-/// orthogonal projector) has the entries `P[j_a, j_b]`: no products at all.
-fn fill_selection(w: &mut Workspace, projector: &DMatrix<f64>) {
-    let n = projector.nrows();
-    let a = w.selected_columns.len();
-    let p = projector.as_slice();
-    for (k, &j) in w.selected_columns.iter().enumerate() {
-        w.projected_t[k * n..(k + 1) * n].copy_from_slice(&p[j * n..(j + 1) * n]);
-    }
-    for (b, &jb) in w.selected_columns.iter().enumerate() {
-        let column = &p[jb * n..(jb + 1) * n];
-        for (g, &ja) in w.gram[b * a..(b + 1) * a]
-            .iter_mut()
-            .zip(&w.selected_columns)
-        {
-            *g = column[ja];
-        }
-    }
-}
-
 /// The step `P Sᵀ y` of a damped last level that selects distinct coordinates `s` (the active
 /// rows' `selected_columns`; b the others) with `y = (P_ss + k²I)⁻¹ ρ`, written into `step`
 /// without factoring the a×a matrix: for the orthogonal projector P, `M = P + k²I` has the
@@ -477,12 +445,12 @@ fn fill_selection(w: &mut Workspace, projector: &DMatrix<f64>) {
 /// (nothing written) when a coordinate is selected twice or b is not the smaller side.
 fn damped_selection(
     w: &mut Workspace,
-    projector: &DMatrix<f64>,
+    projector: &mut Projector,
     k2: f64,
     c: &mut Complement,
     step: &mut [f64],
 ) -> Result<bool, ()> {
-    let n = projector.nrows();
+    let n = c.selected.len();
     let columns = &w.selected_columns;
     let a = columns.len();
     c.selected.fill(false);
@@ -500,68 +468,34 @@ fn damped_selection(
     }
     let (alpha, beta) = (1.0 / (1.0 + k2), 1.0 / k2);
     let g = alpha - beta;
-    let p = projector.as_slice();
     let rho = &w.residual[..a];
     // u = P Sᵀρ
     c.full.fill(0.0);
     for (&j, &r) in columns.iter().zip(rho) {
         c.full[j] = r;
     }
-    c.projected.fill(0.0);
-    dense::add_product(p, n, &c.full, &mut c.projected);
+    projector.apply(&c.full, &mut c.projected);
     // N_bb t = g u_b, N_bb = βI + g P_bb
     let (block, t) = (&mut c.block[..b * b], &mut c.small[..b]);
+    projector.block(&c.rows, block);
+    for x in block.iter_mut() {
+        *x *= g;
+    }
     for (k, &jk) in c.rows.iter().enumerate() {
         t[k] = g * c.projected[jk];
-        for (i, &ji) in c.rows.iter().enumerate() {
-            block[i + k * b] = g * p[ji + jk * n];
-        }
         block[k + k * b] += beta;
     }
     dense::cholesky(block, b)?;
     dense::solve_lower(block, b, t);
     dense::solve_lower_transposed(block, b, t);
     // y = βρ + g [P(Sᵀρ − Bᵀt)]_s = βρ + g [u − P_{:b} t]_s, then step = P Sᵀy.
-    for (&j, &tk) in c.rows.iter().zip(t.iter()) {
-        for (x, pj) in c.projected.iter_mut().zip(&p[j * n..(j + 1) * n]) {
-            *x -= tk * pj;
-        }
-    }
+    projector.subtract_columns(&c.rows, t, &mut c.projected);
     c.full.fill(0.0);
     for (&j, &r) in columns.iter().zip(rho) {
         c.full[j] = beta * r + g * c.projected[j];
     }
-    step.fill(0.0);
-    dense::add_product(p, n, &c.full, step);
+    projector.apply(&c.full, step);
     Ok(true)
-}
-
-/// `q̇ += P · step`, or `q̇ += step` while P is the identity: the step lies in the range of P
-/// up to rounding, and projecting it once more keeps rounding in near-null directions of J̃
-/// out of the higher levels' velocities.
-fn add_projected(projector: &DMatrix<f64>, identity: bool, step: &[f64], qdot: &mut DVector<f64>) {
-    let qdot = qdot.as_mut_slice();
-    if identity {
-        for (q, s) in qdot.iter_mut().zip(step) {
-            *q += s;
-        }
-    } else {
-        dense::add_product(projector.as_slice(), projector.nrows(), step, qdot);
-    }
-}
-
-/// `out = P · Jᵀ` (both n×a, column-major), by faer's matrix product.
-fn project_rows(projector: &DMatrix<f64>, jac_t: &[f64], out: &mut [f64]) {
-    let n = projector.nrows();
-    let a = jac_t.len() / n;
-    matmul(
-        MatMut::from_column_major_slice_mut(out, n, a),
-        Accum::Replace,
-        MatRef::from_column_major_slice(projector.as_slice(), n, n),
-        MatRef::from_column_major_slice(jac_t, n, a),
-        1.0,
-        Par::Seq,
-    );
 }
 
 /// The Gram matrix `J̃J̃ᵀ` (a×a, column-major) of `J̃ᵀ` (n×a), by faer's matrix product.
