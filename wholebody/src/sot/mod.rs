@@ -22,8 +22,9 @@
 //! and is solved by one Cholesky factorisation of `J̃J̃ᵀ + k²I`. The default path also uses
 //! the levels' structure: a full-rank level is factored once, unpivoted, as `G + k²I`; the
 //! rows of a posture or joint-limit task ([`Task::selection`]) are read off the projector; a
-//! damped posture as last level is solved through the closed-form inverse of `P + k²I`
-//! (`docs/sot.md`, "Structure the fast path exploits"). Each level's update is
+//! damped posture as last level is solved through the closed-form inverse of `P + k²I`; P is
+//! kept as `I − UUᵀ` with the levels' bases, never formed (`docs/sot.md`, "Structure the fast
+//! path exploits"). Each level's update is
 //! multiplied by `Pᵢ₋₁` once more, so that rounding in near-null directions cannot leak into
 //! higher levels. [`Stack::solve`] does not allocate: every buffer is sized when the stack is
 //! built. `docs/sot.md` has the derivations and the measured accuracy.
