@@ -9,17 +9,30 @@ SHELL := /bin/bash
 VENV    := .venv
 PY      := $(VENV)/bin/python
 PIP     := $(VENV)/bin/pip
-STAMPS  := .stamps
+# Stamps live inside the venv: deleting .venv forgets them and re-creates everything.
+STAMP_PKGS := $(VENV)/.vigil-packages
+STAMP_EXT  := $(VENV)/.vigil-extension
 
-APT_PACKAGES := libapriltag-dev libvisp-dev pkg-config visp-images-data \
-	libegl1 libegl-mesa0 libgl1-mesa-dri libopengl0 libosmesa6
-PY_PACKAGES := mujoco==4.0.1 opencv-python-headless==5.1.0.95 numpy==2.4.6 \
-	matplotlib==3.11.2 pytest==9.2.0 maturin==1.16.0 ruff==0.17.7 pin==4.1.0
+# Debian packages for the build, the tests and the demo (a bare Debian 12 needs every one of them):
+# the Python that makes the venv, a C/C++ compiler for the libapriltag layout probe and the ViSP
+# shim, libpython for the pyo3 test binaries, libapriltag and ViSP, and Mesa's EGL/OSMesa for
+# headless MuJoCo rendering.
+APT_PACKAGES := python3 python3-venv python3-dev libpython3.11-dev build-essential pkg-config git \
+	ca-certificates libapriltag-dev libvisp-dev visp-images-data \
+	libegl1 libegl-mesa0 libgl1 libgl1-mesa-dri libopengl0 libosmesa6
+# The pinned PyPI packages are listed once, in tools/pyproject.toml: [project] dependencies (what
+# vigil needs at run time) and the `dev` extra (what `make test` needs). The `bench` extra is
+# installed by `make bench` only.
+PYPROJECT := tools/pyproject.toml
+pins = $(shell python3 tools/pins.py $(PYPROJECT) $(1))
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
-RUST_SOURCES := $(shell find planner wholebody servo vision tools -name '*.rs' -o -name 'Cargo.toml' -o -name '*.cpp' -o -name '*.h' -o -name 'build.rs' 2>/dev/null) Cargo.toml
+# Everything the extension module is built from: a change of any of these rebuilds it; a change of
+# Python sources alone does not (the package's Python files are used in place from tools/python).
+RUST_SOURCES := $(shell find planner wholebody servo vision tools -type f \( -name '*.rs' -o -name 'Cargo.toml' \
+	-o -name '*.c' -o -name '*.cpp' -o -name '*.h' \) -not -path '*/target/*' 2>/dev/null) Cargo.toml Cargo.lock
 
-.PHONY: help setup apt venv py demo test lint rust-test py-test bench clean
+.PHONY: help setup toolchain apt venv py demo test lint rust-test py-test bench clean
 
 help:
 	@echo "make demo   — set up, check the stack (vigil doctor) and run the demo"
@@ -27,35 +40,41 @@ help:
 	@echo "make setup  — install Debian/PyPI packages and build the Python extension (idempotent)"
 	@echo "make bench  — run the benchmarks (numbers go to bench/README.md)"
 
-setup: apt venv py
+setup: toolchain apt venv py
+
+# The Rust toolchain cannot come from Debian 12 (too old): check it first, before anything long.
+toolchain:
+	@tools/check-toolchain.sh
 
 # Debian packages: apt-get only runs when one of them is missing.
-apt:
+apt: toolchain
 	@missing=""; for p in $(APT_PACKAGES); do \
 	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
 	done; \
 	if [ -n "$$missing" ]; then \
+	  if [ -n "$(SUDO)" ] && ! command -v sudo >/dev/null; then \
+	    echo "setup: missing Debian packages:$$missing" >&2; \
+	    echo "setup: run as root (or install sudo): apt-get install$$missing" >&2; exit 1; \
+	  fi; \
 	  echo "setup: installing Debian packages:$$missing"; \
 	  $(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get update -qq; \
-	  $(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing >/dev/null; \
+	  $(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $$missing >/dev/null; \
 	fi
 
-# The virtual environment, re-installed only when the pinned list changes.
-venv: $(STAMPS)/venv
-$(STAMPS)/venv: Makefile
-	@mkdir -p $(STAMPS)
+# The virtual environment and its pinned packages, re-installed when the pinned list changes.
+venv: $(STAMP_PKGS)
+$(STAMP_PKGS): $(PYPROJECT) tools/pins.py | apt
 	@[ -x $(PY) ] || python3 -m venv $(VENV)
-	@$(PIP) install -q --disable-pip-version-check $(PY_PACKAGES)
+	@$(PIP) install -q --disable-pip-version-check $(call pins,run dev)
 	@touch $@
 
-# The extension module, rebuilt when Rust or Python sources change. flock keeps concurrent
-# builds from installing over each other.
-py: $(STAMPS)/py
-$(STAMPS)/py: $(STAMPS)/venv $(RUST_SOURCES) tools/pyproject.toml $(shell find tools/python -name '*.py')
-	@mkdir -p $(STAMPS)
-	@cd tools && flock /tmp/vigil-maturin.lock env VIRTUAL_ENV=$(CURDIR)/$(VENV) PATH=$(CURDIR)/$(VENV)/bin:$$PATH \
-	  maturin develop --release -q >/dev/null 2>$(CURDIR)/$(STAMPS)/maturin.log \
-	  || { cat $(CURDIR)/$(STAMPS)/maturin.log; exit 1; }
+# The extension module, rebuilt when a Rust, C or C++ source, a build script, a manifest or
+# Cargo.lock changes. flock keeps concurrent builds into the same venv from installing over each other.
+py: $(STAMP_EXT)
+$(STAMP_EXT): $(STAMP_PKGS) $(RUST_SOURCES) $(PYPROJECT)
+	@cd tools && flock $(CURDIR)/$(VENV)/.maturin.lock env VIRTUAL_ENV=$(CURDIR)/$(VENV) PATH=$(CURDIR)/$(VENV)/bin:$$PATH \
+	  maturin develop --release -q >/dev/null 2>$(CURDIR)/$(VENV)/maturin.log \
+	  || { cat $(CURDIR)/$(VENV)/maturin.log; exit 1; }
 	@touch $@
 
 VISP_DATA := /usr/share/visp-images-data/ViSP-images
@@ -63,9 +82,9 @@ VISP_DATA := /usr/share/visp-images-data/ViSP-images
 demo: setup
 	$(VENV)/bin/vigil doctor
 	$(VENV)/bin/vigil check-scene datasets/scenes/*.toml
-	$(VENV)/bin/vigil synth --start 4,0,180 --goal=-2,3,-60 --landmark 0,0 --fov 30 --q 2.3
+	$(VENV)/bin/vigil synth --start 4,0,180 --goal -2,3,-60 --landmark 0,0 --fov 30 --q 2.3
 	@mkdir -p out/demo
-	$(VENV)/bin/vigil synth --start 4,0,180 --goal=-2,3,-60 --landmark 0,0 --fov 30 --q 2.3 --json > out/demo/synth.json
+	$(VENV)/bin/vigil synth --start 4,0,180 --goal -2,3,-60 --landmark 0,0 --fov 30 --q 2.3 --json > out/demo/synth.json
 	$(VENV)/bin/vigil walk out/demo/synth.json -o out/demo/walk
 	$(VENV)/bin/vigil figure q-effect -o out/demo/q-effect.png
 	$(VENV)/bin/vigil figure synthesis-regions --fov 30 --q 2.3 -o out/demo/synthesis-regions.png
@@ -93,4 +112,4 @@ bench: setup
 	cargo bench --workspace
 
 clean:
-	rm -rf $(STAMPS) target
+	rm -rf $(STAMP_PKGS) $(STAMP_EXT) target

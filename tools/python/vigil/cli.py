@@ -11,14 +11,28 @@ from __future__ import annotations
 import argparse
 import importlib
 import pkgutil
+import re
 import sys
 
 from vigil import __version__, commands
 from vigil.errors import UserError
 
 
+class Parser(argparse.ArgumentParser):
+    """argparse, except that a value starting with ``-`` followed by a number — a negative
+    coordinate such as ``--goal -2,3,-60`` or ``--fov -20,35`` — is a value, not an option.
+    (argparse's own rule accepts only a single negative number; no vigil option name starts
+    with a digit, so the wider rule is unambiguous.) Subcommand parsers inherit it."""
+
+    NEGATIVE_VALUE = re.compile(r"^-\.?\d[\d.eE+\-]*(,\s*[-+]?\.?\d[\d.eE+\-]*)*$")
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = self.NEGATIVE_VALUE
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="vigil",
         description="Visually-guided humanoid locomotion: plan, walk, track, servo.",
     )

@@ -19,10 +19,8 @@ from typing import Any
 
 import numpy as np
 
+from vigil import data
 from vigil.errors import UserError
-
-REPO = Path(__file__).resolve().parents[3]
-DEFAULT_MJCF = REPO / "datasets" / "robots" / "hrp2c" / "hrp2c.xml"
 
 
 def _beside(pose, foot: str, width: float) -> tuple[str, float, float, float]:
@@ -388,7 +386,7 @@ def run(
     input_path: str | Path,
     out_dir: str | Path,
     *,
-    mjcf: str | Path = DEFAULT_MJCF,
+    mjcf: str | Path | None = None,
     step_period: float | None = None,
     step_height: float | None = None,
     planar_com: bool = False,
@@ -415,7 +413,7 @@ def run(
             gl.select_backend()  # before MuJoCo is first imported
         except RuntimeError as e:
             raise UserError(f"replay video: {e} (or pass --no-video)") from e
-    mjcf = Path(mjcf)
+    mjcf = Path(mjcf) if mjcf is not None else data.robot_mjcf()
     model_json = robot.json_path(mjcf)
     if not mjcf.is_file():
         raise UserError(f"{mjcf}: no such MJCF model")

@@ -19,7 +19,7 @@ def register(sub) -> None:
         "--fov",
         default="30",
         metavar="DEG[,DEG]",
-        help="'30' = |φ| ≤ 30°; '-20,35' (write --fov=-20,35)",
+        help="'30' = |φ| ≤ 30°; '-20,35' = -20° ≤ φ ≤ 35°",
     )
     r.add_argument("--q", type=float, default=1.0, help="backward penalty Q ≥ 1")
     r.add_argument(

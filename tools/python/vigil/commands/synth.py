@@ -10,11 +10,11 @@ import sys
 from vigil.errors import UserError
 
 HELP = """\
-Numbers are comma-separated; write a value starting with '-' as --name=VALUE
-(e.g. --fov=-20,35). Angles are degrees on the command line and radians in the JSON output.
+Numbers are comma-separated; negative values are written as they are (--fov -20,35).
+Angles are degrees on the command line and radians in the JSON output.
 Examples:
   vigil synth --start 3,0,180 --goal 0,2,-90 --landmark 0,0 --fov 30 --q 2.3
-  vigil synth --start=-3,1,0 --goal 2,2,200 --landmark 0,0 --fov=-20,35 --q 1 --json
+  vigil synth --start -3,1,0 --goal 2,2,200 --landmark 0,0 --fov -20,35 --q 1 --json
 """
 
 
