@@ -1,7 +1,20 @@
 //! # vigil-servo — the gaze of vigil's pipeline
 //!
-//! Image-based visual servoing: point features from a landmark's corners, their interaction
-//! matrices, a centering task and joint-limit avoidance, all projected into the null space of
-//! locomotion in `vigil-wholebody`'s stack of tasks.
+//! Image-based visual servoing: point features from a landmark's points (a tag's corners, chosen
+//! points of a CAD model) at its tracked pose, their interaction matrices, the control law
+//! `v = −λ L̂⁺ (s − s*)` with ViSP's options, and the feeds of the visual and centering tasks of
+//! `vigil-wholebody`'s stack of tasks, below locomotion. `docs/servo.md` has the formulas,
+//! frames and what was verified.
 //!
-//! Status: nothing is implemented yet; this crate only fixes its place in the workspace.
+//! Frames and units: the camera's optical frame (x right, y down, z forward), metres, radians,
+//! seconds; normalised image coordinates `(X/Z, Y/Z)`; poses as `nalgebra::Isometry3<f64>`
+//! (`cMo`: landmark frame → optical frame).
+
+#![warn(missing_docs)]
+
+mod error;
+pub mod feature;
+pub mod gaze;
+pub mod law;
+
+pub use error::ServoError;

@@ -23,6 +23,7 @@ struct TrackOutcome;
 struct TagCorners;
 struct PointFeature;
 struct ServoOutput;
+struct ServoOptions;
 
 // A vpMbGenericTracker for one monocular camera, with its camera parameters and the image
 // buffer it tracks in (refilled from the caller's pixels at every call).
@@ -52,5 +53,7 @@ Matrix4 matrix_from_pose_vector(const std::array<double, 6> &pose);
 rust::Vec<TagCorners> detect_apriltags(const GrayImage &image, std::uint32_t family, float decimate);
 ServoOutput servo_control_law(rust::Slice<const PointFeature> current, rust::Slice<const PointFeature> desired,
                               std::uint32_t interaction, double gain);
+ServoOutput servo_step(rust::Slice<const PointFeature> initial, rust::Slice<const PointFeature> current,
+                       rust::Slice<const PointFeature> desired, const ServoOptions &options);
 
 } // namespace vigil_visp

@@ -66,6 +66,23 @@ pub(crate) mod bridge {
         interaction: Vec<f64>,
     }
 
+    /// The options of one `vpServo` step: interaction matrix type (0 current, 1 desired,
+    /// 2 mean), inversion (0 pseudo-inverse, 1 transpose), the gain (constant, or ViSP's
+    /// adaptive gain λ0, λ∞, λ′0 when `adaptive`), and, when `continuity`, the time `t` (s)
+    /// since the switch and μ (1/s) of `computeControlLaw(t)`.
+    struct ServoOptions {
+        interaction: u32,
+        inversion: u32,
+        gain: f64,
+        adaptive: bool,
+        gain_at_zero: f64,
+        gain_at_infinity: f64,
+        slope_at_zero: f64,
+        continuity: bool,
+        t: f64,
+        mu: f64,
+    }
+
     unsafe extern "C++" {
         include!("vigil-visp/include/shim.h");
 
@@ -100,6 +117,12 @@ pub(crate) mod bridge {
             desired: &[PointFeature],
             interaction: u32,
             gain: f64,
+        ) -> Result<ServoOutput>;
+        fn servo_step(
+            initial: &[PointFeature],
+            current: &[PointFeature],
+            desired: &[PointFeature],
+            options: &ServoOptions,
         ) -> Result<ServoOutput>;
     }
 }

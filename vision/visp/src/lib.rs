@@ -39,7 +39,10 @@ pub use apriltag::{AprilTagFamily, TagDetection, detect_apriltags_visp};
 pub use error::{Error, Result};
 pub use image::GrayImage;
 pub use pose::{Transform, read_pose_file, transform_from_pose_vector};
-pub use servo::{InteractionMatrix, ServoPoint, ServoStep, servo_control_law};
+pub use servo::{
+    Continuity, InteractionMatrix, Inversion, ServoGain, ServoPoint, ServoStep, servo_control_law,
+    servo_step,
+};
 pub use tracker::{
     DEFAULT_LOST_THRESHOLD_DEG, Features, Intrinsics, MbtTracker, PointCorrespondence, TrackResult,
     klt_available,

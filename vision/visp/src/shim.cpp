@@ -267,4 +267,58 @@ ServoOutput servo_control_law(rust::Slice<const PointFeature> current, rust::Sli
   return out;
 }
 
+// One vpServo step with every option. With `continuity`, the task first sees `initial` at t = 0
+// (computeControlLaw(0) stores J1+ e(0)), then `current` at t: the continuity term of
+// computeControlLaw(t).
+ServoOutput servo_step(rust::Slice<const PointFeature> initial, rust::Slice<const PointFeature> current,
+                       rust::Slice<const PointFeature> desired, const ServoOptions &options) {
+  if (current.size() != desired.size() || current.empty())
+    throw std::invalid_argument("need as many current as desired points, at least one (got " +
+                                std::to_string(current.size()) + " and " + std::to_string(desired.size()) + ")");
+  if (options.continuity && initial.size() != current.size())
+    throw std::invalid_argument("need as many initial as current points (got " + std::to_string(initial.size()) +
+                                " and " + std::to_string(current.size()) + ")");
+  if (options.interaction > vpServo::MEAN)
+    throw std::invalid_argument("unknown vpServo interaction matrix type " + std::to_string(options.interaction));
+  if (options.inversion > 1)
+    throw std::invalid_argument("unknown vpServo inversion type " + std::to_string(options.inversion));
+  QuietStreams quiet;
+  std::vector<vpFeaturePoint> s(current.size()), s_star(desired.size());
+  vpServo task;
+  task.setServo(vpServo::EYEINHAND_CAMERA);
+  task.setInteractionMatrixType(static_cast<vpServo::vpServoIteractionMatrixType>(options.interaction),
+                                options.inversion == 0 ? vpServo::PSEUDO_INVERSE : vpServo::TRANSPOSE);
+  if (options.adaptive)
+    task.setLambda(options.gain_at_zero, options.gain_at_infinity, options.slope_at_zero);
+  else
+    task.setLambda(options.gain);
+  task.setMu(options.mu);
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    const PointFeature &first = options.continuity ? initial[k] : current[k];
+    s[k].buildFrom(first.x, first.y, first.z);
+    s_star[k].buildFrom(desired[k].x, desired[k].y, desired[k].z);
+    task.addFeature(s[k], s_star[k]);
+  }
+  vpColVector v;
+  if (options.continuity) {
+    task.computeControlLaw(0.0);
+    for (std::size_t k = 0; k < s.size(); ++k)
+      s[k].buildFrom(current[k].x, current[k].y, current[k].z);
+    v = task.computeControlLaw(options.t);
+  } else {
+    v = task.computeControlLaw();
+  }
+  const vpColVector e = task.getError();
+  const vpMatrix L = task.getInteractionMatrix();
+  ServoOutput out;
+  for (unsigned int k = 0; k < 6; ++k)
+    out.velocity[k] = v[k];
+  for (unsigned int k = 0; k < e.getRows(); ++k)
+    out.error.push_back(e[k]);
+  for (unsigned int r = 0; r < L.getRows(); ++r)
+    for (unsigned int c = 0; c < L.getCols(); ++c)
+      out.interaction.push_back(L[r][c]);
+  return out;
+}
+
 } // namespace vigil_visp
