@@ -16,5 +16,6 @@ mod error;
 pub mod feature;
 pub mod gaze;
 pub mod law;
+pub mod predict;
 
 pub use error::ServoError;

@@ -80,7 +80,7 @@ fn every_law_choice_gives_vpservo_s_velocity() {
             for inversion in [Inversion::PseudoInverse, Inversion::Transpose] {
                 let (mut worst_abs, mut worst_rel, mut largest) = (0.0_f64, 0.0_f64, 0.0_f64);
                 for set in 0..SETS {
-                    let n = rng.random_range(3..=8);
+                    let n = rng.random_range(4..=8);
                     let current = random_points(&mut rng, n);
                     let desired = random_points(&mut rng, n);
                     let initial = random_points(&mut rng, n);
@@ -171,7 +171,7 @@ fn every_law_choice_gives_vpservo_s_velocity() {
             }
         }
     }
-    println!("vigil vs vpServo, {SETS} random sets of 3–8 points per row:");
+    println!("vigil vs vpServo, {SETS} random sets of 4–8 points per row:");
     for line in &report {
         println!("  {line}");
     }

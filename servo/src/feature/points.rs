@@ -9,6 +9,7 @@ use nalgebra::{Isometry3, Point3};
 #[derive(Clone, Debug)]
 pub struct PointFeatures {
     role: &'static str,
+    capacity: usize,
     points: Vec<ImagePoint>,
 }
 
@@ -17,6 +18,7 @@ impl PointFeatures {
     pub fn new(role: &'static str, capacity: usize) -> Self {
         PointFeatures {
             role,
+            capacity,
             points: Vec::with_capacity(capacity),
         }
     }
@@ -38,7 +40,7 @@ impl PointFeatures {
 
     /// The largest number of points the set holds.
     pub fn capacity(&self) -> usize {
-        self.points.capacity()
+        self.capacity
     }
 
     fn check_count(&self, n: usize) -> Result<(), ServoError> {
