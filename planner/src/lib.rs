@@ -44,7 +44,5 @@
 //! assert_eq!(scene.landmarks.len(), 1);
 //! ```
 
-pub mod check;
-pub mod oracle;
 pub mod scene;
 pub mod synthesis;

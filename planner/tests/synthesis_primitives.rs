@@ -1,5 +1,5 @@
 //! The primitives' closed forms against numerical integration of the kinematics
-//! ẋ = v cos θ, ẏ = v sin θ, θ̇ = ω (PLANNER.md §1–2).
+//! ẋ = v cos θ, ẏ = v sin θ, θ̇ = ω (`docs/synthesis.md` §1–2).
 
 use std::f64::consts::PI;
 use vigil_planner::synthesis::{Direction, Kind, Pose, Segment, Sign, bearing};

@@ -1,6 +1,6 @@
 //! Per-query constants of the synthesis in the normalised frame, for one orientation (S+
 //! leaves the start, S− reaches the goal): the asymmetric-FOV and Q generalisations of
-//! PLANNER.md §3–4, re-derived in `docs/synthesis.md`.
+//! `docs/synthesis.md` §3–4.
 //!
 //! With a = φ+ (the start side's bound) and b = |φ−| (the goal side's), k = tan, and
 //! D = 1/cos a + Q/cos b, K = k_a + k_b:

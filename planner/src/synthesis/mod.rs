@@ -1,4 +1,4 @@
-//! Optimal free-space synthesis for the reduced model (paper §4.2, `PLANNER.md` §2–4): the
+//! Optimal free-space synthesis for the reduced model (paper §4.2, `docs/synthesis.md` §2–4): the
 //! cheapest path between two poses of a differential-drive robot that keeps a landmark
 //! inside its camera's horizontal field of view, made of logarithmic spirals S±, straight
 //! lines L and rotations in place R, with backward motion costing Q per metre (eq. 4).

@@ -1,4 +1,4 @@
-//! The normalised frame of a query (PLANNER.md §1): landmark at the origin, start at polar
+//! The normalised frame of a query (`docs/synthesis.md` §1): landmark at the origin, start at polar
 //! (1, 0), lengths divided by the start's distance to the landmark, optionally mirrored
 //! (y → −y, which swaps S+ and S− and maps the FOV (φ−, φ+) to (−φ+, −φ−)). Positions are
 //! kept in polar coordinates (r, ψ) with ψ unwrapped (on the universal cover, so windings

@@ -7,9 +7,9 @@ use super::{Direction, Kind, Sample, Segment, primitive::bearing};
 pub enum Optimality {
     /// The path is the exact optimum of the query (within floating-point rounding).
     Optimal,
-    /// No optimal path exists within the sensor range (the wedge behind the landmark,
-    /// PLANNER.md §3 W9, or an optimum that would pass closer than `r_min`): the path keeps
-    /// r ≥ `r_min` and costs at most `excess_bound` more than any feasible path.
+    /// No optimal path exists within the sensor range (the wedge behind the landmark, W9 of
+    /// `docs/synthesis.md` §3, or an optimum that would pass closer than `r_min`): the path
+    /// keeps r ≥ `r_min` and costs at most `excess_bound` more than any feasible path.
     EpsilonOptimal {
         /// The minimum range used, metres.
         r_min: f64,

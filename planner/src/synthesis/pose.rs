@@ -23,7 +23,7 @@ impl Pose {
 }
 
 /// Bearing limits of the landmark in the robot frame, radians, counter-clockwise from the
-/// heading (PLANNER.md §1: φ = wrap(ψ + π − θ) with the landmark at the origin):
+/// heading (`docs/synthesis.md` §1: φ = wrap(ψ + π − θ) with the landmark at the origin):
 /// `min ≤ φ ≤ max` with −π/2 < min < 0 < max < π/2.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Fov {

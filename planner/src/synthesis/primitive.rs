@@ -1,4 +1,4 @@
-//! The motion primitives of the synthesis (PLANNER.md §2): logarithmic spirals S±, straight
+//! The motion primitives of the synthesis (`docs/synthesis.md` §2): logarithmic spirals S±, straight
 //! lines L and rotations in place R, each driven forward or backward, with exact length,
 //! cost and sampling.
 //!
@@ -129,7 +129,7 @@ pub struct Sample {
     pub y: f64,
     /// Heading, radians counter-clockwise from world x.
     pub theta: f64,
-    /// Bearing of the landmark in the robot frame, radians (PLANNER.md §1).
+    /// Bearing of the landmark in the robot frame, radians (`docs/synthesis.md` §1).
     pub phi: f64,
     /// +1 moving forward, −1 backward, 0 rotating in place (the motion that reaches this
     /// sample; the first sample carries the first segment's).

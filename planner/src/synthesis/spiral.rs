@@ -1,4 +1,4 @@
-//! Logarithmic spirals about the landmark keeping the bearing φ constant (PLANNER.md §2),
+//! Logarithmic spirals about the landmark keeping the bearing φ constant (`docs/synthesis.md` §2),
 //! world frame. With (r, ψ) the polar coordinates about the landmark, ṙ = −v cos φ and
 //! dψ/d ln r = −tan φ in both directions, so after arc length s driven with direction d:
 //! r(s) = r₀ − d s cos φ, ψ(s) = ψ₀ − tan φ · ln(r(s)/r₀), θ(s) = θ₀ + ψ(s) − ψ₀.

@@ -1,4 +1,4 @@
-//! Straight lead-ins tangent to a spiral (PLANNER.md §3). A forward line from a point at
+//! Straight lead-ins tangent to a spiral (`docs/synthesis.md` §3). A forward line from a point at
 //! radius ρ that sweeps the polar angle t and meets a spiral of bound φ tangentially does so
 //! at radius ρ · sin(φ − t)/sin φ (law of sines in the triangle landmark–start–tangent point,
 //! whose angle at the tangent point is π − φ), after a length ρ · sin t / sin φ. The two

@@ -1,4 +1,4 @@
-//! The candidate word families (PLANNER.md §3–4, generalised to an asymmetric FOV and
+//! The candidate word families (`docs/synthesis.md` §3–4, generalised to an asymmetric FOV and
 //! Q ≥ 1), one file each. Every family works in the normalised frame of one orientation:
 //! start P = (1, 0), goal G = (r, ψ) with ψ ≥ 0 unwrapped, S+ (bound a) leaving P forward,
 //! S− (bound b) reaching G backward. A family returns its [`Shape`] when its construction

@@ -1,7 +1,7 @@
 //! W11, `L S+ R L` (large Q, σ_G ≥ 1): a lead-in line tangent to S+ at T (sweep t), the S+
 //! spiral to the apex with r_X/r_T = sin a / m (stationarity of d_f(P, X) + Q|XG|: the
 //! gradient of the forward distance has norm Q), then the straight backward line to G at
-//! the refraction bearing. Closed form (a new finding; PLANNER.md §4 left it numerical): with
+//! the refraction bearing. Closed form (`docs/synthesis.md` §4): with
 //! δ = ψ − k_a ln(m/sin a) − t the line's sweep seen from G, r m sin(B + t) = sin φ_h sin(a − t)
 //! for B = φ_h − ψ + k_a ln(m/sin a), so
 //! tan t = (sin φ_h sin a − r m sin B)/(r m cos B + sin φ_h cos a). Valid iff t ∈ [0, a] and

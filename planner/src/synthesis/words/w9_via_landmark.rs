@@ -1,4 +1,4 @@
-//! W9, the wedge behind the landmark (PLANNER.md §3): when the goal's polar angle exceeds
+//! W9, the wedge behind the landmark (`docs/synthesis.md` §3): when the goal's polar angle exceeds
 //! what an optimal reversing path can sweep, no optimum exists — the infimum 1 + Q r is
 //! approached by paths through the landmark. With the sensor's minimum range r_min this
 //! module builds the ε-optimal path: the W8 lead-ins with their apex pinned at r_min,

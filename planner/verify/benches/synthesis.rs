@@ -9,8 +9,8 @@ use rand_chacha::ChaCha8Rng;
 use std::f64::consts::PI;
 use std::hint::black_box;
 use std::time::Instant;
-use vigil_planner::oracle::{LatticeParams, lattice_costs};
 use vigil_planner::synthesis::{Fov, Pose, Query, shortest};
+use vigil_planner_verify::oracle::{LatticeParams, lattice_costs};
 
 /// Random unit-frame queries: start (1, 0) facing the landmark, goal at r ∈ [0.25, 4]
 /// (log-uniform), uniform polar angle, heading facing the landmark.

@@ -3,7 +3,7 @@
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use vigil_planner::oracle::{LatticeParams, direct_cost, lattice_costs};
+use vigil_planner_verify::oracle::{LatticeParams, direct_cost, lattice_costs};
 
 /// `count` goals of the unit frame, log-uniform in r ∈ [0.15, 3], uniform in polar angle.
 fn random_goals(seed: u64, count: usize) -> Vec<[f64; 2]> {

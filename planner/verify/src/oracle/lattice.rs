@@ -1,6 +1,6 @@
 //! A lattice in log-polar coordinates whose edges are exact feasible motions, searched by
 //! Dijkstra: an upper bound on the optimal cost from (1, 0) to every point at once
-//! (PLANNER.md §3 "Verification").
+//! (`docs/synthesis.md` §3).
 //!
 //! The lattice is laid out in *spiral coordinates* a = ψ + ρ·tan φ+ and b = ψ − ρ·tan|φ−|
 //! (ρ = ln r, ψ the polar angle about the landmark), which are constant along the S+ and S−
@@ -10,7 +10,7 @@
 //! (i + N, j + N) coincide: the lattice wraps around the landmark and every winding is
 //! searched. Rows m = i − j are circles of constant ρ = m·h/(tan φ+ + tan|φ−|), kept for
 //! r ∈ [r_min, r_max]; the start (1, 0) is the node (0, 0). In the symmetric case this is the
-//! (ρ, ψ) grid with h_ρ = h_ψ/tan Φ of PLANNER.md at half the steps, keeping one node of two.
+//! (ρ, ψ) grid with h_ρ = h_ψ/tan Φ at half the steps, keeping one node of two.
 //!
 //! Each node links to the nodes at offsets (Δi, Δj) with |Δi|, |Δj| ≤ K and Δi·Δj ≤ 0 (the
 //! forward cone is exactly Δi ≤ 0 ≤ Δj, the backward cone its opposite), by the cheaper of two

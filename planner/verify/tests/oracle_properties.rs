@@ -1,7 +1,7 @@
 //! Property tests (issue 3 item 3): every path returned by `synthesis::shortest` for a random
 //! query (random landmark, start, goal, headings inside the field of view, symmetric or
 //! asymmetric field of view, Q), sampled every 1 mm and 1°, passes the independent checker
-//! (`vigil_planner::check`): nonholonomic constraint, bearing inside [φ−, φ+] (1e-9),
+//! (`vigil_planner_verify::check`): nonholonomic constraint, bearing inside [φ−, φ+] (1e-9),
 //! continuity, range (r_min, the default or a random sensor minimum range, ≤ r; and for optimal
 //! paths r ≤ the larger of the start's and goal's distances: they go in, then out), start and goal
 //! reached (1e-9); and its reported cost equals the cost the checker recomputes from the
@@ -9,8 +9,8 @@
 
 use proptest::prelude::*;
 use proptest::test_runner::RngSeed;
-use vigil_planner::check::{Expectation, Tolerance, check};
 use vigil_planner::synthesis::{DEFAULT_R_MIN_FRACTION, Fov, Optimality, Pose, Query, shortest};
+use vigil_planner_verify::check::{Expectation, Tolerance, check};
 
 const MAX_DS: f64 = 1e-3;
 const MAX_DTHETA: f64 = std::f64::consts::PI / 180.0;

@@ -1,6 +1,6 @@
 //! The field-of-view limits as a cone of admissible motion directions.
 
-/// The bearing limits φ− < 0 < φ+ (radians, counter-clockwise from the heading, PLANNER.md §1)
+/// The bearing limits φ− < 0 < φ+ (radians, counter-clockwise from the heading, `docs/synthesis.md` §1)
 /// and the slopes they give in log-polar coordinates (ρ = ln r, ψ) about the landmark.
 ///
 /// A forward step of depth d = −Δρ > 0 with the landmark at the constant bearing φ turns ψ by

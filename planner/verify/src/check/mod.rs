@@ -1,9 +1,9 @@
 //! An independent path checker: verifies a sampled path of the reduced model against the
-//! query it answers, sharing no code with the planner ([`crate::synthesis`]) that made it.
+//! query it answers, sharing no code with the planner (`vigil_planner::synthesis`) that made it.
 //!
 //! A path is given as samples, rows `[x, y, θ, φ, dir]` in the world frame (metres,
 //! radians; θ counter-clockwise from world x; φ the landmark's bearing in the robot frame,
-//! counter-clockwise from the heading, PLANNER.md §1; dir = +1 forward, −1 backward,
+//! counter-clockwise from the heading, `docs/synthesis.md` §1; dir = +1 forward, −1 backward,
 //! 0 rotating in place), dense enough that successive samples are at most
 //! [`Expectation::max_ds`] apart and turn by at most [`Expectation::max_dtheta`]. Each step
 //! between successive samples is either a rotation in place (no displacement) or a motion

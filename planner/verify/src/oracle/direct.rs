@@ -1,4 +1,4 @@
-//! The direct family optimiser (PLANNER.md §3 "Robust implementation"): the optimal cost as a
+//! The direct family optimiser (`docs/synthesis.md` §3): the optimal cost as a
 //! minimum over the apex of one reversal, computed without any word table.
 //!
 //! A path with one reversal is a forward path P → X followed by a backward path X → G; the
@@ -14,7 +14,7 @@
 //! grid (depth × side, 41 × 41), then Nelder–Mead from the eight best local minima of the
 //! grids (a seed per basin: the best grid points alone can all sit in one basin).
 //!
-//! Behind the landmark (PLANNER.md W9) the infimum is approached only as X → O: driving
+//! Behind the landmark (W9, `docs/synthesis.md` §3) the infimum is approached only as X → O: driving
 //! radially in, circling at a vanishing radius and backing out costs 1 + Q·r_G in the limit
 //! and that value is a candidate of its own ([`Family::ThroughLandmark`], not attained).
 
@@ -294,7 +294,7 @@ mod tests {
         assert!((cost - (1.0 + r - 2.0 * apex) / c).abs() < 1e-12, "{cost}");
     }
 
-    /// PLANNER.md §4 "Large Q": when 2Q sin²Φ/(1 + Q) ≥ 1 the backward leg has no spiral; it
+    /// `docs/synthesis.md` §4: when 2Q sin²Φ/(1 + Q) ≥ 1 the backward leg has no spiral; it
     /// is a straight line leaving an apex on the start's S+ spiral at the bearing
     /// π − Φ − arccos(1/Q) (49.47° for Φ = 60°, Q = 3). The optimiser is not told this.
     #[test]

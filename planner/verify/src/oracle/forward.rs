@@ -1,4 +1,4 @@
-//! The forward-only optimum d_f: the cheapest path that only drives forward (PLANNER.md §2).
+//! The forward-only optimum d_f: the cheapest path that only drives forward (`docs/synthesis.md` §2).
 //!
 //! Derivation, in the frame where the path starts at A = (1, 0) (landmark at the origin) and
 //! ends at B = (r, β) given in log-polar coordinates (ρ = ln r, β the polar angle, possibly

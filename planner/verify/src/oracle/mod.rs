@@ -1,16 +1,16 @@
-//! An independent oracle for the free-space synthesis ([`crate::synthesis`]): two brute-force
+//! An independent oracle for the free-space synthesis (`vigil_planner::synthesis`): two brute-force
 //! optimisers that share no code with it (std only), used by the tests to check its costs.
 //!
 //! Both work in the *unit frame*: landmark at the origin, start at (1, 0), goal headings
 //! free (rotations in place cost nothing), bearings φ− ≤ φ ≤ φ+ in radians counter-clockwise
-//! from the heading (PLANNER.md §1), cost = forward length + Q × backward length.
+//! from the heading (`docs/synthesis.md` §1), cost = forward length + Q × backward length.
 //! - [`lattice_costs`]: Dijkstra on a log-polar lattice whose edges are exact feasible
 //!   motions — an upper bound for every goal at once ([`lattice`]).
 //! - [`direct_cost`]: the minimum over the reversal point of d_f(P, X) + Q·d_f(G, X) with the
 //!   forward-only optimum d_f derived from first principles ([`direct`]).
 //!
 //! ```
-//! use vigil_planner::oracle::{direct_cost, lattice_costs, LatticeParams};
+//! use vigil_planner_verify::oracle::{direct_cost, lattice_costs, LatticeParams};
 //! let phi = 30f64.to_radians();
 //! let goal = [0.5 * 0.1f64.cos(), 0.5 * 0.1f64.sin()];
 //! let direct = direct_cost(-phi, phi, 1.0, goal);

@@ -1,8 +1,8 @@
-//! The synthesis against its independent oracle (`vigil_planner::oracle`, issue 3 item 3):
+//! The synthesis against its independent oracle (`vigil_planner_verify::oracle`, issue 3 item 3):
 //! for ≥ 60 random goals per (Φ, Q), the synthesis never costs more than the lattice's upper
 //! bound (+1e-6), the median relative gap to the lattice is below 0.05 %, and the direct family
 //! optimiser agrees with the synthesis to 1e-9 (relative). Where the synthesis reports an
-//! ε-optimal path (behind the landmark, PLANNER.md W9) the direct optimiser's value is the
+//! ε-optimal path (behind the landmark, W9 of `docs/synthesis.md` §3) the direct optimiser's value is the
 //! infimum, and the synthesis must lie within its own `excess_bound` above it.
 //!
 //! Run with `--nocapture` to print one table row per (Φ, Q) (the table in docs/oracle.md).
@@ -11,8 +11,8 @@ use std::f64::consts::PI;
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use vigil_planner::oracle::{LatticeParams, direct, lattice_costs};
 use vigil_planner::synthesis::{Fov, Optimality, Pose, Query, shortest};
+use vigil_planner_verify::oracle::{LatticeParams, direct, lattice_costs};
 
 /// Goals of the unit frame (landmark at the origin, start at (1, 0)): r log-uniform in
 /// [0.15, 3], polar angle uniform.
@@ -166,7 +166,7 @@ fn synthesis_matches_the_oracle_for_asymmetric_fields_of_view() {
     compare((-40.0, 25.0), 5.0, 73, 60);
 }
 
-/// Goals on and around the region boundaries of PLANNER.md §3 (Φ = 30°, Q = 1): either side of
+/// Goals on and around the region boundaries of `docs/synthesis.md` §3 (Φ = 30°, Q = 1): either side of
 /// the W8 | W9 line β_max = 2Φ + 4k ln(1/s), on the start's two spirals, radial, and close to
 /// the start.
 #[test]

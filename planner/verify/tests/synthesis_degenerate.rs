@@ -4,8 +4,8 @@ mod synthesis_support;
 
 use std::f64::consts::PI;
 use synthesis_support::{assert_feasible, core_signature, deg, unit_query};
-use vigil_planner::oracle::direct_cost;
 use vigil_planner::synthesis::{Fov, Optimality, Pose, Query, SynthesisError, shortest};
+use vigil_planner_verify::oracle::direct_cost;
 
 fn fov30() -> Fov {
     Fov::symmetric(deg(30.0))

@@ -1,4 +1,4 @@
-//! Benchmark of the oracle (`vigil_planner::oracle`) against the synthesis it checks, in the
+//! Benchmark of the oracle (`vigil_planner_verify::oracle`) against the synthesis it checks, in the
 //! same run: for each (Φ, Q), one lattice build + Dijkstra, the lattice's per-goal read-out
 //! (`LatticeCosts::cost_to`), the direct optimiser per goal, and `synthesis::shortest` per
 //! goal as the baseline. After criterion's report, prints medians of repeated timings and the
@@ -10,8 +10,8 @@ use rand_chacha::ChaCha8Rng;
 use std::f64::consts::PI;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
-use vigil_planner::oracle::{Lattice, LatticeParams, direct_cost};
 use vigil_planner::synthesis::{Fov, Pose, Query, shortest};
+use vigil_planner_verify::oracle::{Lattice, LatticeParams, direct_cost};
 
 const GOALS: usize = 60;
 

@@ -1,14 +1,14 @@
 //! The word families of the synthesis: each is produced somewhere, every returned path is
 //! feasible, costs agree with the independent direct oracle, and the invariances of the
-//! problem hold (PLANNER.md §1, §3, §4).
+//! problem hold (`docs/synthesis.md` §1, §3, §4).
 
 mod synthesis_support;
 
 use std::collections::BTreeSet;
 use std::f64::consts::PI;
 use synthesis_support::{assert_feasible, core_signature, deg, unit_query};
-use vigil_planner::oracle::direct_cost;
 use vigil_planner::synthesis::{Direction, Fov, Optimality, Pose, Query, shortest};
+use vigil_planner_verify::oracle::direct_cost;
 
 /// Goals on a log-polar grid: r ∈ [0.1, 10], β ∈ (−π, π].
 fn grid() -> impl Iterator<Item = (f64, f64)> {
