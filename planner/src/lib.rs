@@ -11,6 +11,8 @@
 //! - [`scene`]: the scene format, its parsing and its validation (errors name the file,
 //!   the line, the field and the reason).
 //! - [`synthesis`]: optimal free-space paths for the reduced model (paper §4.2).
+//! - [`footprints`]: the left and right footprints along a path (paper §4.4), the one
+//!   footprint generator of the project.
 //!
 //! Frames and units: world frame, z up, metres and radians; headings are counter-clockwise
 //! from the world x axis.
@@ -44,5 +46,6 @@
 //! assert_eq!(scene.landmarks.len(), 1);
 //! ```
 
+pub mod footprints;
 pub mod scene;
 pub mod synthesis;

@@ -1,0 +1,158 @@
+//! Footprints along a planned path (paper §4.4): where the left and right soles stand, in the
+//! order the whole body steps on them.
+//!
+//! The path is a sequence of [`Segment`]s in the world frame (spirals, lines, rotations in
+//! place), each with the landmark (x, y) its spiral winds about. [`footprints`] cuts it into
+//! *runs*: maximal stretches driven in one direction (forward or backward) with a continuous
+//! heading, and rotations in place. The feet start side by side at the start pose (a
+//! double-support pair), then on each run:
+//! - **moving run**: alternate feet are set beside the path (±`step_width`/2 across the
+//!   heading, aligned with it) at equally spaced arc positions, as few as keep every step —
+//!   the offset of a footprint from the previous one, in the previous one's frame — within
+//!   `step_length` and `max_turn`; backward runs give backward steps (feet still face the
+//!   heading). The run ends with the trailing foot brought beside the leading one, so the robot
+//!   stops in double support before a cusp (a reversal), a rotation in place or the goal;
+//! - **rotation in place**: alternate feet turn about the robot's centre in equal steps of at
+//!   most `max_turn`, ending side by side.
+//!
+//! The last two footprints are a double-support pair at the goal pose. Feet alternate
+//! throughout (left first), as the whole body's pattern generator requires.
+//!
+//! Frames and units: world frame, metres, radians; a footprint is its sole centre and the
+//! sole's heading (its x axis points forward).
+
+mod place;
+mod runs;
+mod sole;
+
+use serde::{Deserialize, Serialize};
+
+use crate::scene::ReducedRobot;
+use crate::synthesis::Segment;
+
+pub use sole::Sole;
+
+/// Which foot stands on a footprint.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Foot {
+    /// The left foot: +`step_width`/2 along the robot's left (y) axis.
+    Left,
+    /// The right foot: −`step_width`/2 along the robot's left (y) axis.
+    Right,
+}
+
+impl Foot {
+    /// The other foot.
+    pub fn other(self) -> Foot {
+        match self {
+            Foot::Left => Foot::Right,
+            Foot::Right => Foot::Left,
+        }
+    }
+
+    /// +1 for the left foot, −1 for the right one: the sign of its offset along the robot's
+    /// left axis.
+    pub fn side(self) -> f64 {
+        match self {
+            Foot::Left => 1.0,
+            Foot::Right => -1.0,
+        }
+    }
+}
+
+/// One footprint: a sole centre on the ground and the sole's heading, world frame.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Footprint {
+    /// Which foot (`"left"` | `"right"` in JSON).
+    pub foot: Foot,
+    /// Sole-centre x, metres.
+    pub x: f64,
+    /// Sole-centre y, metres.
+    pub y: f64,
+    /// Heading of the sole, radians counter-clockwise from world x.
+    pub theta: f64,
+}
+
+impl Footprint {
+    /// This footprint's offset (forward, left, yaw) in the frame of `stance` (metres, radians;
+    /// yaw wrapped to (−π, π]).
+    pub fn relative_to(&self, stance: &Footprint) -> [f64; 3] {
+        let (dx, dy) = (self.x - stance.x, self.y - stance.y);
+        let (s, c) = stance.theta.sin_cos();
+        [
+            c * dx + s * dy,
+            -s * dx + c * dy,
+            crate::synthesis::wrap(self.theta - stance.theta),
+        ]
+    }
+}
+
+/// What the footprints are made from: the robot's stepping limits (metres, radians).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Stepping {
+    /// Largest forward (or backward) offset of a footprint from the previous one, in the
+    /// previous one's frame, metres.
+    pub step_length: f64,
+    /// Distance between the two sole centres across the heading, metres.
+    pub step_width: f64,
+    /// Largest heading change from one footprint to the next, radians.
+    pub max_turn: f64,
+}
+
+/// Default [`Stepping::max_turn`]: 0.3 rad (17°), at which an HRP-2-scale pair of soles
+/// (0.24 m × 0.14 m, 0.19 m apart) turning in place stays 13 mm apart.
+pub const DEFAULT_MAX_TURN: f64 = 0.3;
+
+impl Stepping {
+    /// The robot's `step_length` and `step_width`, with [`DEFAULT_MAX_TURN`].
+    pub fn from_robot(robot: &ReducedRobot) -> Stepping {
+        Stepping {
+            step_length: robot.step_length,
+            step_width: robot.step_width,
+            max_turn: DEFAULT_MAX_TURN,
+        }
+    }
+}
+
+/// Why footprints could not be made.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum FootprintError {
+    /// A stepping parameter is not a positive finite number.
+    #[error("stepping parameter `{field}` is {value}, expected a positive finite number")]
+    BadStepping { field: &'static str, value: f64 },
+    /// A segment does not start where the previous one ended.
+    #[error("segment {index} starts {gap:.3e} m / {turn:.3e} rad away from the end of segment {previous}", previous = index - 1)]
+    Discontinuous { index: usize, gap: f64, turn: f64 },
+    /// A segment holds a non-finite number.
+    #[error("segment {index} holds a non-finite pose or length")]
+    NotFinite { index: usize },
+}
+
+/// The footprints of the path `pieces` (each segment with the landmark (x, y) its spiral winds
+/// about, world frame), for the stepping limits `stepping`; see the module documentation. An
+/// empty path gives the double-support pair at `start`.
+pub fn footprints(
+    start: crate::synthesis::Pose,
+    pieces: &[(Segment, [f64; 2])],
+    stepping: &Stepping,
+) -> Result<Vec<Footprint>, FootprintError> {
+    for (field, value) in [
+        ("step_length", stepping.step_length),
+        ("step_width", stepping.step_width),
+        ("max_turn", stepping.max_turn),
+    ] {
+        if !(value.is_finite() && value > 0.0) {
+            return Err(FootprintError::BadStepping { field, value });
+        }
+    }
+    let runs = runs::split(start, pieces)?;
+    let mut out = place::pair(start, stepping.step_width).to_vec();
+    for run in &runs {
+        place::run(run, stepping, &mut out);
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests;
