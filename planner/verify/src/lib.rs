@@ -14,3 +14,4 @@
 
 pub mod check;
 pub mod oracle;
+pub mod plan_check;
