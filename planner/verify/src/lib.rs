@@ -13,5 +13,7 @@
 //! the world x axis.
 
 pub mod check;
+pub mod lattice;
 pub mod oracle;
 pub mod plan_check;
+pub mod random_scene;
