@@ -71,8 +71,9 @@ pub struct World {
 
 impl World {
     /// The rules of `scene`. A landmark within [`FACE_TOLERANCE`] of an obstacle's boundary
-    /// faces along the outward normal of the nearest edge and is seen from its front
-    /// half-plane (incidence ≤ 90°); the others are seen from every side.
+    /// faces along the outward normal of the nearest edge (derived here) and is seen from its
+    /// front half-plane (incidence ≤ 90°); the others are seen from every side. With the
+    /// `planner-api` feature the scene's `facing` and `max_incidence` are used where given.
     pub fn from_scene(scene: &Scene) -> World {
         let obstacles: Vec<Vec<[f64; 2]>> =
             scene.obstacles.iter().map(|o| o.polygon.clone()).collect();
@@ -81,10 +82,20 @@ impl World {
             .iter()
             .map(|l| {
                 let xy = [l.position[0], l.position[1]];
+                // with the scene's own facing rules (`planner-api`), an explicit facing and
+                // incidence limit are taken from the scene; face-mounted landmarks are
+                // resolved here, independently of the scene's validation
+                #[cfg(feature = "planner-api")]
+                let (facing, max_incidence) = (
+                    l.facing.or_else(|| face_normal(xy, &obstacles)),
+                    l.max_incidence,
+                );
+                #[cfg(not(feature = "planner-api"))]
+                let (facing, max_incidence) = (face_normal(xy, &obstacles), FRAC_PI_2);
                 Seen {
                     xy,
-                    facing: face_normal(xy, &obstacles),
-                    max_incidence: FRAC_PI_2,
+                    facing,
+                    max_incidence,
                 }
             })
             .collect();
