@@ -1,39 +1,111 @@
 //! The obstacle planner (`vigil_planner::plan`) against the plan checker and the lattice
 //! planner on random scenes (`vigil_planner_verify::random_scene`):
-//! - soundness: every plan with status Ok passes the plan checker at 1 mm / 0.1° with its
-//!   reported cost recounted, and its footprints' soles stay outside the obstacles;
-//! - completeness: the planner finds a path whenever the lattice does, and says "no path"
-//!   only where the lattice finds none;
-//! - the confusion table and the planner / lattice cost ratio (median, max), printed with
+//! - soundness (`PLANNER_SCENES`, default 500; the full run uses 2000): every plan with status
+//!   Ok passes the plan checker at 1 mm / 0.1° with its reported cost recounted, and its
+//!   footprints' soles stay outside the obstacles;
+//! - completeness (`LATTICE_SCENES`, default 100; the full run uses 2000): the planner finds a
+//!   path whenever the lattice does, and says "no path" only where the lattice finds none;
+//!   the confusion table and the planner / lattice cost ratio (median, max) are printed with
 //!   `--nocapture`.
 //!
 //! Built only with the `planner-api` feature (the planner's API, owned by the planner):
 //! `cargo test -p vigil-planner-verify --features planner-api --test planner_vs_lattice -- --nocapture`.
-//! `PLANNER_SCENES=N` sets the number of scenes (default 100; the full run uses 2000).
 
 #![cfg(feature = "planner-api")]
 
 use vigil_planner::footprints::Sole;
-use vigil_planner::plan::{PlanOptions, Planner, Status};
+use vigil_planner::plan::{Plan, PlanOptions, Planner, Status};
 use vigil_planner::synthesis::Pose;
 use vigil_planner_verify::lattice::{GridParams, Lattice};
 use vigil_planner_verify::plan_check::{Sampling, World, check_plan};
-use vigil_planner_verify::random_scene::random_scene;
+use vigil_planner_verify::random_scene::{RandomScene, random_scene};
 
-fn scene_count() -> u64 {
-    std::env::var("PLANNER_SCENES")
+fn count(var: &str, default: u64) -> u64 {
+    std::env::var(var)
         .ok()
         .and_then(|v| v.parse().ok())
-        .unwrap_or(100)
+        .unwrap_or(default)
 }
 
 fn pose(p: [f64; 3]) -> Pose {
     Pose::new(p[0], p[1], p[2])
 }
 
+/// The plan of a random scene's query (panics on bad input: random scenes are well formed).
+fn plan(rs: &RandomScene) -> Plan {
+    let planner = Planner::new(&rs.scene)
+        .unwrap_or_else(|e| panic!("seed {}: Planner::new failed: {e}\n{}", rs.seed, rs.toml));
+    let options = PlanOptions::from_scene(&rs.scene);
+    planner
+        .plan(pose(rs.start), pose(rs.goal), &options)
+        .unwrap_or_else(|e| panic!("seed {}: plan failed: {e}\n{}", rs.seed, rs.toml))
+}
+
+/// Everything wrong with an Ok plan: checker violations, soles in obstacles, no footprints.
+fn soundness_failures(rs: &RandomScene, world: &World, plan: &Plan) -> Vec<String> {
+    let seed = rs.seed;
+    let mut failures = Vec::new();
+    let pieces: Vec<_> = plan
+        .pieces
+        .iter()
+        .map(|p| (p.segment, p.landmark))
+        .collect();
+    let report = check_plan(
+        world,
+        rs.start,
+        rs.goal,
+        &pieces,
+        plan.cost,
+        &Sampling::default(),
+    );
+    if !report.is_valid() {
+        failures.push(format!("seed {seed}: {:?}", report.violations));
+    }
+    let sole = Sole::default();
+    for (i, f) in plan.footprints.iter().enumerate() {
+        for (k, o) in rs.scene.obstacles.iter().enumerate() {
+            if sole.overlaps_polygon(f, &o.polygon) {
+                failures.push(format!("seed {seed}: footprint {i} overlaps obstacle {k}"));
+            }
+        }
+    }
+    if plan.footprints.len() < 2 {
+        failures.push(format!("seed {seed}: {} footprints", plan.footprints.len()));
+    }
+    failures
+}
+
 #[test]
-fn every_plan_passes_the_checker_and_the_planner_is_complete_against_the_lattice() {
-    let n = scene_count();
+fn every_plan_passes_the_plan_checker() {
+    let n = count("PLANNER_SCENES", 500);
+    let (mut checked, mut no_path, mut failures) = (0, 0, Vec::new());
+    for seed in 0..n {
+        let rs = random_scene(seed);
+        let world = World::from_scene(&rs.scene);
+        let plan = plan(&rs);
+        match plan.status {
+            Status::Ok => {
+                checked += 1;
+                failures.extend(soundness_failures(&rs, &world, &plan));
+            }
+            Status::NoPath { .. } => no_path += 1,
+        }
+    }
+    println!(
+        "{n} random scenes: {checked} plans checked, {no_path} no path, {} violations",
+        failures.len()
+    );
+    assert!(
+        failures.is_empty(),
+        "{} failures:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+}
+
+#[test]
+fn the_planner_finds_a_path_whenever_the_lattice_does() {
+    let n = count("LATTICE_SCENES", 100);
     // confusion[planner found][lattice found]
     let mut confusion = [[0usize; 2]; 2];
     let mut ratios = Vec::new();
@@ -41,58 +113,20 @@ fn every_plan_passes_the_checker_and_the_planner_is_complete_against_the_lattice
     for seed in 0..n {
         let rs = random_scene(seed);
         let world = World::from_scene(&rs.scene);
-        let planner = Planner::new(&rs.scene)
-            .unwrap_or_else(|e| panic!("seed {seed}: Planner::new failed: {e}\n{}", rs.toml));
-        let options = PlanOptions::from_scene(&rs.scene);
-        let plan = planner
-            .plan(pose(rs.start), pose(rs.goal), &options)
-            .unwrap_or_else(|e| panic!("seed {seed}: plan failed: {e}\n{}", rs.toml));
+        let plan = plan(&rs);
         let found = matches!(plan.status, Status::Ok);
         if found {
-            let pieces: Vec<_> = plan
-                .pieces
-                .iter()
-                .map(|p| (p.segment, p.landmark))
-                .collect();
-            let report = check_plan(
-                &world,
-                rs.start,
-                rs.goal,
-                &pieces,
-                plan.cost,
-                &Sampling::default(),
-            );
-            if !report.is_valid() {
-                failures.push(format!("seed {seed}: {:?}", report.violations));
-            }
-            let sole = Sole::default();
-            for (i, f) in plan.footprints.iter().enumerate() {
-                for (k, o) in rs.scene.obstacles.iter().enumerate() {
-                    if sole.overlaps_polygon(f, &o.polygon) {
-                        failures.push(format!("seed {seed}: footprint {i} overlaps obstacle {k}"));
-                    }
-                }
-            }
-            if plan.footprints.len() < 2 {
-                failures.push(format!("seed {seed}: {} footprints", plan.footprints.len()));
-            }
+            failures.extend(soundness_failures(&rs, &world, &plan));
         }
         let lattice = Lattice::new(&world, GridParams::default())
             .solve(rs.start, rs.goal)
             .expect("random scenes put start and goal on the lattice");
-        if let Some(path) = &lattice {
-            if found && path.cost > 0.0 {
-                ratios.push(plan.cost / path.cost);
-            }
-        }
-        if lattice.is_some() && !found {
-            let reason = match &plan.status {
-                Status::NoPath { reason } => reason.clone(),
-                Status::Ok => unreachable!(),
-            };
-            failures.push(format!(
+        match (&plan.status, &lattice) {
+            (Status::Ok, Some(path)) if path.cost > 0.0 => ratios.push(plan.cost / path.cost),
+            (Status::NoPath { reason }, Some(_)) => failures.push(format!(
                 "seed {seed}: the lattice has a path, the planner says: {reason}"
-            ));
+            )),
+            _ => {}
         }
         confusion[usize::from(found)][usize::from(lattice.is_some())] += 1;
     }
@@ -111,10 +145,9 @@ fn every_plan_passes_the_checker_and_the_planner_is_complete_against_the_lattice
         confusion[0][1], confusion[0][0]
     );
     println!(
-        "plans checked: {}, violations: {}; cost planner / lattice over {} scenes: median {median:.4}, max {max:.4}",
-        confusion[1][0] + confusion[1][1],
-        failures.len(),
-        ratios.len()
+        "cost planner / lattice over {} scenes: median {median:.4}, max {max:.4}; {} failures",
+        ratios.len(),
+        failures.len()
     );
     assert!(
         failures.is_empty(),

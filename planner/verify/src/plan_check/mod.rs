@@ -27,8 +27,6 @@
 pub mod geometry;
 pub mod motion;
 
-use std::f64::consts::FRAC_PI_2;
-
 use vigil_planner::scene::Scene;
 use vigil_planner::synthesis::{Direction, Kind, Segment, Sign};
 
@@ -91,7 +89,8 @@ impl World {
                     l.max_incidence,
                 );
                 #[cfg(not(feature = "planner-api"))]
-                let (facing, max_incidence) = (face_normal(xy, &obstacles), FRAC_PI_2);
+                let (facing, max_incidence) =
+                    (face_normal(xy, &obstacles), std::f64::consts::FRAC_PI_2);
                 Seen {
                     xy,
                     facing,

@@ -1,6 +1,6 @@
 //! The plan checker passes exact plans and catches one broken rule per hand-made plan.
 
-use std::f64::consts::PI;
+use std::f64::consts::{FRAC_PI_2, PI};
 
 use super::*;
 use vigil_planner::synthesis::{Fov, Pose, Query, shortest};
