@@ -21,20 +21,27 @@ command -v mmdebstrap >/dev/null || apt-get install -y -qq mmdebstrap >/dev/null
   || { echo "fresh-debian: could not install mmdebstrap" >&2; exit 1; }
 
 work=$(mktemp -d /var/tmp/vigil-fresh.XXXXXX); root=$work/root; log=$work/log
-echo "fresh-debian: building a minimal Debian 12 in $root"
-mmdebstrap --variant=minbase bookworm "$root" >"$work/mmdebstrap.log" 2>&1 \
-  || { echo "fresh-debian: mmdebstrap failed (see $work/mmdebstrap.log)" >&2; exit 1; }
-mkdir -p "$log"
+# The bare tree is made once and kept as a tarball (mmdebstrap takes minutes); each run unpacks
+# a fresh copy of it. Delete the tarball to start from Debian's current packages.
+cache=${VIGIL_FRESH_CACHE:-/var/tmp/vigil-bookworm-minbase.tar}
+if [ ! -s "$cache" ]; then
+  echo "fresh-debian: building a minimal Debian 12 (mmdebstrap --variant=minbase bookworm) into $cache"
+  mmdebstrap --variant=minbase bookworm "$cache.tmp" >"$work/mmdebstrap.log" 2>&1 && mv "$cache.tmp" "$cache" \
+    || { echo "fresh-debian: mmdebstrap failed (see $work/mmdebstrap.log)" >&2; exit 1; }
+fi
+mkdir -p "$root" "$log" && tar -C "$root" -xf "$cache" || { echo "fresh-debian: cannot unpack $cache" >&2; exit 1; }
+echo "fresh-debian: a bare Debian 12 in $root"
 # The host's CA bundle (the machine may reach the registries through its own CA), pointed at
 # by environment variables rather than installed into the tree.
-cp /etc/ssl/certs/ca-certificates.crt "$root/etc/ssl/host-ca.pem"
+mkdir -p "$root/etc/ssl" && cp /etc/ssl/certs/ca-certificates.crt "$root/etc/ssl/host-ca.pem"
 cp /etc/resolv.conf "$root/etc/resolv.conf" 2>/dev/null
 mkdir -p "$root/root/.cargo"
 cp -a "$rustup_home" "$root/root/.rustup"
 cp -a "$cargo_home/bin" "$root/root/.cargo/bin"
 git clone -q "$repo" "$root/root/vigil" || { echo "fresh-debian: clone failed" >&2; exit 1; }
 for m in proc sys dev; do mount --bind "/$m" "$root/$m"; done
-trap 'for m in dev sys proc; do umount "$root/$m" 2>/dev/null; done' EXIT
+trap 'for m in dev sys proc; do umount -l "$root/$m" 2>/dev/null; done' EXIT
+trap 'exit 130' INT TERM
 
 in_tree() {
   chroot "$root" /usr/bin/env -i HOME=/root LANG=C.UTF-8 PATH=/root/.cargo/bin:/usr/local/bin:/usr/bin:/bin \
