@@ -26,7 +26,7 @@ work=$(mktemp -d /var/tmp/vigil-fresh.XXXXXX); root=$work/root; log=$work/log
 cache=${VIGIL_FRESH_CACHE:-/var/tmp/vigil-bookworm-minbase.tar}
 if [ ! -s "$cache" ]; then
   echo "fresh-debian: building a minimal Debian 12 (mmdebstrap --variant=minbase bookworm) into $cache"
-  mmdebstrap --variant=minbase bookworm "$cache.tmp" >"$work/mmdebstrap.log" 2>&1 && mv "$cache.tmp" "$cache" \
+  mmdebstrap --variant=minbase --format=tar bookworm "$cache.part" >"$work/mmdebstrap.log" 2>&1 && mv "$cache.part" "$cache" \
     || { echo "fresh-debian: mmdebstrap failed (see $work/mmdebstrap.log)" >&2; exit 1; }
 fi
 mkdir -p "$root" "$log" && tar -C "$root" -xf "$cache" || { echo "fresh-debian: cannot unpack $cache" >&2; exit 1; }
