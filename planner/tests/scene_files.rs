@@ -158,3 +158,60 @@ fn model_paths_resolve_against_the_scene_folder() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn face_mounted_landmarks_face_outwards_and_explicit_facings_apply() {
+    let text = r#"
+        [bounds]
+        min = [-5.0, -5.0]
+        max = [5.0, 5.0]
+        [robot]
+        radius = 0.3
+        fov_deg = 30.0
+        step_length = 0.2
+        step_width = 0.19
+        [[landmark]]
+        name = "on_face"
+        position = [1.5, 1.0005, 1.0]
+        kind = "apriltag"
+        family = "tag36h11"
+        id = 0
+        size = 0.1
+        [[landmark]]
+        name = "free"
+        position = [-2.0, 0.0, 1.0]
+        kind = "apriltag"
+        family = "tag36h11"
+        id = 1
+        size = 0.1
+        [[landmark]]
+        name = "narrow"
+        position = [0.0, -3.0, 1.0]
+        kind = "apriltag"
+        family = "tag36h11"
+        id = 2
+        size = 0.1
+        facing_deg = 90.0
+        max_incidence_deg = 45.0
+        [[obstacle]]
+        polygon = [[1.0, 1.0], [1.0, 2.0], [2.0, 2.0], [2.0, 1.0]]
+    "#;
+    let s = Scene::from_toml_str(text, "inline.toml").unwrap();
+    let [on_face, free, narrow] = [&s.landmarks[0], &s.landmarks[1], &s.landmarks[2]];
+    // The bottom face of the (clockwise-given) square faces −y.
+    let n = on_face
+        .facing
+        .expect("a face-mounted landmark gets its face's normal");
+    assert!(
+        (n + std::f64::consts::FRAC_PI_2).abs() < 1e-12,
+        "normal {n}"
+    );
+    assert!((on_face.max_incidence - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
+    assert!(on_face.faces([1.5, 0.0]) && on_face.faces([3.0, 0.99]));
+    assert!(!on_face.faces([1.5, 3.0]) && !on_face.faces([3.0, 1.1]));
+    assert_eq!(free.facing, None);
+    assert!(free.faces([-2.0, 4.0]) && free.faces([-4.0, -0.1]));
+    // 45° either side of +y, measured from the landmark.
+    assert!(narrow.faces([0.0, 0.0]) && narrow.faces([0.9, -2.0]));
+    assert!(!narrow.faces([1.1, -2.0]) && !narrow.faces([1.0, -3.0]));
+}

@@ -19,7 +19,7 @@
 //!
 //! [planner]                     # optional; these are the defaults
 //! q_backward = 2.0              # backward motion cost factor Q ≥ 1 (paper eq. 4)
-//! mu = 1.0                      # GVG edge weight min(μ, f)·l/(1 + γc)
+//! mu = 1.0                      # GVG edge weight (1 + min(μ, f))·l/(1 + γc)
 //! gamma = 0.5
 //! shortcut_iterations = 200
 //! seed = 0
@@ -31,6 +31,8 @@
 //! family = "tag36h11"
 //! id = 0
 //! size = 0.2                    # black-border side, metres
+//! facing_deg = -90.0            # optional: outward normal; seen only from that side
+//! max_incidence_deg = 60.0      # optional (default 90): largest viewing angle off the normal
 //!
 //! [[obstacle]]                  # a simple polygon, counter-clockwise or not
 //! polygon = [[1.0, 0.0], [2.0, 0.0], [2.0, 1.0], [1.0, 1.0]]
@@ -52,6 +54,10 @@ use serde::Serialize;
 
 pub use error::{Diagnostic, SceneError};
 use spans::SpanIndex;
+
+/// A landmark closer than this (metres) to an obstacle's boundary is mounted on that face: it is
+/// seen from the face's front side only.
+pub const FACE_TOLERANCE: f64 = 1e-3;
 
 /// Default obstacle height, metres, when the file gives none.
 pub const DEFAULT_OBSTACLE_HEIGHT: f64 = 2.0;
@@ -117,7 +123,7 @@ pub struct ReducedRobot {
 pub struct PlannerParams {
     /// Cost factor Q ≥ 1 of backward motion (paper eq. 4).
     pub q_backward: f64,
-    /// μ > 0 in the GVG edge weight min(μ, f)·l/(1 + γc) (paper §4.3).
+    /// μ > 0 in the GVG edge weight (1 + min(μ, f))·l/(1 + γc) (paper eq. 8, see `docs/planner.md`).
     pub mu: f64,
     /// γ ≥ 0 in the same weight: how much clearance is preferred.
     pub gamma: f64,
@@ -147,6 +153,32 @@ pub struct Landmark {
     /// Centre of the landmark, world frame, metres.
     pub position: [f64; 3],
     pub kind: LandmarkKind,
+    /// World heading of the landmark's outward normal (the side it is seen from), radians in
+    /// (−π, π]; `None` for a free-standing point landmark seen from every side. Resolved by
+    /// validation: a landmark within [`FACE_TOLERANCE`] of an obstacle's boundary and without
+    /// `facing_deg` gets that face's outward normal.
+    pub facing: Option<f64>,
+    /// Largest angle between `facing` and the direction landmark → robot at which the landmark
+    /// still counts as seen, radians in (0, π]; π/2 (the front half-plane) by default. Unused
+    /// when `facing` is `None`.
+    pub max_incidence: f64,
+}
+
+impl Landmark {
+    /// Whether the robot centre `p` (world x, y, metres) lies where the landmark's facing rule
+    /// lets it be seen: always for a point landmark, otherwise when the angle between the
+    /// outward normal and p − L is at most `max_incidence`. Occlusion, range and the field of
+    /// view are separate rules.
+    pub fn faces(&self, p: [f64; 2]) -> bool {
+        let Some(n) = self.facing else { return true };
+        let (dx, dy) = (p[0] - self.position[0], p[1] - self.position[1]);
+        if dx == 0.0 && dy == 0.0 {
+            return false;
+        }
+        let along = dx * n.cos() + dy * n.sin();
+        let across = dy * n.cos() - dx * n.sin();
+        across.atan2(along).abs() <= self.max_incidence
+    }
 }
 
 /// How a landmark is seen.

@@ -76,6 +76,8 @@ pub struct RawLandmark {
     pub size: Option<f64>,
     pub model: Option<String>,
     pub init: Option<String>,
+    pub facing_deg: Option<f64>,
+    pub max_incidence_deg: Option<f64>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]

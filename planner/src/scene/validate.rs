@@ -65,8 +65,8 @@ pub(super) fn build(raw: RawScene, source: &Path, spans: &SpanIndex) -> Result<S
     let bounds = bounds(&mut c, &raw);
     let robot = robot(&mut c, &raw);
     let planner = planner(&mut c, &raw);
-    let landmarks = landmarks(&mut c, &raw, source, bounds);
     let obstacles = obstacles(&mut c, &raw);
+    let landmarks = landmarks(&mut c, &raw, source, bounds, &obstacles);
     let query = raw.query.as_ref().map(|q| {
         query(
             &mut c, q.start, q.goal, bounds, &robot, &obstacles, &landmarks,
@@ -188,7 +188,13 @@ fn planner(c: &mut Checker, raw: &RawScene) -> PlannerParams {
     }
 }
 
-fn landmarks(c: &mut Checker, raw: &RawScene, source: &Path, bounds: Bounds) -> Vec<Landmark> {
+fn landmarks(
+    c: &mut Checker,
+    raw: &RawScene,
+    source: &Path,
+    bounds: Bounds,
+    obstacles: &[Obstacle],
+) -> Vec<Landmark> {
     if raw.landmark.is_empty() {
         c.bad("landmark", "a scene needs at least one [[landmark]]");
     }
@@ -284,13 +290,114 @@ fn landmarks(c: &mut Checker, raw: &RawScene, source: &Path, bounds: Bounds) -> 
                 LandmarkKind::Model { model, init }
             }
         };
+        let (facing, max_incidence) = facing(c, i, l, obstacles);
         out.push(Landmark {
             name: l.name.clone(),
             position: l.position,
             kind,
+            facing,
+            max_incidence,
         });
     }
     out
+}
+
+/// The landmark's facing (explicit, or the outward normal of the obstacle face it sits on) and
+/// its largest incidence angle, radians; reports a landmark buried in an obstacle, a facing
+/// that points into the face it is mounted on and an incidence limit outside (0°, 180°].
+fn facing(
+    c: &mut Checker,
+    i: usize,
+    l: &super::raw::RawLandmark,
+    obstacles: &[Obstacle],
+) -> (Option<f64>, f64) {
+    let f = |name: &str| format!("landmark[{i}].{name}");
+    let max_incidence = match l.max_incidence_deg {
+        None => PI / 2.0,
+        Some(a) => {
+            if c.finite(&f("max_incidence_deg"), &[a]) && !(a > 0.0 && a <= 180.0) {
+                c.bad(
+                    &f("max_incidence_deg"),
+                    format!("must lie in (0°, 180°], got {a}°"),
+                );
+            }
+            a.to_radians()
+        }
+    };
+    let explicit = l.facing_deg.and_then(|d| {
+        c.finite(&f("facing_deg"), &[d])
+            .then_some(wrap(d.to_radians()))
+    });
+    let p = [l.position[0], l.position[1]];
+    if !p.iter().all(|v| v.is_finite()) {
+        return (explicit, max_incidence);
+    }
+    // The face the landmark is mounted on: the nearest boundary edge within FACE_TOLERANCE.
+    let mut face: Option<(usize, f64, f64)> = None; // (obstacle, distance, outward normal)
+    for (k, o) in obstacles.iter().enumerate() {
+        if polygon_problem(&o.polygon).is_some() {
+            continue;
+        }
+        let n = o.polygon.len();
+        for j in 0..n {
+            let (a, b) = (o.polygon[j], o.polygon[(j + 1) % n]);
+            let d = point_segment_distance(p, a, b);
+            if d <= super::FACE_TOLERANCE && face.is_none_or(|(_, best, _)| d < best) {
+                // Counter-clockwise polygon: the outward normal is the edge turned clockwise.
+                let normal = (-(b[0] - a[0])).atan2(b[1] - a[1]);
+                face = Some((k, d, normal));
+            }
+        }
+        if face.is_none() && to_geo(&o.polygon).contains(&Point::new(p[0], p[1])) {
+            c.bad(
+                &f("position"),
+                format!(
+                    "({}, {}) lies inside obstacle[{k}], where it cannot be seen (a landmark on a face must lie within {} m of its boundary)",
+                    p[0],
+                    p[1],
+                    super::FACE_TOLERANCE
+                ),
+            );
+        }
+    }
+    match (explicit, face) {
+        (Some(n), Some((k, _, normal))) => {
+            if wrap(n - normal).abs() >= PI / 2.0 {
+                c.bad(
+                    &f("facing_deg"),
+                    format!(
+                        "{}° points into obstacle[{k}], on whose face the landmark sits (outward normal {:.1}°)",
+                        l.facing_deg.unwrap_or(f64::NAN),
+                        normal.to_degrees()
+                    ),
+                );
+            }
+            (Some(n), max_incidence)
+        }
+        (Some(n), None) => (Some(n), max_incidence),
+        (None, Some((_, _, normal))) => (Some(normal), max_incidence),
+        (None, None) => {
+            if l.max_incidence_deg.is_some() {
+                c.bad(
+                    &f("max_incidence_deg"),
+                    "needs `facing_deg`: a free-standing landmark without a facing is a point seen from every side",
+                );
+            }
+            (None, max_incidence)
+        }
+    }
+}
+
+/// Distance from `p` to the segment `a`–`b`, metres.
+fn point_segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let (ux, uy) = (b[0] - a[0], b[1] - a[1]);
+    let len2 = ux * ux + uy * uy;
+    let t = if len2 > 0.0 {
+        (((p[0] - a[0]) * ux + (p[1] - a[1]) * uy) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p[0] - a[0] - t * ux).hypot(p[1] - a[1] - t * uy)
 }
 
 fn obstacles(c: &mut Checker, raw: &RawScene) -> Vec<Obstacle> {
