@@ -45,6 +45,7 @@
 //! ```
 
 pub mod check;
+pub mod freespace;
 pub mod oracle;
 pub mod scene;
 pub mod synthesis;

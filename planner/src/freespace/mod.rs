@@ -1,0 +1,215 @@
+//! Free space per landmark (paper §4.3.1, Algorithm 1 step 1): where the robot centre may be
+//! while landmark k guides it. It is the walkable rectangle shrunk by the robot radius, minus the
+//! obstacles dilated by the radius, minus the shadows the **undilated** obstacles cast from the
+//! landmark, inside the sensor's range annulus and, for a landmark with a facing, inside its
+//! incidence cone. Curved pieces are polygons on the safe side ([`shapes`]), so the polygonal
+//! free space lies inside the true one; everything downstream (roadmaps, primitive validity)
+//! works on these polygons exactly.
+//!
+//! Units: world frame, metres, radians.
+
+pub mod geometry;
+mod shapes;
+pub mod validity;
+
+use geo::{BooleanOps, MultiPolygon};
+
+pub use geometry::P;
+pub use shapes::{CORNER_SIDES, RANGE_SIDES};
+pub use validity::Validator;
+
+use crate::scene::{FACE_TOLERANCE, Scene};
+use geometry::{dist, inside, point_segment_distance, segment_segment_distance, segments_meet};
+
+/// Where the robot centre may be regardless of landmarks: the shrunk bounds minus the dilated
+/// obstacles. Built once per scene.
+#[derive(Clone, Debug)]
+pub struct Collision {
+    /// The collision-free set, a polygon with holes (possibly several pieces).
+    pub region: MultiPolygon<f64>,
+    edges: Vec<[P; 2]>,
+}
+
+impl Collision {
+    /// Builds the collision-free set of `scene` (robot disc inside the bounds, outside every
+    /// obstacle).
+    pub fn new(scene: &Scene) -> Collision {
+        let r = scene.robot.radius;
+        let region = match shapes::shrunk_bounds(&scene.bounds, r) {
+            None => MultiPolygon(vec![]),
+            Some(b) => {
+                let parts: Vec<MultiPolygon<f64>> = scene
+                    .obstacles
+                    .iter()
+                    .map(|o| shapes::dilated(o, r))
+                    .collect();
+                let blocked = geo::unary_union(parts.iter().flat_map(|m| m.0.iter()));
+                shapes::minus(&MultiPolygon(vec![b]), &blocked)
+            }
+        };
+        let edges = boundary(&region);
+        Collision { region, edges }
+    }
+
+    /// Whether `p` is collision-free (strictly inside the polygonal set).
+    pub fn contains(&self, p: P) -> bool {
+        inside(p, &self.edges)
+    }
+}
+
+/// The free space of one landmark.
+#[derive(Clone, Debug)]
+pub struct FreeSpace {
+    /// Index of the landmark in scene order.
+    pub landmark: usize,
+    /// Its planar position, metres.
+    pub position: P,
+    /// The free space, a polygon with holes (possibly several pieces: its components).
+    pub region: MultiPolygon<f64>,
+    edges: Vec<[P; 2]>,
+    /// Index of the piece of `region` each boundary edge belongs to.
+    edge_piece: Vec<usize>,
+}
+
+impl FreeSpace {
+    /// The free space of landmark `k` of `scene`, from the scene's collision-free set.
+    pub fn new(scene: &Scene, k: usize, collision: &Collision) -> FreeSpace {
+        let l = &scene.landmarks[k];
+        let c = [l.position[0], l.position[1]];
+        let b = &scene.bounds;
+        let far = [b.min, b.max, [b.min[0], b.max[1]], [b.max[0], b.min[1]]]
+            .iter()
+            .map(|q| dist(*q, c))
+            .fold(0.0, f64::max)
+            * 2.0
+            + 1.0;
+        let mut region = collision.region.clone();
+        let (r_min, r_max) = scene.robot.range;
+        if r_max.is_finite() && r_max < far {
+            let keep = shapes::disc_inner(c, r_max, RANGE_SIDES);
+            region = region.intersection(&MultiPolygon(vec![keep]));
+        }
+        if let Some(n) = l.facing
+            && l.max_incidence < std::f64::consts::PI
+        {
+            let cone = shapes::sector(c, n - l.max_incidence, n + l.max_incidence, far);
+            region = region.intersection(&MultiPolygon(vec![cone]));
+        }
+        let mut removed = Vec::new();
+        if r_min > 0.0 {
+            removed.push(shapes::disc_outer(c, r_min, CORNER_SIDES));
+        }
+        for o in &scene.obstacles {
+            let v = &o.polygon;
+            for i in 0..v.len() {
+                if let Some(s) = shapes::shadow(c, v[i], v[(i + 1) % v.len()], far, FACE_TOLERANCE)
+                {
+                    removed.push(s);
+                }
+            }
+        }
+        let removed = geo::unary_union(removed.iter());
+        let region = shapes::minus(&region, &removed);
+        let mut edges = Vec::new();
+        let mut edge_piece = Vec::new();
+        for (i, poly) in region.0.iter().enumerate() {
+            let piece = boundary(&MultiPolygon(vec![poly.clone()]));
+            edge_piece.extend(std::iter::repeat_n(i, piece.len()));
+            edges.extend(piece);
+        }
+        FreeSpace {
+            landmark: k,
+            position: c,
+            region,
+            edges,
+            edge_piece,
+        }
+    }
+
+    /// The boundary segments of the free space (outer rings and holes of every piece).
+    pub fn edges(&self) -> &[[P; 2]] {
+        &self.edges
+    }
+
+    /// Whether `p` lies strictly inside the free space (even-odd rule over its boundary).
+    pub fn contains(&self, p: P) -> bool {
+        inside(p, &self.edges)
+    }
+
+    /// The piece (connected component) of the free space containing `p`, if any.
+    pub fn component(&self, p: P) -> Option<usize> {
+        if !self.contains(p) {
+            return None;
+        }
+        (0..self.region.0.len()).find(|&i| {
+            let e: Vec<[P; 2]> = self
+                .edges
+                .iter()
+                .zip(&self.edge_piece)
+                .filter(|(_, k)| **k == i)
+                .map(|(e, _)| *e)
+                .collect();
+            inside(p, &e)
+        })
+    }
+
+    /// Distance from `p` to the free space's boundary, metres.
+    pub fn clearance(&self, p: P) -> f64 {
+        self.edges
+            .iter()
+            .map(|[a, b]| point_segment_distance(p, *a, *b))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Distance from the segment `a`–`b` to the boundary, metres (0 when it touches it).
+    pub fn segment_clearance(&self, a: P, b: P) -> f64 {
+        let mut best = f64::INFINITY;
+        for [c, d] in &self.edges {
+            best = best.min(segment_segment_distance(a, b, *c, *d));
+            if best == 0.0 {
+                break;
+            }
+        }
+        best
+    }
+
+    /// Whether the segment `a`–`b` stays strictly inside the free space.
+    pub fn segment_free(&self, a: P, b: P) -> bool {
+        let (lo, hi) = bbox(a, b);
+        self.contains(a)
+            && !self.edges.iter().any(|[c, d]| {
+                let (clo, chi) = bbox(*c, *d);
+                clo[0] <= hi[0]
+                    && clo[1] <= hi[1]
+                    && lo[0] <= chi[0]
+                    && lo[1] <= chi[1]
+                    && segments_meet(a, b, *c, *d)
+            })
+    }
+}
+
+pub(crate) fn bbox(a: P, b: P) -> (P, P) {
+    (
+        [a[0].min(b[0]), a[1].min(b[1])],
+        [a[0].max(b[0]), a[1].max(b[1])],
+    )
+}
+
+/// Boundary segments of every ring of `m`.
+fn boundary(m: &MultiPolygon<f64>) -> Vec<[P; 2]> {
+    let mut out = Vec::new();
+    for poly in &m.0 {
+        for ring in std::iter::once(poly.exterior()).chain(poly.interiors()) {
+            for line in ring.lines() {
+                let (a, b) = ([line.start.x, line.start.y], [line.end.x, line.end.y]);
+                if a != b {
+                    out.push([a, b]);
+                }
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests;

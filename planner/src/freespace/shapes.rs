@@ -1,0 +1,141 @@
+//! The polygons free space is made of, each approximating a curved set on the safe side:
+//! discs that are removed are circumscribed, discs that are kept are inscribed, so that the
+//! polygonal free space lies inside the true one.
+
+use std::f64::consts::{PI, TAU};
+
+use geo::{BooleanOps, LineString, MultiPolygon, Polygon};
+
+use super::geometry::{P, dist, sub};
+use crate::scene::{Bounds, Obstacle};
+
+/// Sides of the polygon that stands for the disc swept at an obstacle corner: the circumscribed
+/// 24-gon exceeds the disc by at most r (1/cos(π/24) − 1) = 0.86 % of the radius.
+pub const CORNER_SIDES: usize = 24;
+/// Sides of the inscribed polygon of the sensor's maximum-range circle: it loses at most
+/// r (1 − cos(π/96)) = 0.054 % of the range.
+pub const RANGE_SIDES: usize = 96;
+
+/// The simple polygon through `points`, made counter-clockwise (the boolean operations expect
+/// one orientation).
+pub(crate) fn polygon(points: &[P]) -> Polygon<f64> {
+    let twice_area: f64 = (0..points.len())
+        .map(|i| super::geometry::cross(points[i], points[(i + 1) % points.len()]))
+        .sum();
+    let mut pts: Vec<(f64, f64)> = points.iter().map(|p| (p[0], p[1])).collect();
+    if twice_area < 0.0 {
+        pts.reverse();
+    }
+    Polygon::new(LineString::from(pts), vec![])
+}
+
+/// Regular `n`-gon about `c` whose vertices lie at distance `radius` (inscribed in that circle).
+pub(crate) fn regular(c: P, radius: f64, n: usize, phase: f64) -> Vec<P> {
+    (0..n)
+        .map(|i| {
+            let a = phase + TAU * i as f64 / n as f64;
+            [c[0] + radius * a.cos(), c[1] + radius * a.sin()]
+        })
+        .collect()
+}
+
+/// A polygon containing the disc of `radius` about `c`.
+pub(crate) fn disc_outer(c: P, radius: f64, n: usize) -> Polygon<f64> {
+    polygon(&regular(c, radius / (PI / n as f64).cos(), n, 0.0))
+}
+
+/// A polygon contained in the disc of `radius` about `c`.
+pub(crate) fn disc_inner(c: P, radius: f64, n: usize) -> Polygon<f64> {
+    polygon(&regular(c, radius, n, 0.0))
+}
+
+/// The walkable rectangle shrunk by `r` (None when nothing is left).
+pub(crate) fn shrunk_bounds(b: &Bounds, r: f64) -> Option<Polygon<f64>> {
+    let (x0, y0, x1, y1) = (b.min[0] + r, b.min[1] + r, b.max[0] - r, b.max[1] - r);
+    (x0 < x1 && y0 < y1).then(|| polygon(&[[x0, y0], [x1, y0], [x1, y1], [x0, y1]]))
+}
+
+/// A polygon containing the obstacle dilated by the disc of radius `r` (the Minkowski sum):
+/// the obstacle, a rectangle of half-width r along each edge and a circumscribed
+/// [`CORNER_SIDES`]-gon at each vertex.
+pub(crate) fn dilated(o: &Obstacle, r: f64) -> MultiPolygon<f64> {
+    let v = &o.polygon;
+    let mut parts: Vec<Polygon<f64>> = vec![polygon(v)];
+    for i in 0..v.len() {
+        let (a, b) = (v[i], v[(i + 1) % v.len()]);
+        let d = sub(b, a);
+        let len = dist(a, b);
+        let n = [-d[1] / len * r, d[0] / len * r];
+        parts.push(polygon(&[
+            [a[0] + n[0], a[1] + n[1]],
+            [a[0] - n[0], a[1] - n[1]],
+            [b[0] - n[0], b[1] - n[1]],
+            [b[0] + n[0], b[1] + n[1]],
+        ]));
+        parts.push(disc_outer(a, r, CORNER_SIDES));
+    }
+    geo::unary_union(parts.iter())
+}
+
+/// The angular sector about `c` between headings `from` and `to` (counter-clockwise,
+/// `to − from` in (0, 2π)), reaching beyond distance `far`.
+pub(crate) fn sector(c: P, from: f64, to: f64, far: f64) -> Polygon<f64> {
+    let span = to - from;
+    let steps = (span / (PI / 6.0)).ceil().max(1.0) as usize;
+    let h = span / steps as f64;
+    let reach = far / (h / 2.0).cos();
+    let mut pts = vec![c];
+    for i in 0..=steps {
+        let a = from + h * i as f64;
+        pts.push([c[0] + reach * a.cos(), c[1] + reach * a.sin()]);
+    }
+    polygon(&pts)
+}
+
+/// The shadow that the segment `a`–`b` casts from a light at `l`: the region behind the
+/// segment, between the rays from `l` through its end points, out beyond distance `far`.
+/// `None` when the segment passes within `eps` of `l` (it casts no shadow of positive width
+/// seen from the segment's own line).
+pub(crate) fn shadow(l: P, a: P, b: P, far: f64, eps: f64) -> Option<Polygon<f64>> {
+    if super::geometry::point_segment_distance(l, a, b) <= eps {
+        return None;
+    }
+    let (da, db) = (sub(a, l), sub(b, l));
+    let (aa, mut ab) = (da[1].atan2(da[0]), db[1].atan2(db[0]));
+    // Sweep the short way round from a to b (the segment subtends less than π).
+    let mut w = ab - aa;
+    while w > PI {
+        w -= TAU;
+    }
+    while w < -PI {
+        w += TAU;
+    }
+    ab = aa + w;
+    let (from, to, first, second) = if w >= 0.0 {
+        (aa, ab, a, b)
+    } else {
+        (ab, aa, b, a)
+    };
+    let span = to - from;
+    if span <= 0.0 {
+        return None;
+    }
+    let steps = (span / (PI / 6.0)).ceil().max(1.0) as usize;
+    let h = span / steps as f64;
+    let reach = far / (h / 2.0).cos();
+    let mut pts = vec![first, second];
+    for i in (0..=steps).rev() {
+        let ang = from + h * i as f64;
+        pts.push([l[0] + reach * ang.cos(), l[1] + reach * ang.sin()]);
+    }
+    Some(polygon(&pts))
+}
+
+/// `a` minus `b`, or `a` itself when `b` is empty.
+pub(crate) fn minus(a: &MultiPolygon<f64>, b: &MultiPolygon<f64>) -> MultiPolygon<f64> {
+    if b.0.is_empty() {
+        a.clone()
+    } else {
+        a.difference(b)
+    }
+}

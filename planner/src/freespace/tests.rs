@@ -1,0 +1,179 @@
+//! Free space against the scene's rules evaluated directly, and the exact spiral test against
+//! dense sampling.
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use super::geometry::{P, point_segment_distance, segments_meet};
+use super::validity::SpiralArc;
+use super::{Collision, FreeSpace};
+use crate::scene::Scene;
+
+fn scene(name: &str) -> Scene {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../datasets/scenes")
+        .join(name);
+    Scene::from_file(path).unwrap()
+}
+
+/// The seen-and-free rule of the scene format, evaluated without any polygon algebra.
+fn truly_free(s: &Scene, k: usize, p: P) -> bool {
+    let r = s.robot.radius;
+    let b = &s.bounds;
+    if p[0] < b.min[0] + r || p[0] > b.max[0] - r || p[1] < b.min[1] + r || p[1] > b.max[1] - r {
+        return false;
+    }
+    let l = &s.landmarks[k];
+    let lp = [l.position[0], l.position[1]];
+    let d = (p[0] - lp[0]).hypot(p[1] - lp[1]);
+    if d < s.robot.range.0 || d > s.robot.range.1 || !l.faces(p) {
+        return false;
+    }
+    for o in &s.obstacles {
+        let v = &o.polygon;
+        let n = v.len();
+        let poly = super::shapes::polygon(v);
+        if geo::Contains::contains(&poly, &geo::Point::new(p[0], p[1])) {
+            return false;
+        }
+        for i in 0..n {
+            let (a, c) = (v[i], v[(i + 1) % n]);
+            if point_segment_distance(p, a, c) < r {
+                return false;
+            }
+            // Occlusion: the sight line crosses an edge that the landmark is not on.
+            if point_segment_distance(lp, a, c) > 1e-3 && segments_meet(p, lp, a, c) {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+#[test]
+fn free_space_lies_inside_the_true_free_set_and_covers_most_of_it() {
+    for name in [
+        "obstacles.toml",
+        "two_landmarks.toml",
+        "four_landmarks.toml",
+    ] {
+        let s = scene(name);
+        let col = Collision::new(&s);
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        for k in 0..s.landmarks.len() {
+            let fs = FreeSpace::new(&s, k, &col);
+            let (mut inside, mut truly, mut missed) = (0, 0, 0);
+            for _ in 0..4000 {
+                let p = [
+                    rng.random_range(s.bounds.min[0]..s.bounds.max[0]),
+                    rng.random_range(s.bounds.min[1]..s.bounds.max[1]),
+                ];
+                let t = truly_free(&s, k, p);
+                if fs.contains(p) {
+                    inside += 1;
+                    assert!(
+                        t,
+                        "{name} landmark {k}: {p:?} is in the free space but not free"
+                    );
+                }
+                if t {
+                    truly += 1;
+                    if !fs.contains(p) && fs.clearance(p) > 0.02 {
+                        missed += 1;
+                    }
+                }
+            }
+            assert!(inside > 200, "{name} landmark {k}: free space nearly empty");
+            assert_eq!(
+                missed, 0,
+                "{name} landmark {k}: {missed}/{truly} free points left out"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_wall_of_the_obstacle_scene_hides_the_closet() {
+    let s = scene("obstacles.toml");
+    let fs = FreeSpace::new(&s, 0, &Collision::new(&s));
+    // Straight below the partition wall (x 2..5.5, y 2.6..2.9) the closet at (4, 5.8) is hidden.
+    assert!(!fs.contains([4.0, 1.5]));
+    assert!(fs.contains([4.0, 4.0]));
+    // Heights are ignored (planar model): the low table (x 6.2..7.2, y 1.0..1.8) hides the
+    // closet from the query's start.
+    assert!(!fs.contains([7.5, 0.6]));
+    assert!(fs.contains([7.5, 2.0]));
+}
+
+fn sample_hits(arc: &SpiralArc, a: P, b: P, n: usize) -> (bool, f64) {
+    let mut hit = false;
+    let mut closest = f64::INFINITY;
+    let at = |psi: f64| {
+        let r = (arc.rho0 + arc.kappa * (psi - arc.psi0)).exp();
+        [arc.centre[0] + r * psi.cos(), arc.centre[1] + r * psi.sin()]
+    };
+    let mut prev = at(arc.psi_lo);
+    for i in 1..=n {
+        let q = at(arc.psi_lo + (arc.psi_hi - arc.psi_lo) * i as f64 / n as f64);
+        hit |= segments_meet(prev, q, a, b);
+        closest = closest.min(point_segment_distance(q, a, b));
+        prev = q;
+    }
+    (hit, closest)
+}
+
+#[test]
+fn spiral_test_agrees_with_dense_sampling() {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let (mut agreed, mut hits) = (0, 0);
+    for _ in 0..3000 {
+        let phi: f64 = rng.random_range(0.2..1.3) * if rng.random_bool(0.5) { 1.0 } else { -1.0 };
+        let psi0: f64 = rng.random_range(-3.0..3.0);
+        let span: f64 = rng.random_range(0.1..9.0);
+        let arc = SpiralArc {
+            centre: [rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)],
+            rho0: rng.random_range(-0.5..1.0),
+            psi0,
+            kappa: -1.0 / phi.tan(),
+            psi_lo: psi0,
+            psi_hi: psi0 + span,
+        };
+        let a = [rng.random_range(-4.0..4.0), rng.random_range(-4.0..4.0)];
+        let b = [rng.random_range(-4.0..4.0), rng.random_range(-4.0..4.0)];
+        let (sampled, closest) = sample_hits(&arc, a, b, 20000);
+        if !sampled && closest < 1e-3 {
+            continue; // a near-tangency the sampling cannot decide
+        }
+        assert_eq!(
+            arc.meets_segment(a, b),
+            sampled,
+            "arc {arc:?} segment {a:?}–{b:?}"
+        );
+        agreed += 1;
+        hits += usize::from(sampled);
+    }
+    assert!(
+        agreed > 2800 && hits > 300 && hits < agreed - 300,
+        "{agreed} {hits}"
+    );
+}
+
+#[test]
+fn spiral_meets_a_radial_segment_where_it_crosses_its_angle() {
+    // ρ = −ψ/2 from ψ = 0 (r = 1) to ψ = 2π + 1: crosses the +x axis at r = 1 and r = e^{−π}.
+    let arc = SpiralArc {
+        centre: [0.0, 0.0],
+        rho0: 0.0,
+        psi0: 0.0,
+        kappa: -0.5,
+        psi_lo: 0.0,
+        psi_hi: std::f64::consts::TAU + 1.0,
+    };
+    let r2 = (-std::f64::consts::PI).exp();
+    assert!(arc.meets_segment([r2 * 0.9, 0.0], [r2 * 1.1, 0.0]));
+    assert!(!arc.meets_segment([r2 * 1.1, 0.0], [0.9, 0.0]));
+    assert!(
+        arc.meets_segment([-2.0, 0.0], [r2 * 1.01, 0.0]),
+        "through the centre"
+    );
+}
