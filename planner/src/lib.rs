@@ -47,5 +47,6 @@
 pub mod check;
 pub mod freespace;
 pub mod oracle;
+pub mod roadmap;
 pub mod scene;
 pub mod synthesis;

@@ -1,0 +1,120 @@
+//! The roadmap of one landmark's free space (paper §4.3.1, Algorithm 1 step 2): its generalized
+//! Voronoi graph (GVG), the set of points at equal distance from two or more pieces of the
+//! free space's boundary, which keeps the largest clearance and captures the free space's
+//! connectivity. Built from the segment Voronoi diagram of the boundary ([`voronoi`]) pruned to
+//! the free space: an edge is kept when its chord lies strictly inside (exact clearance > 0).
+//! Each edge carries its length, its clearance c (the chord's exact distance to the boundary)
+//! and its weight ([`weight::weight`]).
+//!
+//! Units: metres, world frame.
+
+pub mod voronoi;
+pub mod weight;
+
+use std::collections::HashMap;
+
+use crate::freespace::{FreeSpace, P, geometry::dist};
+
+/// A roadmap vertex.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Node {
+    /// Position, metres.
+    pub p: P,
+    /// Distance to the free space's boundary, metres.
+    pub clearance: f64,
+}
+
+/// A roadmap edge: a straight chord between two nodes inside the free space.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Edge {
+    pub a: usize,
+    pub b: usize,
+    /// Chord length l, metres.
+    pub length: f64,
+    /// Smallest distance from the chord to the boundary c, metres.
+    pub clearance: f64,
+    /// Fraction f of the free-space synthesis path between the end nodes driven backwards
+    /// (the larger of the two directions' fractions).
+    pub backward: f64,
+    /// Graph weight w(E).
+    pub weight: f64,
+}
+
+/// The roadmap of one landmark.
+#[derive(Clone, Debug, Default)]
+pub struct Roadmap {
+    pub nodes: Vec<Node>,
+    pub edges: Vec<Edge>,
+}
+
+/// Edge-weight inputs: μ, γ and the backward fraction of the synthesis path between two node
+/// positions.
+pub struct Weighting<'a> {
+    pub mu: f64,
+    pub gamma: f64,
+    pub backward: &'a dyn Fn(P, P) -> f64,
+}
+
+impl Roadmap {
+    /// The GVG of `space`, pruned to it and weighted.
+    pub fn build(space: &FreeSpace, w: &Weighting<'_>) -> Result<Roadmap, String> {
+        let vedges = voronoi::primary_edges(space.edges())?;
+        let mut index: HashMap<usize, usize> = HashMap::new();
+        let mut map = Roadmap::default();
+        let mut inside: HashMap<usize, bool> = HashMap::new();
+        for e in vedges {
+            if dist(e.a.1, e.b.1) == 0.0 {
+                continue;
+            }
+            let ok = [e.a, e.b]
+                .iter()
+                .all(|(i, p)| *inside.entry(*i).or_insert_with(|| space.contains(*p)));
+            if !ok {
+                continue;
+            }
+            let clearance = space.segment_clearance(e.a.1, e.b.1);
+            if clearance <= 0.0 {
+                continue;
+            }
+            let mut node = |(i, p): (usize, P), map: &mut Roadmap| {
+                *index.entry(i).or_insert_with(|| {
+                    map.nodes.push(Node {
+                        p,
+                        clearance: space.clearance(p),
+                    });
+                    map.nodes.len() - 1
+                })
+            };
+            let a = node(e.a, &mut map);
+            let b = node(e.b, &mut map);
+            map.push_edge(a, b, clearance, w);
+        }
+        Ok(map)
+    }
+
+    /// Adds the edge `a`–`b` with the given chord clearance and returns its index.
+    pub fn push_edge(&mut self, a: usize, b: usize, clearance: f64, w: &Weighting<'_>) -> usize {
+        let (pa, pb) = (self.nodes[a].p, self.nodes[b].p);
+        let length = dist(pa, pb);
+        let backward = (w.backward)(pa, pb).max((w.backward)(pb, pa));
+        self.edges.push(Edge {
+            a,
+            b,
+            length,
+            clearance,
+            backward,
+            weight: weight::weight(w.mu, w.gamma, backward, length, clearance),
+        });
+        self.edges.len() - 1
+    }
+
+    /// Node indices sorted by distance to `p`.
+    pub fn nearest(&self, p: P) -> Vec<usize> {
+        let mut ids: Vec<usize> = (0..self.nodes.len()).collect();
+        ids.sort_by(|&i, &j| dist(self.nodes[i].p, p).total_cmp(&dist(self.nodes[j].p, p)));
+        ids
+    }
+}
+
+#[cfg(test)]
+mod tests;

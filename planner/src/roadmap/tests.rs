@@ -1,0 +1,98 @@
+//! The GVG against its definition: nodes inside the free space, equidistant from at least two
+//! boundary pieces, and one roadmap component per free-space component that it reaches.
+
+use super::{Roadmap, Weighting};
+use crate::freespace::{Collision, FreeSpace};
+use crate::scene::Scene;
+
+fn scene(name: &str) -> Scene {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../datasets/scenes")
+        .join(name);
+    Scene::from_file(path).unwrap()
+}
+
+fn components(map: &Roadmap) -> usize {
+    let mut parent: Vec<usize> = (0..map.nodes.len()).collect();
+    fn find(p: &mut Vec<usize>, i: usize) -> usize {
+        if p[i] != i {
+            let r = find(p, p[i]);
+            p[i] = r;
+        }
+        p[i]
+    }
+    for e in &map.edges {
+        let (a, b) = (find(&mut parent, e.a), find(&mut parent, e.b));
+        parent[a] = b;
+    }
+    (0..map.nodes.len())
+        .filter(|&i| find(&mut parent, i) == i)
+        .count()
+}
+
+#[test]
+fn gvg_nodes_are_inside_and_equidistant_and_each_free_piece_has_one_roadmap() {
+    let flat = |_: [f64; 2], _: [f64; 2]| 0.0;
+    let w = Weighting {
+        mu: 1.0,
+        gamma: 0.5,
+        backward: &flat,
+    };
+    for name in [
+        "obstacles.toml",
+        "two_landmarks.toml",
+        "four_landmarks.toml",
+    ] {
+        let s = scene(name);
+        let col = Collision::new(&s);
+        for k in 0..s.landmarks.len() {
+            let fs = FreeSpace::new(&s, k, &col);
+            let map = Roadmap::build(&fs, &w).unwrap();
+            assert!(
+                map.edges.len() >= 10,
+                "{name} {k}: {} edges",
+                map.edges.len()
+            );
+            for n in &map.nodes {
+                assert!(fs.contains(n.p));
+                // A Voronoi vertex has at least two boundary segments at (nearly) its clearance.
+                let near = fs
+                    .edges()
+                    .iter()
+                    .filter(|[a, b]| {
+                        crate::freespace::geometry::point_segment_distance(n.p, *a, *b)
+                            <= n.clearance + 1e-4
+                    })
+                    .count();
+                assert!(near >= 2, "{name} {k}: node {:?} touches {near} edges", n.p);
+            }
+            for e in &map.edges {
+                assert!(e.clearance > 0.0 && e.weight > 0.0);
+                assert!(fs.segment_free(map.nodes[e.a].p, map.nodes[e.b].p));
+            }
+            // Pieces of the free space large enough to hold a GVG vertex each get one component.
+            let mut pieces: Vec<usize> = map
+                .nodes
+                .iter()
+                .map(|n| fs.component(n.p).unwrap())
+                .collect();
+            pieces.sort();
+            pieces.dedup();
+            let comps = components(&map);
+            assert_eq!(
+                comps,
+                pieces.len(),
+                "{name} {k}: roadmap components vs pieces"
+            );
+        }
+    }
+}
+
+#[test]
+fn weight_follows_length_backward_share_and_clearance() {
+    use super::weight::weight;
+    assert_eq!(weight(1.0, 0.0, 0.0, 2.0, 1.0), 2.0);
+    assert_eq!(weight(1.0, 0.0, 0.5, 2.0, 1.0), 3.0);
+    assert_eq!(weight(0.2, 0.0, 0.5, 2.0, 1.0), 2.4);
+    assert_eq!(weight(1.0, 1.0, 0.0, 2.0, 1.0), 1.0);
+}

@@ -1,0 +1,101 @@
+//! The segment Voronoi diagram of a free space's boundary by `boostvoronoi` (Fortune's sweep on
+//! integer input): coordinates are scaled to [`SCALE`] units per metre and snapped; snapped
+//! segments that would cross or overlap another (the library needs segments that meet at most at
+//! their end points) are left out, which only thins the diagram, never the validity tests.
+
+use boostvoronoi::prelude::{Builder, Diagram};
+
+use crate::freespace::P;
+
+/// Integer units per metre (10 µm).
+pub const SCALE: f64 = 1e5;
+
+/// A finite primary Voronoi edge, as the chord between its two vertices (metres), with the
+/// library's vertex indices.
+#[derive(Clone, Copy, Debug)]
+pub struct VEdge {
+    pub a: (usize, P),
+    pub b: (usize, P),
+}
+
+type Seg = [i64; 4];
+
+fn orient(ax: i64, ay: i64, bx: i64, by: i64, cx: i64, cy: i64) -> i128 {
+    (bx - ax) as i128 * (cy - ay) as i128 - (by - ay) as i128 * (cx - ax) as i128
+}
+
+fn on_box(s: &Seg, x: i64, y: i64) -> bool {
+    x >= s[0].min(s[2]) && x <= s[0].max(s[2]) && y >= s[1].min(s[3]) && y <= s[1].max(s[3])
+}
+
+/// Whether two snapped segments meet anywhere other than at a shared end point.
+fn conflict(s: &Seg, t: &Seg) -> bool {
+    let ends_s = [(s[0], s[1]), (s[2], s[3])];
+    let ends_t = [(t[0], t[1]), (t[2], t[3])];
+    let o = |u: &Seg, (x, y): (i64, i64)| orient(u[0], u[1], u[2], u[3], x, y).signum();
+    let (o1, o2) = (o(s, ends_t[0]), o(s, ends_t[1]));
+    let (o3, o4) = (o(t, ends_s[0]), o(t, ends_s[1]));
+    let shared = ends_s.iter().filter(|e| ends_t.contains(e)).count();
+    if o1 == 0 && o2 == 0 {
+        // Collinear: they conflict when they overlap in more than a shared end point.
+        let inner = |u: &Seg, (x, y): (i64, i64), ends: &[(i64, i64); 2]| {
+            on_box(u, x, y) && !ends.contains(&(x, y))
+        };
+        return ends_t.iter().any(|&e| inner(s, e, &ends_s))
+            || ends_s.iter().any(|&e| inner(t, e, &ends_t))
+            || shared == 2;
+    }
+    if shared > 0 {
+        return false;
+    }
+    if o1 * o2 < 0 && o3 * o4 < 0 {
+        return true;
+    }
+    (o1 == 0 && on_box(s, ends_t[0].0, ends_t[0].1))
+        || (o2 == 0 && on_box(s, ends_t[1].0, ends_t[1].1))
+        || (o3 == 0 && on_box(t, ends_s[0].0, ends_s[0].1))
+        || (o4 == 0 && on_box(t, ends_s[1].0, ends_s[1].1))
+}
+
+/// The finite primary edges of the Voronoi diagram of `segments` (metres), each once.
+pub fn primary_edges(segments: &[[P; 2]]) -> Result<Vec<VEdge>, String> {
+    let snap = |v: f64| (v * SCALE).round() as i64;
+    let mut kept: Vec<Seg> = Vec::with_capacity(segments.len());
+    for [a, b] in segments {
+        let s = [snap(a[0]), snap(a[1]), snap(b[0]), snap(b[1])];
+        if (s[0], s[1]) == (s[2], s[3]) {
+            continue;
+        }
+        if kept.iter().any(|t| conflict(&s, t)) {
+            continue;
+        }
+        kept.push(s);
+    }
+    let input: Vec<[i32; 4]> = kept
+        .iter()
+        .map(|s| [s[0] as i32, s[1] as i32, s[2] as i32, s[3] as i32])
+        .collect();
+    let diagram: Diagram = Builder::<i32>::default()
+        .with_segments(input.iter())
+        .and_then(|b| b.build())
+        .map_err(|e| format!("segment Voronoi diagram failed: {e:?}"))?;
+    let mut out = Vec::new();
+    for edge in diagram.edges() {
+        let id = edge.id();
+        let Ok(twin) = edge.twin() else { continue };
+        if twin.usize() < id.usize() || !edge.is_primary() {
+            continue;
+        }
+        let (Some(v0), Ok(Some(v1))) = (edge.vertex0(), diagram.edge_get_vertex1(id)) else {
+            continue;
+        };
+        let (Ok(p0), Ok(p1)) = (diagram.vertex(v0), diagram.vertex(v1)) else {
+            continue;
+        };
+        out.push(VEdge {
+            a: (v0.usize(), [p0.x() / SCALE, p0.y() / SCALE]),
+            b: (v1.usize(), [p1.x() / SCALE, p1.y() / SCALE]),
+        });
+    }
+    Ok(out)
+}
