@@ -47,6 +47,7 @@
 pub mod check;
 pub mod freespace;
 pub mod oracle;
+pub mod plan;
 pub mod roadmap;
 pub mod scene;
 pub mod synthesis;

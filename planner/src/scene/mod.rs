@@ -245,6 +245,20 @@ impl Scene {
         validate::build(raw, source, &spans)
     }
 
+    /// Why `pose` = [x, y, θ] (metres, radians) may not be a start or a goal of this scene, by
+    /// the rules `[query]` is checked with (inside the bounds, outside every obstacle dilated by
+    /// the robot radius, some landmark inside the field of view at that heading); empty when it
+    /// may.
+    pub fn pose_problems(&self, pose: [f64; 3]) -> Vec<String> {
+        validate::pose_problems(
+            [pose[0], pose[1], pose[2].to_degrees()],
+            self.bounds,
+            &self.robot,
+            &self.obstacles,
+            &self.landmarks,
+        )
+    }
+
     /// The landmark called `name`.
     pub fn landmark(&self, name: &str) -> Option<&Landmark> {
         self.landmarks.iter().find(|l| l.name == name)

@@ -502,69 +502,78 @@ fn query(
         if !c.finite(name, &cfg) {
             continue;
         }
-        let p = [cfg[0], cfg[1]];
-        if !bounds.contains(p) {
-            c.bad(
-                name,
-                format!(
-                    "({}, {}) lies outside the bounds {:?}..{:?}",
-                    p[0], p[1], bounds.min, bounds.max
-                ),
-            );
-            continue;
-        }
-        for (i, o) in obstacles.iter().enumerate() {
-            if polygon_problem(&o.polygon).is_some() {
-                continue;
-            }
-            let poly = to_geo(&o.polygon);
-            let point = Point::new(p[0], p[1]);
-            if poly.contains(&point) {
-                c.bad(
-                    name,
-                    format!("({}, {}) lies inside obstacle[{i}]", p[0], p[1]),
-                );
-            } else {
-                let d = Euclidean.distance(&point, &poly);
-                if d < robot.radius {
-                    c.bad(
-                        name,
-                        format!(
-                            "({}, {}) lies inside obstacle[{i}] dilated by the robot radius {} m (clearance {d:.3} m)",
-                            p[0], p[1], robot.radius
-                        ),
-                    );
-                }
-            }
-        }
-        let theta = cfg[2].to_radians();
-        let (lo, hi) = robot.fov;
-        let bearings: Vec<(String, f64)> = landmarks
-            .iter()
-            .map(|l| {
-                let phi = wrap((l.position[1] - p[1]).atan2(l.position[0] - p[0]) - theta);
-                (l.name.clone(), phi)
-            })
-            .collect();
-        if !bearings.is_empty() && !bearings.iter().any(|(_, phi)| (lo..=hi).contains(phi)) {
-            let seen: Vec<String> = bearings
-                .iter()
-                .map(|(n, phi)| format!("{n} at {:.1}°", phi.to_degrees()))
-                .collect();
-            c.bad(
-                name,
-                format!(
-                    "heading {}° keeps no landmark in the field of view [{:.1}°, {:.1}°] (bearings: {})",
-                    cfg[2],
-                    lo.to_degrees(),
-                    hi.to_degrees(),
-                    seen.join(", ")
-                ),
-            );
+        for reason in pose_problems(cfg, bounds, robot, obstacles, landmarks) {
+            c.bad(name, reason);
         }
     }
     Query {
         start: [start[0], start[1], start[2].to_radians()],
         goal: [goal[0], goal[1], goal[2].to_radians()],
     }
+}
+
+/// Why the configuration `cfg` = [x, y, heading in degrees] breaks the scene's rules for a start
+/// or goal: outside the bounds, inside an obstacle or its dilation by the robot radius, or a
+/// heading that keeps no landmark in the field of view. Empty when it is fine.
+pub(super) fn pose_problems(
+    cfg: [f64; 3],
+    bounds: Bounds,
+    robot: &ReducedRobot,
+    obstacles: &[Obstacle],
+    landmarks: &[Landmark],
+) -> Vec<String> {
+    let mut out = Vec::new();
+    if !cfg.iter().all(|v| v.is_finite()) {
+        out.push(format!("must be finite numbers, got {cfg:?}"));
+        return out;
+    }
+    let p = [cfg[0], cfg[1]];
+    if !bounds.contains(p) {
+        out.push(format!(
+            "({}, {}) lies outside the bounds {:?}..{:?}",
+            p[0], p[1], bounds.min, bounds.max
+        ));
+        return out;
+    }
+    for (i, o) in obstacles.iter().enumerate() {
+        if polygon_problem(&o.polygon).is_some() {
+            continue;
+        }
+        let poly = to_geo(&o.polygon);
+        let point = Point::new(p[0], p[1]);
+        if poly.contains(&point) {
+            out.push(format!("({}, {}) lies inside obstacle[{i}]", p[0], p[1]));
+        } else {
+            let d = Euclidean.distance(&point, &poly);
+            if d < robot.radius {
+                out.push(format!(
+                    "({}, {}) lies inside obstacle[{i}] dilated by the robot radius {} m (clearance {d:.3} m)",
+                    p[0], p[1], robot.radius
+                ));
+            }
+        }
+    }
+    let theta = cfg[2].to_radians();
+    let (lo, hi) = robot.fov;
+    let bearings: Vec<(String, f64)> = landmarks
+        .iter()
+        .map(|l| {
+            let phi = wrap((l.position[1] - p[1]).atan2(l.position[0] - p[0]) - theta);
+            (l.name.clone(), phi)
+        })
+        .collect();
+    if !bearings.is_empty() && !bearings.iter().any(|(_, phi)| (lo..=hi).contains(phi)) {
+        let seen: Vec<String> = bearings
+            .iter()
+            .map(|(n, phi)| format!("{n} at {:.1}°", phi.to_degrees()))
+            .collect();
+        out.push(format!(
+            "heading {}° keeps no landmark in the field of view [{:.1}°, {:.1}°] (bearings: {})",
+            cfg[2],
+            lo.to_degrees(),
+            hi.to_degrees(),
+            seen.join(", ")
+        ));
+    }
+    out
 }

@@ -1,0 +1,115 @@
+//! `plan.json`: the plan as JSON (angles in radians), with exactly the fields of the `vigil plan`
+//! format (documented in `docs/planner.md`).
+
+use serde_json::{Value, json};
+
+use super::{Foot, Plan, Status};
+use crate::synthesis::{Kind, Optimality, Path, Sign};
+
+/// Largest travel between samples, metres.
+pub const SAMPLE_DS: f64 = 0.01;
+/// Largest heading change between samples, radians (1°).
+pub const SAMPLE_DTHETA: f64 = std::f64::consts::PI / 180.0;
+
+impl Plan {
+    /// The plan as a JSON value (see `docs/planner.md` for the fields).
+    pub fn to_json(&self) -> Value {
+        let name = |k: usize| self.landmark_names[k].clone();
+        let segments: Vec<Value> = self
+            .pieces
+            .iter()
+            .map(|p| {
+                let s = &p.segment;
+                json!({
+                    "primitive": match s.kind {
+                        Kind::Spiral(Sign::Plus) => "spiral+",
+                        Kind::Spiral(Sign::Minus) => "spiral-",
+                        Kind::Line => "line",
+                        Kind::Rotate => "rotation",
+                    },
+                    "direction": match s.kind {
+                        Kind::Rotate => 0,
+                        _ => s.direction.as_i8(),
+                    },
+                    "landmark": name(p.landmark),
+                    "length": s.length,
+                    "start": [s.start.x, s.start.y, s.start.theta],
+                    "end": [s.end.x, s.end.y, s.end.theta],
+                })
+            })
+            .collect();
+        let mut samples: Vec<Value> = Vec::new();
+        for (i, p) in self.pieces.iter().enumerate() {
+            let path = Path {
+                segments: vec![p.segment],
+                landmark: self.landmark_xy[p.landmark],
+                start: p.segment.start,
+                optimality: Optimality::Optimal,
+            };
+            let pts = path.sample(SAMPLE_DS, SAMPLE_DTHETA);
+            for s in pts.iter().skip(usize::from(i > 0)) {
+                samples.push(json!({
+                    "x": s.x, "y": s.y, "theta": s.theta, "phi": s.phi,
+                    "landmark": name(p.landmark),
+                    "direction": s.dir,
+                }));
+            }
+        }
+        let gaze: Vec<Value> = self
+            .gaze
+            .iter()
+            .map(|g| json!({"s_from": g.s_from, "s_to": g.s_to, "landmark": name(g.landmark)}))
+            .collect();
+        let footprints: Vec<Value> = self
+            .footprints
+            .iter()
+            .map(|f| {
+                json!({
+                    "foot": match f.foot { Foot::Left => "left", Foot::Right => "right" },
+                    "x": f.x, "y": f.y, "theta": f.theta,
+                })
+            })
+            .collect();
+        let st = &self.stats;
+        let stats = json!({
+            "time_ms": {
+                "free_space": st.free_space_ms,
+                "roadmaps": st.roadmap_ms,
+                "connectors": st.connector_ms,
+                "attach": st.attach_ms,
+                "search": st.search_ms,
+                "subdivision": st.subdivide_ms,
+                "shortcuts": st.shortcut_ms,
+                "query": st.query_ms,
+            },
+            "roadmaps": st.roadmaps.iter().map(|r| json!({
+                "landmark": r.landmark, "nodes": r.nodes, "edges": r.edges,
+                "connectors": r.connectors,
+            })).collect::<Vec<_>>(),
+            "subdivisions": st.subdivisions,
+            "depth_bound": st.depth_bound,
+            "depth_reached": st.depth_reached,
+            "synthesis_calls": st.synthesis_calls,
+            "shortcuts_tried": st.shortcuts_tried,
+            "shortcuts_accepted": st.shortcuts_accepted,
+            "switches": st.switches,
+            "time_limit_hit": st.time_limit_hit,
+        });
+        let ok = self.status == Status::Ok;
+        let mut out = json!({
+            "status": if ok { "ok" } else { "no_path" },
+            "cost": if ok { json!(self.cost) } else { Value::Null },
+            "length": if ok { json!(self.length) } else { Value::Null },
+            "backward_fraction": if ok { json!(self.backward_fraction) } else { Value::Null },
+            "segments": segments,
+            "samples": samples,
+            "gaze": gaze,
+            "footprints": footprints,
+            "stats": stats,
+        });
+        if let Status::NoPath { reason } = &self.status {
+            out["reason"] = json!(reason);
+        }
+        out
+    }
+}
