@@ -313,6 +313,7 @@ impl Planner {
 
     /// Connector nodes: each roadmap-k node inside S_kl becomes a state guided by l, tied to l's
     /// roadmap, with a zero-cost switch to its k twin. Returns connectors per landmark.
+    #[allow(clippy::needless_range_loop)]
     fn connect_landmarks(&mut self) -> Vec<usize> {
         let n = self.spaces.len();
         let mut count = vec![0; n];
