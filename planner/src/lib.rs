@@ -11,6 +11,11 @@
 //! - [`scene`]: the scene format, its parsing and its validation (errors name the file,
 //!   the line, the field and the reason).
 //! - [`synthesis`]: optimal free-space paths for the reduced model (paper §4.2).
+//! - [`freespace`]: each landmark's free space (dilated obstacles, shadows, range, facing) and
+//!   the exact validity of primitives in it.
+//! - [`roadmap`]: the generalized Voronoi graph of a free space, weighted.
+//! - [`plan`]: the planner among obstacles with one or several landmarks (paper §4.3,
+//!   `docs/planner.md`).
 //!
 //! Frames and units: world frame, z up, metres and radians; headings are counter-clockwise
 //! from the world x axis.

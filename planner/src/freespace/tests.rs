@@ -177,3 +177,53 @@ fn spiral_meets_a_radial_segment_where_it_crosses_its_angle() {
         "through the centre"
     );
 }
+
+#[test]
+fn validator_agrees_with_dense_sampling_of_synthesis_paths() {
+    use crate::synthesis::{Fov, Pose, Query, shortest};
+    let s = scene("obstacles.toml");
+    let fs = FreeSpace::new(&s, 0, &Collision::new(&s));
+    let fov = Fov {
+        min: s.robot.fov.0,
+        max: s.robot.fov.1,
+    };
+    let v = super::Validator { space: &fs, fov };
+    let l = fs.position;
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let (mut decided, mut valid) = (0, 0);
+    while decided < 300 {
+        let mut pose = || loop {
+            let p = [rng.random_range(0.4..7.6), rng.random_range(0.4..5.6)];
+            if fs.contains(p) {
+                let phi = rng.random_range(fov.min..fov.max);
+                return Pose::new(p[0], p[1], (l[1] - p[1]).atan2(l[0] - p[0]) - phi);
+            }
+        };
+        let (a, b) = (pose(), pose());
+        let mut q = Query::new(a, b, l, fov, s.planner.q_backward);
+        q.r_min = Some(s.robot.range.0);
+        q.r_max = Some(s.robot.range.1);
+        let Ok(path) = shortest(&q) else { continue };
+        let (mut inside, mut closest) = (true, f64::INFINITY);
+        for seg in path.segments() {
+            let n = (seg.length / 0.002).ceil() as usize + 1;
+            for j in 0..=n {
+                let p = seg.pose_at(j as f64 / n as f64, l);
+                inside &= fs.contains([p.x, p.y]);
+                closest = closest.min(fs.clearance([p.x, p.y]));
+            }
+        }
+        if inside && closest < 2e-3 {
+            continue; // grazing: 2 mm sampling cannot decide
+        }
+        assert_eq!(
+            v.path(path.segments()),
+            inside,
+            "{} from {a:?} to {b:?}",
+            path.word()
+        );
+        decided += 1;
+        valid += usize::from(inside);
+    }
+    assert!(valid > 30 && valid < 270, "{valid}/300 valid");
+}
