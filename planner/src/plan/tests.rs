@@ -181,3 +181,36 @@ fn a_bad_start_is_an_error() {
         "{err}"
     );
 }
+
+#[test]
+fn shortcuts_never_raise_the_cost_and_a_zero_time_limit_is_reported() {
+    let mut s = scene("two_landmarks.toml");
+    s.robot.fov = (-45f64.to_radians(), 45f64.to_radians());
+    let planner = Planner::new(&s).unwrap();
+    let (a, b) = planner.scene_query().unwrap();
+    let base = PlanOptions::from_scene(&s);
+    let none = PlanOptions {
+        shortcut_iterations: 0,
+        ..base
+    };
+    let plain = planner.plan(a, b, &none).unwrap();
+    let short = planner.plan(a, b, &base).unwrap();
+    assert!(
+        short.cost <= plain.cost + 1e-9,
+        "{} > {}",
+        short.cost,
+        plain.cost
+    );
+    assert_eq!(plain.stats.shortcuts_tried, 0);
+    check(&s, &plain, a, b);
+    let rushed = PlanOptions {
+        time_limit: std::time::Duration::ZERO,
+        ..base
+    };
+    let plan = planner.plan(a, b, &rushed).unwrap();
+    assert!(plan.stats.time_limit_hit);
+    let Status::NoPath { reason } = &plan.status else {
+        panic!("a zero time limit cannot finish the subdivision")
+    };
+    assert!(reason.contains("time limit"), "{reason}");
+}
