@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 
@@ -219,22 +220,32 @@ def test_figure_commands_write_png_and_svg(vigil, tmp_path):
     assert (tmp_path / "q.png").exists() and not (tmp_path / "q.svg").exists()
 
 
-def test_footprints_alternate_feet_and_restart_at_cusps():
-    from vigil.plotting.synthesis import footprints
-
+def test_footprints_come_from_the_planner_and_follow_the_path():
+    # the one footprint generator (vigil-planner) through the extension: double support at both
+    # ends, alternating feet, steps within step_length, every footprint beside the path
     path = synthesis.shortest(START, GOAL, (0, 0), math.radians(30), q=2.3)
-    rows = path.sample(0.005)
-    feet = footprints(rows, 0.2, 0.19)
-    # Two motion runs (forward S+, then backward S- L), each starting with the left foot
-    # and alternating, one foot per 0.2 m including both ends of the run.
-    forward = sum(s["length"] for s in path.segments if s["direction"] == "forward")
-    backward = sum(s["length"] for s in path.segments if s["direction"] == "backward")
-    n_fwd, n_bwd = int(forward / 0.2) + 1, int(backward / 0.2) + 1
-    assert len(feet) == n_fwd + n_bwd
-    sides = [f[3] for f in feet]
-    assert sides[:n_fwd] == [(-1) ** i for i in range(n_fwd)]
-    assert sides[n_fwd:] == [(-1) ** i for i in range(n_bwd)]
-    for x, y, theta, side in feet:
-        # Each foot sits step_width/2 to its side of a point of the path.
-        px, py = x + side * 0.095 * math.sin(theta), y - side * 0.095 * math.cos(theta)
-        assert np.hypot(rows[:, 0] - px, rows[:, 1] - py).min() < 1e-9
+    feet = path.footprints(0.2, 0.19)
+    assert feet[0][0] != feet[1][0] and feet[-1][0] != feet[-2][0]
+    (_, x0, y0, _), (_, x1, y1, _) = feet[0], feet[1]
+    assert math.hypot(x1 - x0, y1 - y0) == pytest.approx(0.19, abs=1e-9)
+    assert math.hypot(0.5 * (x0 + x1) - START[0], 0.5 * (y0 + y1) - START[1]) < 1e-9
+    samples = path.sample(0.005, math.radians(1))
+    for foot, x, y, theta in feet:
+        side = 1 if foot == "left" else -1
+        cx, cy = x + side * 0.095 * math.sin(theta), y - side * 0.095 * math.cos(theta)
+        assert np.hypot(samples[:, 0] - cx, samples[:, 1] - cy).min() < 0.01
+    for a, b in itertools.pairwise(feet):
+        assert math.hypot(b[1] - a[1], b[2] - a[2]) < 0.2 + 0.19 + 1e-9
+    with pytest.raises(ValueError, match="step_length"):
+        path.footprints(-1.0, 0.19)
+
+
+def test_synth_json_carries_the_footprints(vigil):
+    out = vigil(
+        "synth", "--start", "3,0,180", "--goal", "0,2,-90", "--landmark", "0,0", "--fov", "30",
+        "--q", "2.3", "--json", "--step-length", "0.15",
+    )  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    feet = json.loads(out.stdout)["footprints"]
+    assert len(feet) > 4 and {f["foot"] for f in feet} == {"left", "right"}
+    assert set(feet[0]) == {"foot", "x", "y", "theta"}

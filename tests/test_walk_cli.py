@@ -219,12 +219,14 @@ def test_a_synth_path_is_walked_with_the_feet_stopping_beside_the_goal(vigil, tm
     assert json.loads((out / "summary.json").read_text())["tracking_ok"] is True
 
 
-def test_a_path_with_bad_samples_is_refused_with_the_sample_index(vigil, tmp_path):
+def test_a_path_without_footprints_is_refused_with_what_is_expected(vigil, tmp_path):
+    # footprints come from the planner's one generator (in `vigil synth --json`, `vigil plan`),
+    # never re-placed from samples in Python
     path = tmp_path / "path.json"
-    path.write_text(json.dumps({"word": "L", "samples": [[0, 0, 0, 0, 1], [0.5, 0, 0, 0]]}))
+    path.write_text(json.dumps({"word": "L", "samples": [[0, 0, 0, 0, 1], [0.5, 0, 0, 0, 1]]}))
     proc = vigil("walk", str(path), "-o", str(tmp_path / "out"))
     assert proc.returncode == 2
-    assert "sample 1" in proc.stderr, proc.stderr
+    assert "expected an object with a `footprints` array" in proc.stderr, proc.stderr
     assert not (tmp_path / "out").exists()
 
 

@@ -11,6 +11,11 @@
 //! - [`scene`]: the scene format, its parsing and its validation (errors name the file,
 //!   the line, the field and the reason).
 //! - [`synthesis`]: optimal free-space paths for the reduced model (paper §4.2).
+//! - [`freespace`]: each landmark's free space (dilated obstacles, shadows, range, facing) and
+//!   the exact validity of primitives in it.
+//! - [`roadmap`]: the generalized Voronoi graph of a free space, weighted.
+//! - [`plan`]: the planner among obstacles with one or several landmarks (paper §4.3,
+//!   `docs/planner.md`).
 //! - [`footprints`]: the left and right footprints along a path (paper §4.4), the one
 //!   footprint generator of the project.
 //!
@@ -47,5 +52,8 @@
 //! ```
 
 pub mod footprints;
+pub mod freespace;
+pub mod plan;
+pub mod roadmap;
 pub mod scene;
 pub mod synthesis;

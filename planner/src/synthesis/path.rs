@@ -52,6 +52,11 @@ impl Path {
         &self.segments
     }
 
+    /// The query's start pose (where the path begins, also when it has no segment).
+    pub fn start(&self) -> super::Pose {
+        self.start
+    }
+
     /// The landmark the path keeps in view, world (x, y), metres.
     pub fn landmark(&self) -> [f64; 2] {
         self.landmark

@@ -66,6 +66,18 @@ class Path:
         """(N, 5) array x, y, θ, φ, dir: both ends, at most ``ds`` m of travel and ``dtheta`` rad of turn apart."""
         return self._core.sample(float(ds), float(dtheta))
 
+    def footprints(
+        self, step_length: float = 0.2, step_width: float = 0.19, max_turn: float = 0.3
+    ) -> list[tuple[str, float, float, float]]:
+        """The footprints along the path, ``(foot, x, y, θ)`` with foot ``"left"``/``"right"``
+        (world frame): vigil-planner's one footprint generator (paper §4.4) — double support at
+        the start, before each cusp and rotation in place and at the goal, steps of at most
+        ``step_length`` m and ``max_turn`` rad, feet ``step_width`` m apart."""
+        try:
+            return self._core.footprints(float(step_length), float(step_width), float(max_turn))
+        except ValueError as err:
+            raise ValueError(str(err)) from None
+
     def __repr__(self) -> str:
         return f"Path(word={self.word!r}, cost={self.cost:.6g}, length={self.length:.6g})"
 

@@ -136,34 +136,8 @@ def regions_figure(fov, q: float, extent: float = 3.0, n: int = 700):
     return fig
 
 
-def footprints(
-    samples: np.ndarray, step_length: float, step_width: float
-) -> list[tuple[float, float, float, int]]:
-    """Feet (x, y, θ, side: +1 left, −1 right) every ``step_length`` of travel along each
-    motion run of the sampled path, offset by ±step_width/2 across the heading; a run ends at a
-    cusp (a change of direction) or a rotation in place, and the feet restart there."""
-    feet = []
-    run_start = 0
-    rows = samples
-    n = len(rows)
-    while run_start < n - 1:
-        direction = rows[run_start + 1, 4]
-        end = run_start + 1
-        while end + 1 < n and rows[end + 1, 4] == direction:
-            end += 1
-        if direction != 0:
-            seg = rows[run_start : end + 1]
-            ds = np.hypot(np.diff(seg[:, 0]), np.diff(seg[:, 1]))
-            s = np.concatenate([[0.0], np.cumsum(ds)])
-            side = 1
-            for target in np.arange(0.0, s[-1] + 1e-9, step_length):
-                i = min(int(np.searchsorted(s, target)), len(seg) - 1)
-                x, y, th = seg[i, 0], seg[i, 1], seg[i, 2]
-                off = side * step_width / 2
-                feet.append((x - off * math.sin(th), y + off * math.cos(th), th, side))
-                side = -side
-        run_start = end
-    return feet
+# The sole drawn under each footprint, length × width (m): hrp2c's (datasets/robots/hrp2c).
+SOLE = (0.24, 0.14)
 
 
 def draw_path(ax, path, step_length: float, step_width: float, colour: str, label: str) -> None:
@@ -180,8 +154,8 @@ def draw_path(ax, path, step_length: float, step_width: float, colour: str, labe
             idx = np.where(mask & (segs == k))[0]
             idx = np.concatenate([[max(idx[0] - 1, 0)], idx])
             ax.plot(samples[idx, 0], samples[idx, 1], style, color=colour, linewidth=2)
-    for x, y, th, side in footprints(samples, step_length, step_width):
-        foot_l, foot_w = 0.6 * step_length, 0.35 * step_width
+    for foot, x, y, th in path.footprints(step_length, step_width):
+        foot_l, foot_w = SOLE
         c, s = math.cos(th), math.sin(th)
         corners = [
             (dx * c - dy * s + x, dx * s + dy * c + y)
@@ -197,7 +171,7 @@ def draw_path(ax, path, step_length: float, step_width: float, colour: str, labe
                 corners,
                 closed=True,
                 fill=False,
-                edgecolor="navy" if side > 0 else "royalblue",
+                edgecolor="navy" if foot == "left" else "royalblue",
                 linewidth=0.6,
             )
         )
