@@ -19,7 +19,7 @@ PY_PACKAGES := mujoco==4.0.1 opencv-python-headless==5.1.0.95 numpy==2.4.6 \
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 RUST_SOURCES := $(shell find planner wholebody servo vision tools -name '*.rs' -o -name 'Cargo.toml' -o -name '*.cpp' -o -name '*.h' -o -name 'build.rs' 2>/dev/null) Cargo.toml
 
-.PHONY: help setup apt venv py demo test lint rust-test py-test bench clean
+.PHONY: help setup apt venv py demo test lint rust-test py-test bench bench-deps clean
 
 help:
 	@echo "make demo   — set up, check the stack (vigil doctor) and run the demo"
@@ -89,8 +89,21 @@ rust-test:
 py-test:
 	$(VENV)/bin/pytest -q tests
 
-bench: setup
+bench: setup bench-deps $(STAMPS)/sot-cpp
 	cargo bench --workspace
+	$(PY) bench/sot_vs_pinocchio.py --rounds 7
+
+# PyPI packages only the benchmarks use: the `bench` extra of tools/pyproject.toml.
+bench-deps: $(STAMPS)/bench-deps
+$(STAMPS)/bench-deps: $(STAMPS)/venv tools/pyproject.toml
+	@$(PIP) install -q --disable-pip-version-check $$($(PY) -c 'import tomllib; \
+	  print(" ".join(tomllib.load(open("tools/pyproject.toml", "rb"))["project"]["optional-dependencies"]["bench"]))')
+	@touch $@
+
+# The C++ stack-of-tasks baseline (Pinocchio's C++ API + Eigen from the bench extra's wheels).
+$(STAMPS)/sot-cpp: $(STAMPS)/bench-deps bench/sot_cpp/sot_pinocchio.cpp bench/sot_cpp/build.sh
+	bench/sot_cpp/build.sh $(VENV) target/sot_cpp
+	@touch $@
 
 clean:
 	rm -rf $(STAMPS) target

@@ -1,19 +1,24 @@
-"""One stack-of-tasks control step on hrp2c: vigil (Rust) against the same stack written with
-Pinocchio + NumPy, in the same run.
+"""One stack-of-tasks control step on hrp2c: vigil (Rust) against the same stack in C++
+(Pinocchio's C++ API + Eigen, ``bench/sot_cpp/sot_pinocchio.cpp``) and with Pinocchio + NumPy,
+in the same run.
 
-The stack (both sides): (1) ``left_foot``/``right_foot`` 6-D poses + 3-D CoM, rate 10 /s,
+The stack (every side): (1) ``left_foot``/``right_foot`` 6-D poses + 3-D CoM, rate 10 /s,
 damping 1e-3; (2) 5 image points seen by ``head_camera`` (10 rows, point interaction matrices
 times the optical-frame camera Jacobian), 5 /s, 1e-2; (3) joint limits (buffer 0.05 rad, rows
 active inside the buffer only), 10 /s, 1e-2; (4) the half-sitting posture, 1 /s, 1e-2 — solved
 by eq. (7) (damped inverse for the velocity, exact rank-truncated projector; the last level by
 the damped normal equations). A step is forward kinematics + every error and Jacobian + the
-solve, at a fixed configuration.
+solve, at a fixed configuration. Pinocchio's model is the MJCF with MuJoCo's compiled inertias;
+the C++ side gets them, the configuration and the targets from a problem file this script
+writes (``write_problem``).
 
-First both sides are checked to give the same q̇ (Pinocchio's free-flyer velocity is in the base
-frame; it is rotated into MuJoCo's world-frame layout for the comparison), then timed: Rust in a
-loop inside Rust (``SotBenchmark.time_steps``), Rust called from Python once per step, and
-Pinocchio + NumPy, in alternating rounds; medians are reported.
+First every side is checked to give vigil's task errors and q̇ (Pinocchio's free-flyer velocity
+is in the base frame; it is rotated into MuJoCo's world-frame layout for the comparison), then
+timed in alternating rounds: vigil in a loop inside Rust (``SotBenchmark.time_steps``), the C++
+baseline in a loop inside C++ (built with and without ``-march=native``, QR and SVD variants),
+vigil called from Python once per step, and Pinocchio + NumPy; medians are reported.
 
+    bench/sot_cpp/build.sh                  # once (make bench does both)
     .venv/bin/python bench/sot_vs_pinocchio.py [--rounds 5] [--json OUT.json]
 """
 
@@ -22,7 +27,9 @@ from __future__ import annotations
 import argparse
 import json
 import platform
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -35,6 +42,8 @@ from vigil._core import walk as core
 REPO = Path(__file__).resolve().parent.parent
 MJCF = REPO / "datasets/robots/hrp2c/hrp2c.xml"
 MODEL_JSON = REPO / "datasets/robots/hrp2c/hrp2c.model.json"
+CPP_BUILD = REPO / "target/sot_cpp"
+CPP_VARIANTS = ("native", "generic")  # -O3 -march=native, -O3 (see bench/sot_cpp/build.sh)
 RANK_TOLERANCE = 1e-6
 LEVELS = ((10.0, 1e-3), (5.0, 1e-2), (10.0, 1e-2), (1.0, 1e-2))  # (rate, damping)
 MARGIN = 0.05
@@ -155,7 +164,10 @@ class PinocchioStack:
             projected = jac @ projector
             if i == last:
                 gram = projected @ projected.T + damping**2 * np.eye(len(e))
-                step = projected.T @ np.linalg.solve(gram, residual)
+                # Projected once more (eq. 7's P J̃ᵀ): the solution's components along
+                # directions higher levels fixed are ≈ residual/damping², which P's rounding
+                # would otherwise carry into q̇ (1e-16 in J moves q̇ by 4e-9 without it).
+                step = projector @ (projected.T @ np.linalg.solve(gram, residual))
             else:
                 u, s, vt = np.linalg.svd(projected, full_matrices=False)
                 keep = s > RANK_TOLERANCE * s[0]
@@ -164,6 +176,67 @@ class PinocchioStack:
                 projector = projector - projector @ (vt.T @ vt)
             qdot = qdot + step
         return qdot
+
+
+def write_problem(path: Path, mj, q, feet, com, points, desired) -> None:
+    """The stack's inputs for ``bench/sot_cpp/sot_pinocchio.cpp``: the MJCF, q and the home
+    pose (MuJoCo layout), targets, and MuJoCo's compiled body inertias, head-camera placement
+    and joint ranges, which the C++ side applies to Pinocchio's model as ``pinocchio_model``
+    does here."""
+
+    def row(*values) -> str:
+        return " ".join(repr(float(v)) for v in np.concatenate([np.ravel(v) for v in values]))
+
+    lines = [f"mjcf {MJCF}", f"q {row(q)}", f"home {row(mj.key('home').qpos)}"]
+    lines += [f"foot {s} {row(f)}" for s, f in zip(("left_foot", "right_foot"), feet, strict=True)]
+    lines.append(f"com {row(com)}")
+    cam = mj.camera("head_camera")
+    lines.append(f"camera {mj.body(cam.bodyid[0]).name} {row(cam.pos, cam.quat)}")
+    lines += [f"point {row(p, d)}" for p, d in zip(points, desired, strict=True)]
+    for j in range(mj.njnt):
+        b = mj.jnt_bodyid[j]
+        lines.append(
+            f"inertia {mj.body(b).name} "
+            f"{row(mj.body_mass[b], mj.body_ipos[b], mj.body_iquat[b], mj.body_inertia[b])}"
+        )
+        if j > 0:
+            lines.append(f"range {mj.joint(j).name} {row(mj.jnt_range[j])}")
+    path.write_text("\n".join(lines) + "\n")
+
+
+class CppStack:
+    """The same stack in C++ (Pinocchio's C++ API + Eigen), driven over a pipe."""
+
+    def __init__(self, binary: Path, problem: Path, solver: str):
+        self.proc = subprocess.Popen(
+            [str(binary), str(problem), "--solver", solver],
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            text=True,
+        )
+
+    def _ask(self, command: str, answers: int = 1) -> list[list[str]]:
+        self.proc.stdin.write(command + "\n")
+        self.proc.stdin.flush()
+        out = [self.proc.stdout.readline().split() for _ in range(answers)]
+        if any(not line for line in out):
+            raise RuntimeError(f"sot_pinocchio exited on `{command}` (code {self.proc.poll()})")
+        return out
+
+    def solve(self) -> np.ndarray:
+        """q̇ in MuJoCo's velocity layout."""
+        return np.array(self._ask("solve")[0][1:], dtype=float)
+
+    def errors(self) -> list[np.ndarray]:
+        return [np.array(line[2:], dtype=float) for line in self._ask("errors", 4)]
+
+    def time_steps(self, iterations: int, tasks_only: bool = False) -> float:
+        command = "time-tasks" if tasks_only else "time"
+        return float(self._ask(f"{command} {iterations}")[0][1])
+
+    def close(self) -> None:
+        self.proc.stdin.close()
+        self.proc.wait()
 
 
 def configuration(mj: mujoco.MjModel) -> np.ndarray:
@@ -220,10 +293,29 @@ def timed(fn, iterations: int) -> float:
     return (time.perf_counter() - start) / iterations
 
 
+def compare(label: str, qdot: np.ndarray, reference: np.ndarray, tolerance: float) -> bool:
+    """Prints the largest absolute and relative difference of two q̇; True within tolerance
+    (relative to max(|q̇|max, 1))."""
+    gap = float(np.abs(qdot - reference).max())
+    scale = float(np.abs(reference).max())
+    ok = gap <= tolerance * max(scale, 1.0)
+    print(
+        f"q̇ {label}: max abs difference {gap:.2e}, relative {gap / scale:.2e}"
+        f" (|q̇|max {scale:.3f}){'' if ok else '  > ' + format(tolerance, '.0e')}"
+    )
+    return ok
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--rounds", type=int, default=5)
     p.add_argument("--json", type=Path, help="write the numbers here too")
+    p.add_argument(
+        "--cpp-dir",
+        type=Path,
+        default=CPP_BUILD,
+        help="where bench/sot_cpp/build.sh put sot_pinocchio_native / _generic (default %(default)s)",
+    )
     args = p.parse_args(argv)
 
     mj = mujoco.MjModel.from_xml_path(str(MJCF))
@@ -233,50 +325,94 @@ def main(argv: list[str] | None = None) -> int:
     stack = PinocchioStack(mj, feet, com, points, desired)
     qp = to_pinocchio(q)
 
+    binaries = {v: args.cpp_dir / f"sot_pinocchio_{v}" for v in CPP_VARIANTS}
+    missing = [str(b) for b in binaries.values() if not b.is_file()]
+    if missing:
+        print(
+            f"C++ baseline not built ({', '.join(missing)}): run bench/sot_cpp/build.sh",
+            file=sys.stderr,
+        )
+        return 1
+    workdir = tempfile.TemporaryDirectory(prefix="vigil-sot-")
+    problem = Path(workdir.name) / "problem.txt"
+    write_problem(problem, mj, q, feet, com, points, desired)
+    cpp = {
+        (variant, solver): CppStack(binary, problem, solver)
+        for variant, binary in binaries.items()
+        for solver in ("qr", "svd")
+    }
+
     # Same model, same tasks: errors, then q̇.
     qdot_rust = rust.solve(q)
     levels = stack.levels(qp)
-    error_gap = max(np.abs(rust.error(i) - e).max() for i, (e, _) in enumerate(levels))
+    rust_errors = [rust.error(i) for i in range(len(levels))]
+    error_gap = max(np.abs(r - e).max() for r, (e, _) in zip(rust_errors, levels, strict=True))
+    cpp_error_gap = max(
+        np.abs(r - e).max()
+        for c in cpp.values()
+        for r, e in zip(rust_errors, c.errors(), strict=True)
+    )
     active_limits = int(np.count_nonzero(np.any(levels[2][1] != 0, axis=1)))
     qdot_pin = stack.solve(qp)
     rotation = np.zeros(9)
     mujoco.mju_quat2Mat(rotation, q[3:7])
     qdot_pin_mj = qdot_pin.copy()
     qdot_pin_mj[:3] = rotation.reshape(3, 3) @ qdot_pin[:3]
-    gap = np.abs(qdot_rust - qdot_pin_mj).max()
-    scale = np.abs(qdot_rust).max()
-    print(f"task errors agree to {error_gap:.2e}; {active_limits} joint-limit rows active")
-    print(f"q̇ agrees to {gap:.2e} (|q̇|max {scale:.3f}, relative {gap / scale:.2e})")
-    if not gap <= 1e-8 * max(scale, 1.0):
-        print("vigil and Pinocchio disagree: not timing", file=sys.stderr)
+    print(f"{active_limits} joint-limit rows active")
+    print(
+        f"task errors: Pinocchio + NumPy vs vigil {error_gap:.2e}, C++ vs vigil {cpp_error_gap:.2e}"
+    )
+    ok = compare("Pinocchio + NumPy vs vigil", qdot_pin_mj, qdot_rust, 1e-9)
+    qdot_cpp = {key: c.solve() for key, c in cpp.items()}
+    gaps = {}
+    for (variant, solver), qd in qdot_cpp.items():
+        ok &= compare(f"C++ {variant} {solver} vs vigil", qd, qdot_rust, 1e-9)
+        gaps[f"{variant}_{solver}"] = float(np.abs(qd - qdot_rust).max())
+    compare("C++ native qr vs Pinocchio + NumPy (SVD)", qdot_cpp["native", "qr"], qdot_pin_mj, 1e-9)
+    if not ok:
+        print("the implementations disagree: not timing", file=sys.stderr)
         return 1
 
     inner = 20000
-    rounds = {
-        "rust_in_rust": [],
-        "rust_from_python": [],
-        "pinocchio_numpy": [],
-        "pinocchio_kinematics": [],
-    }
+    rounds: dict[str, list[float]] = {"rust_in_rust": [], "rust_from_python": []}
+    for variant, solver in cpp:
+        rounds[f"cpp_{variant}_{solver}"] = []
+    rounds |= {"cpp_native_tasks": [], "pinocchio_numpy": [], "pinocchio_kinematics": []}
     for _ in range(args.rounds):
         rounds["rust_in_rust"].append(rust.time_steps(q, inner))
+        for (variant, solver), c in cpp.items():
+            rounds[f"cpp_{variant}_{solver}"].append(c.time_steps(inner))
+        rounds["cpp_native_tasks"].append(cpp["native", "qr"].time_steps(inner, tasks_only=True))
         rounds["rust_from_python"].append(timed(lambda: rust.solve(q), 5000))
         rounds["pinocchio_numpy"].append(timed(lambda: stack.solve(qp), 500))
         rounds["pinocchio_kinematics"].append(timed(lambda: stack.levels(qp), 500))
+    for c in cpp.values():
+        c.close()
+    workdir.cleanup()
     med = {k: float(np.median(v)) for k, v in rounds.items()}
     mins = {k: float(np.min(v)) for k, v in rounds.items()}
+    labels = {
+        "rust_in_rust": "vigil, loop inside Rust",
+        "rust_from_python": "vigil, one Python call per step",
+        "cpp_native_qr": "C++ Pinocchio + Eigen QR, -march=native",
+        "cpp_native_svd": "C++ Pinocchio + Eigen SVD, -march=native",
+        "cpp_generic_qr": "C++ Pinocchio + Eigen QR, no -march",
+        "cpp_generic_svd": "C++ Pinocchio + Eigen SVD, no -march",
+        "cpp_native_tasks": "  of which kinematics + task rows (native)",
+        "pinocchio_numpy": "Pinocchio + NumPy",
+        "pinocchio_kinematics": "  of which Pinocchio kinematics + task rows",
+    }
     print(f"\nper step, median (min) of {args.rounds} alternating rounds:")
-    for key, label in (
-        ("rust_in_rust", "vigil, loop inside Rust"),
-        ("rust_from_python", "vigil, one Python call per step"),
-        ("pinocchio_numpy", "Pinocchio + NumPy"),
-        ("pinocchio_kinematics", "  of which Pinocchio kinematics + task rows"),
-    ):
-        print(f"  {label:45s} {1e6 * med[key]:9.1f} µs ({1e6 * mins[key]:.1f})")
-    ratio = med["pinocchio_numpy"] / med["rust_in_rust"]
-    ratio_py = med["pinocchio_numpy"] / med["rust_from_python"]
+    for key, label in labels.items():
+        ratio = med[key] / med["rust_in_rust"]
+        print(
+            f"  {label:45s} {1e6 * med[key]:9.2f} µs ({1e6 * mins[key]:.2f})  {ratio:6.2f}× vigil"
+        )
+    best_cpp = min(
+        ("cpp_native_qr", "cpp_native_svd", "cpp_generic_qr", "cpp_generic_svd"), key=med.get
+    )
     print(
-        f"Pinocchio + NumPy / vigil: {ratio:.1f}× (loop in Rust), {ratio_py:.1f}× (called from Python)"
+        f"fastest C++ baseline ({labels[best_cpp]}) / vigil: {med[best_cpp] / med['rust_in_rust']:.2f}×"
     )
     if args.json:
         args.json.write_text(
@@ -284,11 +420,10 @@ def main(argv: list[str] | None = None) -> int:
                 {
                     "machine": platform.processor() or platform.machine(),
                     "pinocchio": pin.__version__,
-                    "qdot_gap": float(gap),
+                    "qdot_gap_numpy": float(np.abs(qdot_pin_mj - qdot_rust).max()),
+                    "qdot_gap_cpp": gaps,
                     "median_s": med,
                     "min_s": mins,
-                    "ratio": ratio,
-                    "ratio_from_python": ratio_py,
                 },
                 indent=1,
             )
