@@ -316,7 +316,15 @@ def main(argv: list[str] | None = None) -> int:
         default=CPP_BUILD,
         help="where bench/sot_cpp/build.sh put sot_pinocchio_native / _generic (default %(default)s)",
     )
+    p.add_argument(
+        "--variants",
+        default=",".join(CPP_VARIANTS),
+        help="C++ builds to run, comma-separated (default %(default)s)",
+    )
     args = p.parse_args(argv)
+    variants = [v for v in args.variants.split(",") if v]
+    if not variants or any(v not in CPP_VARIANTS for v in variants):
+        p.error(f"--variants: expected some of {','.join(CPP_VARIANTS)}, got {args.variants!r}")
 
     mj = mujoco.MjModel.from_xml_path(str(MJCF))
     q = configuration(mj)
@@ -325,7 +333,7 @@ def main(argv: list[str] | None = None) -> int:
     stack = PinocchioStack(mj, feet, com, points, desired)
     qp = to_pinocchio(q)
 
-    binaries = {v: args.cpp_dir / f"sot_pinocchio_{v}" for v in CPP_VARIANTS}
+    binaries = {v: args.cpp_dir / f"sot_pinocchio_{v}" for v in variants}
     missing = [str(b) for b in binaries.values() if not b.is_file()]
     if missing:
         print(
@@ -368,7 +376,8 @@ def main(argv: list[str] | None = None) -> int:
     for (variant, solver), qd in qdot_cpp.items():
         ok &= compare(f"C++ {variant} {solver} vs vigil", qd, qdot_rust, 1e-9)
         gaps[f"{variant}_{solver}"] = float(np.abs(qd - qdot_rust).max())
-    compare("C++ native qr vs Pinocchio + NumPy (SVD)", qdot_cpp["native", "qr"], qdot_pin_mj, 1e-9)
+    first = variants[0]
+    compare(f"C++ {first} qr vs Pinocchio + NumPy", qdot_cpp[first, "qr"], qdot_pin_mj, 1e-9)
     if not ok:
         print("the implementations disagree: not timing", file=sys.stderr)
         return 1
@@ -377,12 +386,12 @@ def main(argv: list[str] | None = None) -> int:
     rounds: dict[str, list[float]] = {"rust_in_rust": [], "rust_from_python": []}
     for variant, solver in cpp:
         rounds[f"cpp_{variant}_{solver}"] = []
-    rounds |= {"cpp_native_tasks": [], "pinocchio_numpy": [], "pinocchio_kinematics": []}
+    rounds |= {"cpp_tasks": [], "pinocchio_numpy": [], "pinocchio_kinematics": []}
     for _ in range(args.rounds):
         rounds["rust_in_rust"].append(rust.time_steps(q, inner))
         for (variant, solver), c in cpp.items():
             rounds[f"cpp_{variant}_{solver}"].append(c.time_steps(inner))
-        rounds["cpp_native_tasks"].append(cpp["native", "qr"].time_steps(inner, tasks_only=True))
+        rounds["cpp_tasks"].append(cpp[first, "qr"].time_steps(inner, tasks_only=True))
         rounds["rust_from_python"].append(timed(lambda: rust.solve(q), 5000))
         rounds["pinocchio_numpy"].append(timed(lambda: stack.solve(qp), 500))
         rounds["pinocchio_kinematics"].append(timed(lambda: stack.levels(qp), 500))
@@ -398,19 +407,19 @@ def main(argv: list[str] | None = None) -> int:
         "cpp_native_svd": "C++ Pinocchio + Eigen SVD, -march=native",
         "cpp_generic_qr": "C++ Pinocchio + Eigen QR, no -march",
         "cpp_generic_svd": "C++ Pinocchio + Eigen SVD, no -march",
-        "cpp_native_tasks": "  of which kinematics + task rows (native)",
+        "cpp_tasks": f"  of which kinematics + task rows ({first})",
         "pinocchio_numpy": "Pinocchio + NumPy",
         "pinocchio_kinematics": "  of which Pinocchio kinematics + task rows",
     }
     print(f"\nper step, median (min) of {args.rounds} alternating rounds:")
     for key, label in labels.items():
+        if key not in med:
+            continue
         ratio = med[key] / med["rust_in_rust"]
         print(
             f"  {label:45s} {1e6 * med[key]:9.2f} µs ({1e6 * mins[key]:.2f})  {ratio:6.2f}× vigil"
         )
-    best_cpp = min(
-        ("cpp_native_qr", "cpp_native_svd", "cpp_generic_qr", "cpp_generic_svd"), key=med.get
-    )
+    best_cpp = min((f"cpp_{v}_{s}" for v, s in cpp), key=med.get)
     print(
         f"fastest C++ baseline ({labels[best_cpp]}) / vigil: {med[best_cpp] / med['rust_in_rust']:.2f}×"
     )

@@ -7,8 +7,10 @@
 #                              AVX2 kernels at run time)
 # Pinocchio's algorithms are compiled from its headers in this translation unit (no
 # PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION), so both get the flags above; only the MJCF parser
-# comes from libpinocchio_parsers. EIGEN_MAX_ALIGN_BYTES=16 keeps Eigen's object layout and
-# allocator the same as in that library (built for the x86-64 baseline) when AVX is enabled.
+# comes from libpinocchio_parsers, which shares Pinocchio's Model and Data with this program:
+# EIGEN_MAX_ALIGN_BYTES=16 keeps Eigen's object layout, and EIGEN_MALLOC_ALREADY_ALIGNED=1 its
+# heap allocator (plain malloc), the same as in that library (built for the x86-64 baseline)
+# when AVX is enabled; without them the -march=native build frees the library's blocks wrongly.
 #
 #   bench/sot_cpp/build.sh [VENV] [OUT]        (defaults: .venv, target/sot_cpp)
 set -euo pipefail
@@ -33,6 +35,7 @@ command -v "${CXX:-g++}" >/dev/null || { echo "build.sh: no C++ compiler (apt-ge
 
 mkdir -p "$out"
 flags=(-std=c++17 -Wno-deprecated-declarations -DNDEBUG -DEIGEN_MAX_ALIGN_BYTES=16
+  -DEIGEN_MALLOC_ALREADY_ALIGNED=1
   -DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_LIMIT_VECTOR_SIZE=30 -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS
   -DPINOCCHIO_WITH_URDFDOM -DPINOCCHIO_URDFDOM_HEADERS_MAJOR_VERSION=3
   -DPINOCCHIO_URDFDOM_HEADERS_MINOR_VERSION=0 -DPINOCCHIO_URDFDOM_HEADERS_PATCH_VERSION=0

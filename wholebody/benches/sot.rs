@@ -3,11 +3,11 @@
 //! rows, active near the limits only) / posture (30 rows) — timed as forward kinematics +
 //! feature update + solve, and the solve alone, for the default path (`SolveMode::Fast`:
 //! certified pivoted Cholesky) and the reference path (`SolveMode::Reference`: one
-//! eigendecomposition per level), and against eq. (7) written out densely with nalgebra on the
-//! same Jacobians and errors, all in the same run.
+//! eigendecomposition per level), in the same run. The baseline in another language (the same
+//! kind of stack in C++ with Pinocchio and Eigen) is `bench/sot_vs_pinocchio.py`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use nalgebra::{DMatrix, DMatrixView, DVector, Isometry3, Point3, Translation3, Vector3};
+use nalgebra::{DMatrixView, DVector, Isometry3, Point3, Translation3, Vector3};
 use std::hint::black_box;
 use vigil_wholebody::kinematics::{com, forward_kinematics};
 use vigil_wholebody::sot::{
@@ -108,23 +108,6 @@ fn four_levels(model: &Model, data: &Data) -> Stack {
     Stack::new(model, levels).unwrap()
 }
 
-/// Eq. (7) written out densely with nalgebra: explicit inverse of `J̃J̃ᵀ + k²I`, SVD
-/// pseudo-inverse for the projector (the baseline).
-fn eq7_dense(levels: &[(DMatrix<f64>, DVector<f64>, f64, f64)], n: usize) -> DVector<f64> {
-    let mut qdot = DVector::zeros(n);
-    let mut projector = DMatrix::identity(n, n);
-    for (jac, error, gain, damping) in levels {
-        let projected = jac * &projector;
-        let m = jac.nrows();
-        let gram = &projected * projected.transpose() + DMatrix::identity(m, m) * damping.powi(2);
-        let residual = -error * *gain - jac * &qdot;
-        qdot += &projector * projected.transpose() * gram.try_inverse().unwrap() * residual;
-        let pinv = projected.clone().pseudo_inverse(1e-9).unwrap();
-        projector -= pinv * projected;
-    }
-    qdot
-}
-
 fn sot(c: &mut Criterion) {
     let model = Model::from_json_file(MODEL).expect("the committed hrp2c model loads");
     let mut data = Data::new(&model);
@@ -145,19 +128,12 @@ fn sot(c: &mut Criterion) {
         })
         .collect();
     println!("active rows per level: {active:?}");
-    let dense: Vec<_> = stack
-        .levels()
-        .iter()
-        .enumerate()
-        .map(|(i, level)| {
-            let (jac, error) = (stack.jacobian(i).clone(), stack.error(i).clone());
-            (jac, error, level.gain, level.damping)
-        })
-        .collect();
-    let expected = eq7_dense(&dense, model.nv);
+    stack.set_mode(SolveMode::Reference);
+    let mut reference = DVector::zeros(model.nv);
+    stack.solve(&model, &data, &mut reference).unwrap();
     println!(
-        "solve vs dense eq. (7): relative difference {:e}",
-        (&qdot - &expected).amax() / expected.amax()
+        "fast vs reference solve: relative difference {:e}",
+        (&qdot - &reference).amax() / reference.amax()
     );
 
     let mut group = c.benchmark_group("hrp2c sot step");
@@ -182,9 +158,6 @@ fn sot(c: &mut Criterion) {
             })
         });
     }
-    group.bench_function("dense nalgebra eq. 7 (baseline, solve only)", |b| {
-        b.iter(|| black_box(eq7_dense(black_box(&dense), model.nv)))
-    });
     group.finish();
 }
 
