@@ -32,7 +32,7 @@ SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 RUST_SOURCES := $(shell find planner wholebody servo vision tools -type f \( -name '*.rs' -o -name 'Cargo.toml' \
 	-o -name '*.c' -o -name '*.cpp' -o -name '*.h' \) -not -path '*/target/*' 2>/dev/null) Cargo.toml Cargo.lock
 
-.PHONY: help setup toolchain apt venv py demo test lint rust-test py-test bench clean
+.PHONY: help setup toolchain apt venv py demo test lint rust-test py-test bench bench-deps clean
 
 help:
 	@echo "make demo   — set up, check the stack (vigil doctor) and run the demo"
@@ -108,8 +108,23 @@ rust-test:
 py-test:
 	$(VENV)/bin/pytest -q tests
 
-bench: setup
+STAMP_BENCH := $(VENV)/.vigil-bench-packages
+STAMP_CPP   := target/sot_cpp/.built
+
+bench: setup bench-deps $(STAMP_CPP)
 	cargo bench --workspace
+	$(PY) bench/sot_vs_pinocchio.py --rounds 7
+
+# PyPI packages only the benchmarks use: the `bench` extra of tools/pyproject.toml.
+bench-deps: $(STAMP_BENCH)
+$(STAMP_BENCH): $(STAMP_PKGS) $(PYPROJECT)
+	@$(PIP) install -q --disable-pip-version-check $(call pins,bench)
+	@touch $@
+
+# The C++ stack-of-tasks baseline (Pinocchio's C++ API + Eigen from the bench extra's wheels).
+$(STAMP_CPP): $(STAMP_BENCH) bench/sot_cpp/sot_pinocchio.cpp bench/sot_cpp/build.sh
+	bench/sot_cpp/build.sh $(VENV) target/sot_cpp
+	@touch $@
 
 clean:
 	rm -rf $(STAMP_PKGS) $(STAMP_EXT) target
