@@ -8,6 +8,12 @@ from pathlib import Path
 
 import pytest
 
+from vigil import render
+
+# MuJoCo binds its OpenGL backend when first imported, and test modules import it: choose the
+# backend (EGL, else OSMesa, or MUJOCO_GL as set) before they are collected.
+render.select_backend()
+
 REPO = Path(__file__).resolve().parent.parent
 
 

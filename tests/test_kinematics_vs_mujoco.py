@@ -158,7 +158,7 @@ def test_a_non_unit_free_joint_quaternion_is_normalised_as_mujoco_does(models):
 
 _RENDER_MARKER = """
 import json, sys
-from vigil.gl import select_backend
+from vigil.render import select_backend
 select_backend()
 import mujoco
 import numpy as np

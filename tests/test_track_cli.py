@@ -11,6 +11,8 @@ import cv2
 import numpy as np
 import pytest
 
+from vigil.video import probe
+
 REPO = Path(__file__).resolve().parent.parent
 VISP = Path("/usr/share/visp-images-data/ViSP-images")
 MBT = VISP / "mbt"
@@ -49,10 +51,10 @@ def test_the_cube_is_tracked_through_every_frame(cube_run):
 
 def test_the_overlay_video_has_one_frame_per_image(cube_run):
     _, out = cube_run
-    video = cv2.VideoCapture(str(out / "cube.mp4"))
-    count = int(video.get(cv2.CAP_PROP_FRAME_COUNT))
-    video.release()
-    assert count == len(list((MBT / "cube").glob("image*.pgm")))
+    info = probe(out / "cube.mp4")
+    assert info["codec"] == "h264" and info["pix_fmt"] == "yuv420p"
+    assert (info["width"], info["height"]) == (640, 480)
+    assert info["frames"] == len(list((MBT / "cube").glob("image*.pgm")))
     assert not list(out.glob(".*partial*"))
 
 

@@ -11,6 +11,8 @@ import mujoco
 import numpy as np
 import pytest
 
+from vigil.video import probe
+
 REPO = Path(__file__).resolve().parent.parent
 MJCF = REPO / "datasets/robots/hrp2c/hrp2c.xml"
 
@@ -80,6 +82,11 @@ def test_a_ten_step_walk_writes_every_file_with_the_documented_shapes(ten_steps)
     for name in ("trajectory.npz", "summary.json", "zmp.png", "replay.mp4", "replay.png"):
         assert (out / name).stat().st_size > 0, name
     assert not list(out.parent.glob(".out.partial-*"))
+    video = probe(out / "replay.mp4")
+    replay = json.loads((out / "summary.json").read_text())["replay"]
+    assert video["codec"] == "h264" and video["pix_fmt"] == "yuv420p"
+    assert (video["width"], video["height"]) == (320, 240)
+    assert video["frames"] == replay["frames"] > 0
     d = np.load(out / "trajectory.npz")
     n = len(d["t"])
     model = mujoco.MjModel.from_xml_path(str(MJCF))

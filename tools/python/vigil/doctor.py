@@ -6,7 +6,6 @@ timed. A check returns a :class:`Result`; :func:`run_all` runs them in order.
 
 from __future__ import annotations
 
-import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -109,16 +108,9 @@ def check_visp() -> Result:
 TAG_SCENE = """
 <mujoco model="doctor-tag">
   <visual>
-    <global offwidth="{w}" offheight="{h}"/>
-    <quality shadowsize="0"/>
     <headlight ambient="0.6 0.6 0.6" diffuse="0.4 0.4 0.4" specular="0 0 0"/>
   </visual>
-  <asset>
-    <texture name="tag" type="2d" file="{texture}"/>
-    <material name="tag" texture="tag" rgba="1 1 1 1" specular="0" shininess="0"/>
-  </asset>
   <worldbody>
-    <geom name="tag" type="box" size="{half} {half} 0.001" material="tag" rgba="1 1 1 1"/>
     <camera name="eye" pos="0.03 -0.02 {distance}" fovy="{fovy}"/>
   </worldbody>
 </mujoco>
@@ -137,44 +129,29 @@ def project(model, data, camera: str, points: np.ndarray, width: int, height: in
 
 
 def check_mujoco() -> Result:
-    from vigil.gl import select_backend
+    from vigil import render
 
     t0 = time.perf_counter()
-    backend, renderer_name = select_backend()
-    import cv2
+    info = render.gl_info()
+    backend, renderer_name = info.backend, info.renderer
     import mujoco
 
     from vigil._core import vision
 
-    width, height, half, distance = 320, 240, 0.1, 0.6
-    tag = vision.tag_image("tag36h11", 7)
-    grid = vision.family_grid("tag36h11")
-    cells, black_cells = grid["total_width"], grid["width_at_border"]
-    if tag.shape != (cells, cells) or grid["border_start"] * 2 + black_cells != cells:
-        raise RuntimeError(f"unexpected tag36h11 image layout {grid} for an image of {tag.shape}")
-    with tempfile.TemporaryDirectory() as tmp:
-        texture = Path(tmp) / "tag.png"
-        big = cv2.resize(tag, (cells * 32, cells * 32), interpolation=cv2.INTER_NEAREST)
-        cv2.imwrite(str(texture), cv2.cvtColor(big, cv2.COLOR_GRAY2RGB))
-        xml = TAG_SCENE.format(
-            w=width, h=height, texture=texture, half=half, distance=distance, fovy=60
-        )
-        model = mujoco.MjModel.from_xml_string(xml)
-    data = mujoco.MjData(model)
-    mujoco.mj_forward(model, data)
-    renderer = mujoco.Renderer(model, height=height, width=width)
-    try:
+    width, height, size, distance = 320, 240, 0.16, 0.6
+    spec = mujoco.MjSpec.from_string(TAG_SCENE.format(distance=distance, fovy=60))
+    render.add_tag(spec, name="tag", family="tag36h11", tag_id=7, size=size)
+    model = spec.compile()
+    with render.Renderer(model, offsamples=4) as renderer:
+        renderer.set_configuration(model.qpos0)
+        data = renderer.data
+        renderer.camera("eye", size=(width, height))  # makes the GL context; not timed
         t1 = time.perf_counter()
-        renderer.update_scene(data, camera="eye")
-        rgb = renderer.render()
+        gray = renderer.camera("eye", size=(width, height), gray=True).image
         render_ms = (time.perf_counter() - t1) * 1e3
-    finally:
-        renderer.close()
-    gray = np.ascontiguousarray(cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY))
     detections = vision.detect_apriltags(gray, family="tag36h11")
     seconds = time.perf_counter() - t0
-    b = half * black_cells / cells
-    corners3d = np.array([[-b, -b, 0.001], [b, -b, 0.001], [b, b, 0.001], [-b, b, 0.001]])
+    corners3d = render.tag_corners(size)
     truth = project(model, data, "eye", corners3d, width, height)
     name = f"MuJoCo {mujoco.__version__} headless render ({backend}: {renderer_name})"
     ids = [d["id"] for d in detections]

@@ -1,8 +1,7 @@
-"""Overlays of tracking results on images, and MP4 writing (OpenCV)."""
+"""Overlays of tracking results on images (OpenCV drawing, BGR)."""
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 from typing import Any
 
@@ -117,35 +116,3 @@ def draw_frame(
         1,
     )
     return img
-
-
-class Mp4Writer:
-    """Writes frames to ``path`` through a temporary file renamed on :meth:`close`, so that a
-    failed run leaves no half-written video."""
-
-    def __init__(self, path: str | Path, fps: float = 15.0):
-        self.path = Path(path)
-        self.tmp = self.path.with_name(f".{self.path.stem}.partial{self.path.suffix or '.mp4'}")
-        self.fps = fps
-        self.writer = None
-
-    def write(self, bgr: np.ndarray) -> None:
-        if self.writer is None:
-            h, w = bgr.shape[:2]
-            self.path.parent.mkdir(parents=True, exist_ok=True)
-            self.writer = cv2.VideoWriter(
-                str(self.tmp), cv2.VideoWriter_fourcc(*"mp4v"), self.fps, (w, h)
-            )
-            if not self.writer.isOpened():
-                raise OSError(f"{self.path}: OpenCV cannot write an MP4 video here")
-        self.writer.write(bgr)
-
-    def close(self) -> None:
-        if self.writer is not None:
-            self.writer.release()
-            os.replace(self.tmp, self.path)
-
-    def abort(self) -> None:
-        if self.writer is not None:
-            self.writer.release()
-        self.tmp.unlink(missing_ok=True)

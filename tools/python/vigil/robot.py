@@ -201,30 +201,28 @@ def render(
 ) -> Path:
     """Renders the model in its first keyframe as PNG: from a free camera looking at the root
     body, or from the model's camera ``camera_name`` at its own resolution."""
-    from .gl import select_backend
+    from vigil.render import Renderer, select_backend
 
-    select_backend()
+    select_backend()  # before MuJoCo is first imported
     import matplotlib.image
     import mujoco
 
     model = mujoco.MjModel.from_xml_path(str(mjcf_path))
-    data = mujoco.MjData(model)
-    if model.nkey:
-        mujoco.mj_resetDataKeyframe(model, data, 0)
-    mujoco.mj_forward(model, data)
-    if camera_name is None:
-        camera = mujoco.MjvCamera()
-        camera.lookat[:] = data.xpos[_root_body(model)] + [0.0, 0.0, 0.1]
-        camera.distance, camera.azimuth, camera.elevation = 2.6, 150.0, -12.0
-    else:
-        camera = camera_name
-        width, height = (int(v) for v in model.cam_resolution[model.cam(camera_name).id])
-    renderer = mujoco.Renderer(model, height, width)
-    try:
-        renderer.update_scene(data, camera)
-        pixels = renderer.render()
-    finally:
-        renderer.close()
+
+    with Renderer(model) as renderer:
+        if model.nkey:
+            mujoco.mj_resetDataKeyframe(model, renderer.data, 0)
+        renderer.set_configuration(renderer.data.qpos)
+        if camera_name is None:
+            pixels = renderer.view(
+                lookat=renderer.data.xpos[_root_body(model)] + [0.0, 0.0, 0.1],
+                distance=2.6,
+                azimuth=150.0,
+                elevation=-12.0,
+                size=(width, height),
+            )
+        else:
+            pixels = renderer.camera(camera_name).image
     out = Path(out)
     matplotlib.image.imsave(out, pixels)
     return out

@@ -8,8 +8,6 @@ per-tag tracking state); CAD-modelled landmarks through ViSP's model-based track
 
 from __future__ import annotations
 
-import sys
-import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -21,31 +19,7 @@ from vigil._core import sequence as _sequence
 from vigil._core import track as _track
 from vigil._core import vision as _vision
 from vigil.errors import UserError
-
-
-class Progress:
-    """A one-line progress bar on stderr, redrawn at most ten times a second and only on a
-    terminal; ``--quiet`` turns it off."""
-
-    def __init__(self, total: int, label: str, enabled: bool):
-        self.total, self.label = total, label
-        self.enabled = enabled and sys.stderr.isatty()
-        self.start = self.last = time.perf_counter()
-
-    def update(self, done: int) -> None:
-        now = time.perf_counter()
-        if not self.enabled or (now - self.last < 0.1 and done < self.total):
-            return
-        self.last = now
-        rate = done / max(now - self.start, 1e-9)
-        width = 30
-        bar = "#" * (width * done // self.total)
-        print(
-            f"\r{self.label} [{bar:<{width}}] {done}/{self.total} frames, {rate:.0f} fps",
-            end="\n" if done == self.total else "",
-            file=sys.stderr,
-            flush=True,
-        )
+from vigil.progress import bar
 
 
 def load_camera(path: str | Path):
@@ -121,9 +95,9 @@ def track_sequence(
             raise UserError(str(err)) from err
     model_tracker = make_model_tracker(*model) if model is not None else None
     last_good = None
-    progress = Progress(len(frames), "track", not quiet)
+    progress = bar(len(frames), "track", quiet=quiet)
     records = []
-    for k, frame in enumerate(frames):
+    for frame in frames:
         image = load_frame(frame["path"])
         record: dict[str, Any] = {
             "index": frame["index"],
@@ -170,5 +144,6 @@ def track_sequence(
         records.append(record)
         if on_frame is not None:
             on_frame(image, record)
-        progress.update(k + 1)
+        progress.update()
+    progress.close()
     return {"camera": cam.to_dict(), "source": seq["source"], "frames": records}

@@ -12,7 +12,6 @@ import json
 import math
 import os
 import shutil
-import sys
 import tempfile
 from pathlib import Path
 from typing import Any
@@ -228,17 +227,6 @@ def momentum_zmp(mjcf: str | Path, q: np.ndarray, dt: float) -> np.ndarray:
     return np.column_stack((-moment[:, 1] / force[:, 2], moment[:, 0] / force[:, 2]))
 
 
-def _progress(label: str, done: int, total: int, quiet: bool) -> None:
-    if quiet or total <= 0 or not sys.stderr.isatty():
-        return
-    width = 30
-    filled = int(width * done / total)
-    sys.stderr.write(f"\r{label} [{'#' * filled}{'-' * (width - filled)}] {done}/{total}")
-    if done == total:
-        sys.stderr.write("\n")
-    sys.stderr.flush()
-
-
 def plot(path: Path, arrays: dict[str, np.ndarray], walk: Any, sole: tuple[float, float]) -> None:
     """The ZMP/CoM figure: x and y against time (reference, cart-table and multibody ZMP, CoM;
     grey bands: single support), the signed margins, and the ground plane with the soles and
@@ -335,29 +323,28 @@ def replay(
     import cv2
     import mujoco
 
-    from vigil.overlay import Mp4Writer
+    from vigil.progress import bar
+    from vigil.render import Renderer
+    from vigil.video import VideoWriter
 
     model = mujoco.MjModel.from_xml_path(str(mjcf))
-    data = mujoco.MjData(model)
-    width, height = size
-    model.vis.global_.offwidth = max(model.vis.global_.offwidth, width)
-    model.vis.global_.offheight = max(model.vis.global_.offheight, height)
-    renderer = mujoco.Renderer(model, height, width)
-    options = mujoco.MjvOption()
-    camera = mujoco.MjvCamera()
-    camera.distance, camera.azimuth, camera.elevation = 3.0, 135.0, -15.0
     indices = list(range(0, len(q), every))
-    writer = Mp4Writer(video, fps=1.0 / (every * dt))
     middle = indices[len(indices) // 2]
-    try:
-        for n, k in enumerate(indices):
-            data.qpos[:] = q[k]
-            mujoco.mj_kinematics(model, data)
-            camera.lookat[:] = [q[k, 0], q[k, 1], 0.6]
-            renderer.update_scene(data, camera, options)
-            scene = renderer.scene
-            scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
-            bgr = cv2.cvtColor(renderer.render(), cv2.COLOR_RGB2BGR)
+    with (
+        Renderer(model, shadows=False) as renderer,
+        VideoWriter(video, fps=1.0 / (every * dt), order="bgr") as writer,
+        bar(len(indices), "replay", quiet=quiet) as progress,
+    ):
+        for k in indices:
+            renderer.set_configuration(q[k])
+            rgb = renderer.view(
+                lookat=[q[k, 0], q[k, 1], 0.6],
+                distance=3.0,
+                azimuth=135.0,
+                elevation=-15.0,
+                size=size,
+            )
+            bgr = cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR)
             cv2.putText(
                 bgr,
                 f"t = {k * dt:5.2f} s",
@@ -370,13 +357,7 @@ def replay(
             writer.write(bgr)
             if k == middle and not cv2.imwrite(str(frame), bgr):
                 raise OSError(f"{frame}: cannot write PNG")
-            _progress("replay", n + 1, len(indices), quiet)
-        writer.close()
-    except BaseException:
-        writer.abort()
-        raise
-    finally:
-        renderer.close()
+            progress.update()
     return len(indices)
 
 
@@ -404,7 +385,7 @@ def run(
     ``trajectory.npz``, ``summary.json``, ``zmp.png`` and (with ``video``) ``replay.mp4`` and
     ``replay.png`` into ``out_dir``. Everything is written into a temporary folder beside
     ``out_dir`` first and moved in only when complete. Returns the summary."""
-    from vigil import gl, robot
+    from vigil import render, robot
     from vigil._core import walk as core
 
     footprints = read_footprints(
@@ -412,8 +393,8 @@ def run(
     )
     if video:
         try:
-            gl.select_backend()  # before MuJoCo is first imported
-        except RuntimeError as e:
+            render.select_backend()  # before MuJoCo is first imported
+        except render.RenderError as e:
             raise UserError(f"replay video: {e} (or pass --no-video)") from e
     mjcf = Path(mjcf)
     model_json = robot.json_path(mjcf)

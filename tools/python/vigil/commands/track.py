@@ -12,6 +12,7 @@ from vigil.output import write_json
 def run(args) -> int:
     from vigil import overlay
     from vigil.track import load_camera, track_sequence
+    from vigil.video import VideoWriter
 
     if (args.tags is None) == (args.model is None):
         raise UserError(
@@ -30,7 +31,7 @@ def run(args) -> int:
             raise UserError("--model needs --init FILE.pos (initial pose)")
         settings = Path(args.tracker_settings or args.camera)
         model = (settings, Path(args.model), Path(args.init))
-    writer = overlay.Mp4Writer(args.video) if args.video else None
+    writer = VideoWriter(args.video, fps=15.0, order="bgr") if args.video else None
     model_cam = None
     model_edges = None
 
