@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import fcntl
 import os
 import pty
+import struct
 import subprocess
 import sys
+import termios
 
 _BAR = """
 import sys
@@ -29,6 +32,8 @@ def stderr_of(mode: str, terminal: bool) -> str:
         assert out.returncode == 0, out.stderr
         return out.stderr
     leader, follower = pty.openpty()
+    # a terminal 24 rows by 80 columns, like a person's (a new pty has no size)
+    fcntl.ioctl(follower, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 80, 0, 0))
     try:
         proc = subprocess.run(
             [sys.executable, "-c", _BAR, mode],
