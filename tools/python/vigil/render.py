@@ -2,9 +2,10 @@
 textured with libapriltag's own tag images, and camera frames with their pose.
 
 **Backend.** MuJoCo picks its OpenGL backend from ``MUJOCO_GL`` once, when ``mujoco`` is first
-imported, so :func:`select_backend` runs before any ``import mujoco`` (every entry point of this
-module calls it). A ``MUJOCO_GL`` already set is used as it is (``egl`` or ``osmesa`` headless;
-``glfw`` or ``glx`` with a display); any other value raises :class:`RenderError`. Unset, EGL
+imported, so :func:`select_backend` runs before any ``import mujoco``: importing this module
+runs it, and so does every entry point. A ``MUJOCO_GL`` already set is used as it is (``egl``
+or ``osmesa`` headless; ``glfw`` or ``glx`` with a display); any other value raises
+:class:`RenderError`. Unset, EGL
 (Mesa's llvmpipe on machines without a GPU) is probed, then OSMesa, each in a subprocess so that
 a failed probe cannot leave this interpreter's OpenGL bound to a broken platform.
 :func:`gl_info` reports the backend in use and its ``GL_RENDERER`` / ``GL_VERSION`` strings.
@@ -167,9 +168,15 @@ def select_backend() -> str:
 
 def _context_error(err: Exception, what: str) -> RenderError:
     backend = _selected[0] if _selected else os.environ.get("MUJOCO_GL", "")
+    hint = INSTALL_HINT
+    if _selected is not None and _selected[1] == "import":
+        hint = (
+            "mujoco was imported before vigil.render could choose a backend: import "
+            "vigil.render (or call render.select_backend()) before mujoco, or set MUJOCO_GL=egl"
+        )
     return RenderError(
         f"{what}: MuJoCo cannot open an OpenGL context with MUJOCO_GL={backend}: "
-        f"{type(err).__name__}: {err}; {INSTALL_HINT}"
+        f"{type(err).__name__}: {err}; {hint}"
     )
 
 
@@ -197,6 +204,16 @@ def gl_info() -> GlInfo:
     assert _selected is not None
     _info = GlInfo(backend, renderer, version, _selected[1])
     return _info
+
+
+if "mujoco" not in sys.modules:
+    # Importing this module chooses the backend, so that `from vigil import render` followed by
+    # `import mujoco` renders. A failure is raised again, with its reason, by the first call
+    # that needs OpenGL.
+    try:
+        select_backend()
+    except RenderError:
+        pass
 
 
 def camera_intrinsics(width: int, height: int, fovy: float):
