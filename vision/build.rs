@@ -6,6 +6,11 @@
 //! declares, as compiled against the installed headers; `apriltag::ffi` compares them.
 
 fn main() {
+    // Without the `apriltag` feature (vigil-vision's pure-Rust part: cameras, families, poses,
+    // track state) nothing is linked.
+    if std::env::var_os("CARGO_FEATURE_APRILTAG").is_none() {
+        return;
+    }
     let apriltag = pkg_config::Config::new()
         .atleast_version("3.3")
         .probe("apriltag")

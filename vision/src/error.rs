@@ -143,6 +143,12 @@ pub enum VisionError {
         /// What is wrong with it.
         reason: String,
     },
+    /// A 4×4 matrix that is not a rigid transform.
+    #[error("rigid transform: {reason}")]
+    Transform {
+        /// What is wrong with it.
+        reason: String,
+    },
     /// A point cannot be projected: it is not in front of the camera.
     #[error("cannot project a point with z = {z} (it must lie in front of the camera)")]
     BehindCamera {

@@ -3,6 +3,7 @@
 //! Pixel (x, y) is column x, row y, row 0 at the top; the byte of pixel (x, y) is
 //! `data[y * stride + x]`.
 
+#[cfg(feature = "io")]
 use std::path::Path;
 
 use crate::VisionError;
@@ -48,6 +49,7 @@ impl GrayImage {
         })
     }
 
+    #[cfg(feature = "io")]
     /// Loads a PNG, PGM/PPM (PNM) or JPEG file, the format guessed from the file's content.
     /// Colour images are converted to luma (the `image` crate's Rec. 709 weights), alpha is
     /// dropped and 16-bit samples are scaled to 8 bits.

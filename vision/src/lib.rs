@@ -19,12 +19,21 @@
 //! # Ok::<(), vigil_vision::VisionError>(())
 //! ```
 
+//!
+//! Features: `apriltag` (default) links Debian's libapriltag for [`apriltag::Detector`],
+//! [`apriltag::tag_image`] and [`track::TagTracker`]; `io` (default) adds the file readers
+//! (images, camera calibrations, sequences). Without them the crate is pure Rust (cameras,
+//! families, tag poses, track state, images in memory), for crates that must not link C.
+
 pub mod apriltag;
 pub mod camera;
 mod error;
 mod image;
+mod rigid;
+#[cfg(feature = "io")]
 pub mod sequence;
 pub mod track;
 
 pub use error::VisionError;
 pub use image::{GrayImage, GrayView};
+pub use rigid::{ORTHONORMALITY_TOLERANCE, isometry_from_rows, rows_from_isometry};

@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use vigil_vision::GrayImage;
-use vigil_vision::apriltag::{Detector, DetectorOptions, Family};
+use vigil_vision::apriltag::{Detector, DetectorOptions, Family, LIBAPRILTAG_TO_PIXEL_CENTRE};
 
 const BENCHMARK: &str = "/usr/share/visp-images-data/ViSP-images/AprilTag/benchmark/640x480";
 
@@ -21,7 +21,7 @@ const FILES: [(&str, Family); 8] = [
 ];
 
 /// Reads a `corners_tagXX_YY.txt` file: for each tag a line with its id, then four lines
-/// `u v`, in libapriltag's corner order.
+/// `u v`, in libapriltag's corner order and pixel convention, converted to vigil's.
 fn ground_truth(path: &Path) -> Vec<(u32, [[f64; 2]; 4])> {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let lines: Vec<&str> = text.lines().filter(|l| !l.trim().is_empty()).collect();
@@ -41,7 +41,10 @@ fn ground_truth(path: &Path) -> Vec<(u32, [[f64; 2]; 4])> {
                     .split_whitespace()
                     .map(|x| x.parse().unwrap())
                     .collect();
-                *corner = [uv[0], uv[1]];
+                *corner = [
+                    uv[0] + LIBAPRILTAG_TO_PIXEL_CENTRE,
+                    uv[1] + LIBAPRILTAG_TO_PIXEL_CENTRE,
+                ];
             }
             (id, corners)
         })

@@ -5,7 +5,9 @@ use std::path::Path;
 
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use vigil_vision::GrayImage;
-use vigil_vision::apriltag::{Detector, DetectorOptions, Family, estimate_pose};
+use vigil_vision::apriltag::{
+    Detector, DetectorOptions, Family, LIBAPRILTAG_TO_PIXEL_CENTRE, estimate_pose,
+};
 use vigil_vision::camera::Camera;
 
 const BENCHMARK: &str = "/usr/share/visp-images-data/ViSP-images/AprilTag/benchmark/640x480";
@@ -53,7 +55,10 @@ fn rms(v: Vector3<f64>) -> f64 {
 
 #[test]
 fn poses_match_visps_ground_truth_within_visps_tolerances() {
-    let camera = Camera::from_visp(700.0, 700.0, 320.0, 240.0, None).unwrap();
+    // ViSP computed the benchmark's poses from libapriltag's corners with u0 = 320, v0 = 240,
+    // both in libapriltag's convention: the same camera in vigil's.
+    let d = LIBAPRILTAG_TO_PIXEL_CENTRE;
+    let camera = Camera::from_visp(700.0, 700.0, 320.0 + d, 240.0 + d, None).unwrap();
     let truth: Vec<Isometry3<f64>> = (0..5)
         .map(|id| read_pose(&Path::new(BENCHMARK).join(format!("cMo_{id}.txt"))))
         .collect();

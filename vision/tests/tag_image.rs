@@ -5,10 +5,11 @@ use vigil_vision::GrayImage;
 use vigil_vision::apriltag::{Detection, Detector, DetectorOptions, Family, tag_image};
 
 /// A rendering of `tag` with `cell` output pixels per tag cell on a white canvas, the tag's
-/// top-left corner at output coordinate `2·cell + shift/8` in x and y (pixel i spans [i, i+1]).
+/// top-left corner at `2·cell + shift/8` output pixels from the image's left and top edges.
 /// Each output pixel is the mean of 8×8 samples, so edges off the pixel grid are anti-aliased.
 /// Returns the image and the detected square's true near (left/top) and far (right/bottom)
-/// edges in output coordinates.
+/// edges in vigil's pixel-centre coordinates (pixel i spans [i − 0.5, i + 0.5], so an edge
+/// `e` output pixels from the image's border is at `e − 0.5`).
 fn render(family: Family, id: u32, cell: u32, shift: u32) -> (GrayImage, f64, f64) {
     const SUPER: u32 = 8;
     let tag = tag_image(family, id).unwrap();
@@ -35,7 +36,7 @@ fn render(family: Family, id: u32, cell: u32, shift: u32) -> (GrayImage, f64, f6
         .map(|&s| (f64::from(s) / samples).round() as u8)
         .collect();
     let grid = family.grid();
-    let near = f64::from(pad + grid.border_start() * fine_cell) / f64::from(SUPER);
+    let near = f64::from(pad + grid.border_start() * fine_cell) / f64::from(SUPER) - 0.5;
     let far = near + f64::from(grid.width_at_border * cell);
     (GrayImage::new(side, side, data).unwrap(), near, far)
 }
@@ -97,10 +98,11 @@ fn corners_follow_the_documented_order_and_grid_without_edge_refinement() {
     }
 }
 
-/// The pixel convention (documented on `Detection`): pixel i spans [i, i + 1], so integer
-/// coordinates are pixel boundaries. Unrefined corners of pixel-aligned edges sit exactly on
-/// them; refined corners of anti-aliased edges at eighth-pixel shifts stay within 0.3 px, with
-/// a mean bias near −0.1 px (under the pixel-centre convention the bias would be +0.4 px).
+/// The pixel convention (documented on `Detection`): pixel (0, 0)'s centre is at (0, 0), so
+/// pixel i spans [i − 0.5, i + 0.5]. Unrefined corners of pixel-aligned edges sit on the pixel
+/// boundaries (half-integers); refined corners of anti-aliased edges at eighth-pixel shifts stay
+/// within 0.3 px, with a mean bias near −0.1 px (without libapriltag's conversion the bias would
+/// be +0.4 px).
 #[test]
 fn apriltag_pixel_convention() {
     let unrefined = DetectorOptions {

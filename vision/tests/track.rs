@@ -5,16 +5,20 @@ use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use vigil_vision::GrayImage;
-use vigil_vision::apriltag::{Detection, Detector, DetectorOptions, Family, estimate_pose};
+use vigil_vision::apriltag::{
+    Detection, Detector, DetectorOptions, Family, LIBAPRILTAG_TO_PIXEL_CENTRE, estimate_pose,
+};
 use vigil_vision::camera::Camera;
 use vigil_vision::track::{RejectReason, TagTrack, TrackOptions, TrackState, Verdict};
 
 const BENCH: &str =
     "/usr/share/visp-images-data/ViSP-images/AprilTag/benchmark/640x480/tag36_11_640x480.png";
 
-/// ViSP's benchmark camera (its corners are in libapriltag's own pixel convention).
+/// The camera of ViSP's AprilTag benchmark (u0 = 320, v0 = 240 in libapriltag's pixel
+/// convention), in vigil's.
 fn bench_camera() -> Camera {
-    Camera::from_visp(700.0, 700.0, 320.0, 240.0, None).unwrap()
+    let d = LIBAPRILTAG_TO_PIXEL_CENTRE;
+    Camera::from_visp(700.0, 700.0, 320.0 + d, 240.0 + d, None).unwrap()
 }
 
 /// The benchmark image with a grey patch over the left half of tag `id`'s bounding box.
@@ -218,7 +222,7 @@ fn camera_motion_moves_the_prediction() {
 
 #[test]
 fn the_tag_tracker_follows_every_tag_of_the_family() {
-    use vigil_vision::track::{APRILTAG_TO_PIXEL_CENTRE, TagTracker};
+    use vigil_vision::track::TagTracker;
     let image = GrayImage::load(BENCH).unwrap();
     let mut tracker = TagTracker::new(
         Family::Tag36h11,
@@ -226,7 +230,6 @@ fn the_tag_tracker_follows_every_tag_of_the_family() {
         bench_camera(),
         DetectorOptions::default(),
         TrackOptions::default(),
-        APRILTAG_TO_PIXEL_CENTRE,
     )
     .unwrap();
     let first = tracker.process(image.view(), None);
@@ -240,10 +243,7 @@ fn the_tag_tracker_follows_every_tag_of_the_family() {
         .detect(image.view());
     let tag0 = raw.iter().find(|d| d.id == 0).unwrap();
     let corners = first[0].1.corners.unwrap();
-    assert!(
-        (corners[0][0] - (tag0.corners[0][0] - 0.5)).abs() < 1e-12,
-        "shifted to pixel centres"
-    );
+    assert_eq!(corners, tag0.corners, "the detector's corners, unchanged");
     let hidden = occluded(&image, tag0);
     let second = tracker.process(hidden.view(), None);
     assert_eq!(second.len(), 5, "a lost tag keeps its track");

@@ -1,12 +1,18 @@
 //! The AprilTag detector: libapriltag's `apriltag_detector_t` for one family, run zero-copy on
 //! caller-owned 8-bit images.
 
+#[cfg(feature = "apriltag")]
 use std::ptr::NonNull;
+#[cfg(feature = "apriltag")]
 use std::sync::OnceLock;
 
-use super::family::{FamilyHandle, MAX_DECODE_TABLE_BYTES};
-use super::{Family, ffi};
-use crate::{GrayView, VisionError};
+use super::Family;
+use super::family::MAX_DECODE_TABLE_BYTES;
+#[cfg(feature = "apriltag")]
+use super::{family::FamilyHandle, ffi};
+#[cfg(feature = "apriltag")]
+use crate::GrayView;
+use crate::VisionError;
 
 /// Tuning of libapriltag's detector (the fields of `apriltag_detector_t`).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -108,19 +114,27 @@ impl DetectorOptions {
 }
 
 /// The smallest quad-search image, in pixels, handed to libapriltag (see [`Detector::detect`]).
+#[cfg(feature = "apriltag")]
 const MIN_SEARCH_SIDE: f32 = 8.0;
+
+/// libapriltag puts the centre of pixel (i, j) at (i + 0.5, j + 0.5) (integer coordinates are
+/// pixel boundaries); vigil puts it at (i, j). Adding this to a coordinate in libapriltag's
+/// convention converts it to vigil's. [`Detector::detect`] applies it to every coordinate it
+/// returns; it is public for data written in libapriltag's convention (the ground-truth corners
+/// of ViSP's AprilTag benchmark, the corners of `vpDetectorAprilTag`).
+pub const LIBAPRILTAG_TO_PIXEL_CENTRE: f64 = -0.5;
 
 /// One decoded tag.
 ///
-/// Pixel coordinates are libapriltag's, unchanged, in pixels of the full-resolution image: x to
-/// the right, y down, and **pixel (i, j) spans [i, i + 1] × [j, j + 1]**, i.e. integer
-/// coordinates are pixel boundaries and the top-left pixel's centre is (0.5, 0.5). Measured on
-/// rendered tags whose true edges are known (tests/tag_image.rs, `apriltag_pixel_convention`):
-/// without edge refinement, corners of pixel-aligned edges land on the boundary within 0.02 px;
-/// with refinement (the default), corners of anti-aliased edges at any sub-pixel position land
-/// within 0.27 px of it, mean bias −0.09 px. vigil's convention (ARCHITECTURE.md) puts pixel
-/// (0, 0)'s *centre* at (0, 0): subtract 0.5 from x and y to convert. The ground-truth corners of
-/// ViSP's AprilTag benchmark are in libapriltag's convention (they match to 0.001 px).
+/// Pixel coordinates are in pixels of the full-resolution image, x to the right, y down, in
+/// **vigil's pixel-centre convention**: pixel (0, 0) is the centre of the top-left pixel (so the
+/// image spans [−0.5, width − 0.5] × [−0.5, height − 0.5]), as in vigil's cameras, OpenCV and
+/// ViSP's image points. libapriltag's own output (pixel centres at (i + 0.5, j + 0.5)) is
+/// converted on the way out by [`LIBAPRILTAG_TO_PIXEL_CENTRE`]. Measured on rendered tags whose
+/// true edges are known (tests/tag_image.rs, `apriltag_pixel_convention`): without edge
+/// refinement, corners of pixel-aligned edges land on the boundary within 0.02 px; with
+/// refinement (the default), corners of anti-aliased edges at any sub-pixel position land within
+/// 0.27 px of it, mean bias −0.09 px.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Detection {
     /// The family the tag belongs to.
@@ -139,13 +153,15 @@ pub struct Detection {
     /// tag that is bottom-left, bottom-right, top-right, top-left (counter-clockwise on screen).
     pub corners: [[f64; 2]; 4],
     /// Row-major 3×3 homography from tag coordinates (the detected square spanning −1…1, x
-    /// right, y up on the printed tag) to pixels: `[u, v, 1] ∝ H · [x, y, 1]`.
+    /// right, y up on the printed tag) to pixels (the same convention as `corners`):
+    /// `[u, v, 1] ∝ H · [x, y, 1]`.
     pub homography: [[f64; 3]; 3],
 }
 
 /// An AprilTag detector for one family. Owns libapriltag's detector and family objects (freed
 /// on drop). `Send`: it can move to another thread; not `Sync`: [`Detector::detect`] mutates
 /// libapriltag's state and needs `&mut self`.
+#[cfg(feature = "apriltag")]
 pub struct Detector {
     raw: NonNull<ffi::apriltag_detector_t>,
     family: FamilyHandle,
@@ -156,8 +172,10 @@ pub struct Detector {
 
 // SAFETY: the detector and family objects are heap data owned by this value; libapriltag's
 // worker threads live only inside `apriltag_detector_detect`, which needs `&mut self`.
+#[cfg(feature = "apriltag")]
 unsafe impl Send for Detector {}
 
+#[cfg(feature = "apriltag")]
 fn check_abi() -> Result<(), VisionError> {
     static MISMATCHES: OnceLock<Vec<String>> = OnceLock::new();
     let mismatches = MISMATCHES.get_or_init(ffi::layout_mismatches);
@@ -170,6 +188,7 @@ fn check_abi() -> Result<(), VisionError> {
     }
 }
 
+#[cfg(feature = "apriltag")]
 impl Detector {
     /// A detector for `family` with `options` (checked by [`DetectorOptions::validate`]).
     /// Building the family's decode table takes from microseconds (tag16h5) to about a second
@@ -295,6 +314,7 @@ impl Detector {
 ///
 /// # Safety
 /// `det.H` must point to a live 3×3 `matd_t` (libapriltag always sets it).
+#[cfg(feature = "apriltag")]
 unsafe fn convert(family: Family, det: &ffi::apriltag_detection_t) -> Detection {
     let mut homography = [[f64::NAN; 3]; 3];
     // SAFETY: see the function's contract; the size is checked before reading.
@@ -308,17 +328,26 @@ unsafe fn convert(family: Family, det: &ffi::apriltag_detection_t) -> Detection 
             }
         }
     }
+    // To the pixel-centre convention: u' = u + d, v' = v + d, i.e. H' = T(d) · H.
+    let d = LIBAPRILTAG_TO_PIXEL_CENTRE;
+    for r in 0..2 {
+        for c in 0..3 {
+            homography[r][c] += d * homography[2][c];
+        }
+    }
+    let shift = |p: [f64; 2]| [p[0] + d, p[1] + d];
     Detection {
         family,
         id: det.id as u32,
         hamming: det.hamming as u32,
         decision_margin: det.decision_margin,
-        center: det.c,
-        corners: det.p,
+        center: shift(det.c),
+        corners: det.p.map(shift),
         homography,
     }
 }
 
+#[cfg(feature = "apriltag")]
 impl Drop for Detector {
     fn drop(&mut self) {
         // SAFETY: `raw` is live and freed once; this also frees the family's decode table.

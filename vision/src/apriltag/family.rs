@@ -1,9 +1,11 @@
 //! The tag families libapriltag 3.3 ships, their names and their grid layout.
 
 use std::fmt;
+#[cfg(feature = "apriltag")]
 use std::ptr::NonNull;
 use std::str::FromStr;
 
+#[cfg(feature = "apriltag")]
 use super::ffi;
 use crate::VisionError;
 
@@ -60,7 +62,9 @@ struct Spec {
     min_hamming: u32,
     codes: u32,
     grid: TagGrid,
+    #[cfg(feature = "apriltag")]
     create: ffi::FamilyCreate,
+    #[cfg(feature = "apriltag")]
     destroy: ffi::FamilyDestroy,
 }
 
@@ -95,7 +99,9 @@ impl Family {
                     min_hamming: $h,
                     codes: $codes,
                     grid: $grid,
+                    #[cfg(feature = "apriltag")]
                     create: ffi::$create,
+                    #[cfg(feature = "apriltag")]
                     destroy: ffi::$destroy,
                 }
             };
@@ -291,11 +297,13 @@ fn parse(name: &str) -> Option<Family> {
 }
 
 /// A libapriltag family object, created by the family's `*_create` and freed on drop.
+#[cfg(feature = "apriltag")]
 pub(crate) struct FamilyHandle {
     family: Family,
     raw: NonNull<ffi::apriltag_family_t>,
 }
 
+#[cfg(feature = "apriltag")]
 impl FamilyHandle {
     pub(crate) fn new(family: Family) -> Result<Self, VisionError> {
         let spec = family.spec();
@@ -322,6 +330,7 @@ impl FamilyHandle {
     }
 }
 
+#[cfg(feature = "apriltag")]
 impl Drop for FamilyHandle {
     fn drop(&mut self) {
         // SAFETY: `raw` came from this family's `*_create` and is freed exactly once.
@@ -331,12 +340,14 @@ impl Drop for FamilyHandle {
 
 // SAFETY: the family object is plain heap data owned by this handle; libapriltag keeps no
 // thread-affine state in it.
+#[cfg(feature = "apriltag")]
 unsafe impl Send for FamilyHandle {}
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    #[cfg(feature = "apriltag")]
     #[test]
     fn static_facts_match_libapriltag() {
         for family in Family::ALL {

@@ -7,11 +7,16 @@
 
 mod detector;
 mod family;
+#[cfg(feature = "apriltag")]
 mod ffi;
 mod pose;
+#[cfg(feature = "apriltag")]
 mod tag_image;
 
-pub use detector::{Detection, Detector, DetectorOptions};
+#[cfg(feature = "apriltag")]
+pub use detector::Detector;
+pub use detector::{Detection, DetectorOptions, LIBAPRILTAG_TO_PIXEL_CENTRE};
 pub use family::{Family, MAX_DECODE_TABLE_BYTES, TagGrid};
 pub use pose::{TagPose, TagPoses, estimate_pose, refine_pose, visp_from_apriltag};
+#[cfg(feature = "apriltag")]
 pub use tag_image::tag_image;

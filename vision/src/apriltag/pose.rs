@@ -64,9 +64,8 @@ pub fn visp_from_apriltag(c_m_apriltag: &Isometry3<f64>) -> Isometry3<f64> {
 
 /// Both poses of a square tag of side `tag_size` (metres: the side of the detected square,
 /// see [`super::TagGrid`]) whose corners, in libapriltag's order, are at pixels `corners` of
-/// `camera`. Corners must be in the camera's pixel convention: shift libapriltag's corners by
-/// −0.5 px for a camera calibrated with pixel (0, 0) at the centre of the top-left pixel; ViSP
-/// itself uses them unshifted (as its benchmark ground truth does).
+/// `camera`, both in vigil's pixel-centre convention (as [`super::Detector::detect`] returns
+/// them).
 pub fn estimate_pose(
     corners: &[[f64; 2]; 4],
     tag_size: f64,

@@ -20,7 +20,9 @@
 //! (`camera_matrix`, `distortion_coefficients`, `image_width`, `image_height`).
 
 mod model;
+#[cfg(feature = "io")]
 mod opencv_yaml;
+#[cfg(feature = "io")]
 mod visp_xml;
 
 pub use model::{Camera, Distortion};

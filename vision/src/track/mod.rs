@@ -20,11 +20,13 @@
 //! Prediction: the last measured pose, moved by the camera's own motion when the caller knows
 //! it (`c_k M_c_{k−1}`, e.g. from the robot's kinematics): `ĉ_k M_o = c_k M_c_{k−1} · c_{k−1} M_o`.
 
+#[cfg(feature = "apriltag")]
 mod tags;
 
 use nalgebra::Isometry3;
 
-pub use tags::{APRILTAG_TO_PIXEL_CENTRE, TagTracker};
+#[cfg(feature = "apriltag")]
+pub use tags::TagTracker;
 
 use crate::apriltag::{Detection, Family, TagPose, estimate_pose, refine_pose};
 use crate::camera::Camera;
@@ -93,7 +95,8 @@ impl Default for TrackOptions {
 pub struct Observation {
     pub state: TrackState,
     pub verdict: Verdict,
-    /// The detected corners (libapriltag's order and pixel convention), when detected.
+    /// The detected corners (libapriltag's order, vigil's pixel-centre convention), when
+    /// detected.
     pub corners: Option<[[f64; 2]; 4]>,
     /// The measured pose `cMo` (ViSP tag frame), only for [`Verdict::Detected`].
     pub pose: Option<Isometry3<f64>>,
@@ -141,7 +144,7 @@ impl TagTrack {
     }
 
     /// Updates the track with this frame's detections. `camera` must be in the detections'
-    /// pixel convention; `camera_motion` is `c_k M_c_{k−1}` when known.
+    /// pixel-centre convention, like the detections; `camera_motion` is `c_k M_c_{k−1}` when known.
     pub fn update(
         &mut self,
         detections: &[Detection],

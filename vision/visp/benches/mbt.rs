@@ -14,7 +14,9 @@ use std::process::Command;
 use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use vigil_visp::{Features, GrayImage, MbtTracker, read_pose_file};
+use nalgebra::Isometry3;
+use vigil_vision::GrayView;
+use vigil_visp::{Features, MbtTracker, read_pose_file};
 
 const FRAMES: usize = 218;
 /// Alternating passes per side under `cargo bench`; one under `cargo test --benches`, which
@@ -94,16 +96,16 @@ fn run_cpp_loop(program: &Path, klt: bool, passes: u64) -> (Duration, f64) {
 /// One bridge pass over `frames` from `init`: its time and mean projection error (degrees).
 fn bridge_pass(
     frames: &[(u32, u32, Vec<u8>)],
-    init: &vigil_visp::Transform,
+    init: &Isometry3<f64>,
     features: Features,
 ) -> (Duration, f64) {
     let mut tracker =
         MbtTracker::new(&mbt().join("cube.xml"), &mbt().join("cube.cao"), features).unwrap();
     let start = Instant::now();
-    tracker.init_from_pose(&view(&frames[0]), init).unwrap();
+    tracker.init_from_pose(view(&frames[0]), init).unwrap();
     let mut error_sum = 0.0;
     for frame in frames {
-        error_sum += std::hint::black_box(tracker.track(&view(frame)).unwrap()).projection_error;
+        error_sum += std::hint::black_box(tracker.track(view(frame)).unwrap()).projection_error;
     }
     (start.elapsed(), error_sum / frames.len() as f64)
 }
@@ -114,8 +116,8 @@ fn median_min(mut v: Vec<f64>) -> (f64, f64) {
     (v[v.len() / 2], v[0])
 }
 
-fn view(frame: &(u32, u32, Vec<u8>)) -> GrayImage<'_> {
-    GrayImage::packed(&frame.2, frame.0, frame.1).unwrap()
+fn view(frame: &(u32, u32, Vec<u8>)) -> GrayView<'_> {
+    GrayView::new(&frame.2, frame.0, frame.1, frame.0).unwrap()
 }
 
 fn bench(c: &mut Criterion) {

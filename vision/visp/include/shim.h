@@ -21,6 +21,7 @@ struct Matrix4;
 struct Correspondence;
 struct TrackOutcome;
 struct TagCorners;
+struct ModelLine;
 struct PointFeature;
 struct ServoOutput;
 
@@ -40,6 +41,7 @@ public:
   void init_from_pose(const GrayImage &image, const Matrix4 &c_m_o);
   Matrix4 init_from_points(const GrayImage &image, rust::Slice<const Correspondence> points);
   TrackOutcome track(const GrayImage &image);
+  rust::Vec<ModelLine> model_lines() const;
 
 private:
   struct State;

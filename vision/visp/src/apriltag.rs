@@ -3,31 +3,36 @@
 
 use crate::error::{Error, Result};
 use crate::ffi::bridge;
-use crate::image::GrayImage;
+use crate::image::to_ffi;
+use vigil_vision::GrayView;
+use vigil_vision::apriltag::Family;
+
+const SHIFT: f64 = vigil_vision::apriltag::LIBAPRILTAG_TO_PIXEL_CENTRE;
 
 /// The AprilTag families `vpDetectorAprilTag` decodes in Debian's ViSP 3.5 (built without
-/// `VISP_HAVE_APRILTAG_BIG_FAMILY`, so the 41h12/48h12/49h12/52h13 families are absent).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum AprilTagFamily {
-    /// tag36h11 (recommended).
-    Tag36h11,
-    /// tag25h9.
-    Tag25h9,
-    /// tag16h5.
-    Tag16h5,
-    /// tagCircle21h7.
-    Circle21h7,
-}
+/// `VISP_HAVE_APRILTAG_BIG_FAMILY`, so the 41h12/48h12/49h12/52h13 families are absent), as
+/// vigil's one family type.
+pub const VISP_FAMILIES: [Family; 4] = [
+    Family::Tag36h11,
+    Family::Tag25h9,
+    Family::Tag16h5,
+    Family::TagCircle21h7,
+];
 
-impl AprilTagFamily {
-    /// The value of ViSP's `vpDetectorAprilTag::vpAprilTagFamily`.
-    fn visp_code(self) -> u32 {
-        match self {
-            AprilTagFamily::Tag36h11 => 0,
-            AprilTagFamily::Tag25h9 => 3,
-            AprilTagFamily::Tag16h5 => 5,
-            AprilTagFamily::Circle21h7 => 6,
-        }
+/// The value of ViSP's `vpDetectorAprilTag::vpAprilTagFamily` for `family`.
+fn visp_code(family: Family) -> Result<u32> {
+    match family {
+        Family::Tag36h11 => Ok(0),
+        Family::Tag25h9 => Ok(3),
+        Family::Tag16h5 => Ok(5),
+        Family::TagCircle21h7 => Ok(6),
+        _ => Err(Error::InvalidInput {
+            input: "family",
+            reason: format!(
+                "{family} is not one of {} (the families Debian's ViSP 3.5 decodes)",
+                VISP_FAMILIES.map(Family::name).join(", ")
+            ),
+        }),
     }
 }
 
@@ -36,15 +41,17 @@ impl AprilTagFamily {
 pub struct TagDetection {
     /// The tag id within its family.
     pub id: i32,
-    /// Corners (u, v) in pixels, in libapriltag's order (as ViSP returns them).
+    /// Corners (u, v) in pixels, in libapriltag's order, in vigil's pixel-centre convention
+    /// (ViSP returns libapriltag's, converted by
+    /// [`vigil_vision::apriltag::LIBAPRILTAG_TO_PIXEL_CENTRE`]).
     pub corners: [[f64; 2]; 4],
 }
 
 /// Detects the tags of `family` in `image` with `vpDetectorAprilTag` on one thread, the quads
 /// searched at `1/decimate` resolution (`decimate ≥ 1`; 1 for full resolution).
 pub fn detect_apriltags_visp(
-    image: &GrayImage,
-    family: AprilTagFamily,
+    image: GrayView<'_>,
+    family: Family,
     decimate: f32,
 ) -> Result<Vec<TagDetection>> {
     if !(decimate >= 1.0 && decimate.is_finite()) {
@@ -53,13 +60,15 @@ pub fn detect_apriltags_visp(
             reason: format!("{decimate} is not a finite number ≥ 1"),
         });
     }
-    let tags = bridge::detect_apriltags(&image.to_ffi(), family.visp_code(), decimate)
+    let tags = bridge::detect_apriltags(&to_ffi(&image), visp_code(family)?, decimate)
         .map_err(Error::visp("vpDetectorAprilTag::detect"))?;
     Ok(tags
         .into_iter()
         .map(|t| TagDetection {
             id: t.id,
-            corners: std::array::from_fn(|c| [t.corners[2 * c], t.corners[2 * c + 1]]),
+            corners: std::array::from_fn(|c| {
+                [t.corners[2 * c] + SHIFT, t.corners[2 * c + 1] + SHIFT]
+            }),
         })
         .collect())
 }

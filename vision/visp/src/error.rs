@@ -46,6 +46,9 @@ pub enum Error {
         /// What is wrong with it.
         reason: String,
     },
+    /// An error of vigil-vision (e.g. ViSP returned a matrix that is not a rigid transform).
+    #[error(transparent)]
+    Vision(#[from] vigil_vision::VisionError),
     /// A ViSP call threw.
     #[error("ViSP {operation} failed: {reason}")]
     Visp {

@@ -44,6 +44,12 @@ pub(crate) mod bridge {
         failure: String,
     }
 
+    /// A segment of the loaded CAD model: its two ends (x, y, z) in the object frame, metres.
+    struct ModelLine {
+        a: [f64; 3],
+        b: [f64; 3],
+    }
+
     /// One tag found by `vpDetectorAprilTag`: its id and corners (u0, v0, …, u3, v3), pixels.
     struct TagCorners {
         id: i32,
@@ -76,7 +82,6 @@ pub(crate) mod bridge {
         fn load_settings(self: Pin<&mut Tracker>, path: &str) -> Result<()>;
         fn load_model(self: Pin<&mut Tracker>, path: &str) -> Result<()>;
         fn intrinsics(self: &Tracker) -> Intrinsics;
-        fn pose(self: &Tracker) -> Matrix4;
         fn init_from_pose(
             self: Pin<&mut Tracker>,
             image: &GrayImage,
@@ -88,6 +93,7 @@ pub(crate) mod bridge {
             points: &[Correspondence],
         ) -> Result<Matrix4>;
         fn track(self: Pin<&mut Tracker>, image: &GrayImage) -> Result<TrackOutcome>;
+        fn model_lines(self: &Tracker) -> Result<Vec<ModelLine>>;
 
         fn matrix_from_pose_vector(pose: &[f64; 6]) -> Matrix4;
         fn detect_apriltags(

@@ -6,22 +6,24 @@
 //!
 //! In vigil's pipeline this crate sits beside `vigil-vision`: it turns camera frames into the
 //! pose `ᶜMₒ` of a CAD-modelled landmark (object frame → camera optical frame, metres), with a
-//! "lost" verdict, for the servo task.
+//! "lost" verdict, for the servo task. It shares vigil-vision's types: images are
+//! [`vigil_vision::GrayView`]s, AprilTag families [`vigil_vision::apriltag::Family`], poses
+//! [`nalgebra::Isometry3<f64>`], corners in vigil's pixel-centre convention.
 //!
 //! ```
 //! use std::path::Path;
-//! use vigil_visp::{Features, GrayImage, MbtTracker};
+//! use vigil_vision::GrayImage;
+//! use vigil_visp::{Features, MbtTracker};
 //!
 //! let data = Path::new("/usr/share/visp-images-data/ViSP-images/mbt");
 //! let mut tracker =
 //!     MbtTracker::new(&data.join("cube.xml"), &data.join("cube.cao"), Features::EdgesAndKlt)?;
-//! // The first frame of Debian's cube sequence: a binary PGM, 640x480, pixels at the end.
-//! let pgm = std::fs::read(data.join("cube/image0000.pgm"))?;
-//! let image = GrayImage::packed(&pgm[pgm.len() - 640 * 480..], 640, 480)?;
-//! tracker.init_from_pose_file(&image, &data.join("cube.0.pos"))?;
-//! let result = tracker.track(&image)?;
+//! // The first frame of Debian's cube sequence.
+//! let image = GrayImage::load(data.join("cube/image0000.pgm"))?;
+//! tracker.init_from_pose_file(image.view(), &data.join("cube.0.pos"))?;
+//! let result = tracker.track(image.view())?;
 //! assert!(!result.lost);
-//! println!("cMo = {:?}, error {:.1}°", result.c_m_o, result.projection_error);
+//! println!("cMo = {}, error {:.1}°", result.c_m_o, result.projection_error);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
@@ -35,12 +37,11 @@ mod pose;
 mod servo;
 mod tracker;
 
-pub use apriltag::{AprilTagFamily, TagDetection, detect_apriltags_visp};
+pub use apriltag::{TagDetection, VISP_FAMILIES, detect_apriltags_visp};
 pub use error::{Error, Result};
-pub use image::GrayImage;
-pub use pose::{Transform, read_pose_file, transform_from_pose_vector};
+pub use pose::{read_pose_file, transform_from_pose_vector};
 pub use servo::{InteractionMatrix, ServoPoint, ServoStep, servo_control_law};
 pub use tracker::{
     DEFAULT_LOST_THRESHOLD_DEG, Features, Intrinsics, MbtTracker, PointCorrespondence, TrackResult,
-    klt_available,
+    klt_available, model_lines,
 };

@@ -1,25 +1,23 @@
-//! Rigid transforms and ViSP pose files.
+//! ViSP pose files and the conversion of ViSP's homogeneous matrices to vigil's pose type,
+//! [`nalgebra::Isometry3<f64>`] (`ᵃMᵦ` maps points from frame b to frame a, metres).
 
 use std::path::Path;
+
+use nalgebra::Isometry3;
 
 use crate::error::{Error, Result};
 use crate::ffi::bridge;
 
-/// A homogeneous transform `ᵃMᵦ`, row-major (`m[row][col]`), translation in metres: it maps
-/// points from frame b to frame a. [`crate::MbtTracker`] returns `ᶜMₒ`, object frame (the CAD
-/// model's) to camera frame (ViSP/OpenCV optical: x right, y down, z forward).
-pub type Transform = [[f64; 4]; 4];
-
-/// The transform of ViSP's pose vector `(tx, ty, tz, θux, θuy, θuz)`: translation in metres and
+/// The pose of ViSP's pose vector `(tx, ty, tz, θux, θuy, θuz)`: translation in metres and
 /// rotation as a θu axis-angle vector in radians (converted by `vpHomogeneousMatrix(vpPoseVector)`).
-pub fn transform_from_pose_vector(pose: [f64; 6]) -> Transform {
-    rows(bridge::matrix_from_pose_vector(&pose))
+pub fn transform_from_pose_vector(pose: [f64; 6]) -> Result<Isometry3<f64>> {
+    from_ffi(bridge::matrix_from_pose_vector(&pose))
 }
 
 /// Reads a ViSP pose file such as `mbt/cube.0.pos`: six whitespace-separated numbers
 /// `tx ty tz θux θuy θuz` (metres, radians; the format `vpMbTracker::initFromPose` reads), giving
 /// `ᶜMₒ`.
-pub fn read_pose_file(path: &Path) -> Result<Transform> {
+pub fn read_pose_file(path: &Path) -> Result<Isometry3<f64>> {
     let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
         path: path.to_owned(),
         source,
@@ -44,15 +42,18 @@ pub fn read_pose_file(path: &Path) -> Result<Transform> {
             values.len()
         ))
     })?;
-    Ok(transform_from_pose_vector(pose))
+    transform_from_pose_vector(pose)
 }
 
-pub(crate) fn rows(m: bridge::Matrix4) -> Transform {
-    std::array::from_fn(|r| std::array::from_fn(|c| m.m[4 * r + c]))
+/// A pose from ViSP's row-major matrix (checked: ViSP hands back NaN after a failed pose).
+pub(crate) fn from_ffi(m: bridge::Matrix4) -> Result<Isometry3<f64>> {
+    let rows = std::array::from_fn(|r| std::array::from_fn(|c| m.m[4 * r + c]));
+    Ok(vigil_vision::isometry_from_rows(&rows)?)
 }
 
-pub(crate) fn flat(t: &Transform) -> bridge::Matrix4 {
+pub(crate) fn to_ffi(pose: &Isometry3<f64>) -> bridge::Matrix4 {
+    let rows = vigil_vision::rows_from_isometry(pose);
     bridge::Matrix4 {
-        m: std::array::from_fn(|k| t[k / 4][k % 4]),
+        m: std::array::from_fn(|k| rows[k / 4][k % 4]),
     }
 }

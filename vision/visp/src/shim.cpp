@@ -5,6 +5,7 @@
 
 #include <cstring>
 #include <iostream>
+#include <list>
 #include <mutex>
 #include <stdexcept>
 #include <streambuf>
@@ -20,6 +21,7 @@
 #include <visp3/core/vpImage.h>
 #include <visp3/detection/vpDetectorAprilTag.h>
 #include <visp3/mbt/vpMbGenericTracker.h>
+#include <visp3/mbt/vpMbtDistanceLine.h>
 #include <visp3/visual_features/vpFeaturePoint.h>
 #include <visp3/visp_modules.h>
 #include <visp3/vs/vpServo.h>
@@ -188,6 +190,23 @@ TrackOutcome Tracker::track(const GrayImage &image) {
   outcome.c_m_o = from_visp(c_m_o);
   outcome.projection_error = s.tracker.computeCurrentProjectionError(s.image, c_m_o, s.camera);
   return outcome;
+}
+
+rust::Vec<ModelLine> Tracker::model_lines() const {
+  // The edge tracker's lines at the finest scale: every 3-D line of the model and every side of
+  // its polygonal faces, each once (ViSP merges the sides that faces share).
+  std::list<vpMbtDistanceLine *> lines;
+  state_->tracker.getLline(lines, 0);
+  rust::Vec<ModelLine> out;
+  for (const vpMbtDistanceLine *line : lines) {
+    if (line == nullptr || line->p1 == nullptr || line->p2 == nullptr)
+      continue;
+    ModelLine m;
+    m.a = {line->p1->get_oX(), line->p1->get_oY(), line->p1->get_oZ()};
+    m.b = {line->p2->get_oX(), line->p2->get_oY(), line->p2->get_oZ()};
+    out.push_back(m);
+  }
+  return out;
 }
 
 bool klt_available() {

@@ -6,8 +6,29 @@ use cxx::UniquePtr;
 
 use crate::error::{Error, Result};
 use crate::ffi::bridge;
-use crate::image::GrayImage;
-use crate::pose::{Transform, flat, read_pose_file, rows};
+use nalgebra::Isometry3;
+use vigil_vision::GrayView;
+
+use crate::image::to_ffi;
+use crate::pose::{from_ffi, read_pose_file, to_ffi as pose_to_ffi};
+
+/// The segments of the CAD model `model` (a `.cao` file) as ViSP parses it, without a
+/// tracker settings file: see [`MbtTracker::model_lines`].
+pub fn model_lines(model: &Path) -> Result<Vec<[[f64; 3]; 2]>> {
+    let model_str = utf8_path(model, "model path")?;
+    let mut inner = bridge::new_tracker(false).map_err(Error::visp("vpMbGenericTracker"))?;
+    inner
+        .pin_mut()
+        .load_model(model_str)
+        .map_err(|e| Error::Model {
+            path: model.to_owned(),
+            reason: e.what().to_owned(),
+        })?;
+    inner
+        .model_lines()
+        .map(|lines| lines.into_iter().map(|l| [l.a, l.b]).collect())
+        .map_err(Error::visp("vpMbGenericTracker::getLline"))
+}
 
 /// Projection error (degrees) above which [`MbtTracker::track`] reports the object as lost.
 ///
@@ -67,8 +88,9 @@ pub struct PointCorrespondence {
 /// The outcome of tracking one frame.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TrackResult {
-    /// `ᶜMₒ` after this frame: object frame to camera frame, row-major, metres.
-    pub c_m_o: Transform,
+    /// `ᶜMₒ` after this frame: object frame to camera frame, metres. When ViSP hands back a
+    /// matrix that is not a rigid transform, the pose before the frame (and `lost`).
+    pub c_m_o: Isometry3<f64>,
     /// Mean angle (degrees, 0–90) between the model's projected edges and the image gradient
     /// at their sample points: ViSP's `computeCurrentProjectionError` at `c_m_o`.
     pub projection_error: f64,
@@ -86,6 +108,8 @@ pub struct TrackResult {
 pub struct MbtTracker {
     inner: UniquePtr<bridge::Tracker>,
     lost_threshold: f64,
+    /// The last valid pose (initialisation or tracked frame).
+    last_pose: Option<Isometry3<f64>>,
 }
 
 impl std::fmt::Debug for MbtTracker {
@@ -106,33 +130,6 @@ fn utf8_path<'p>(path: &'p Path, input: &'static str) -> Result<&'p str> {
         input,
         reason: format!("path {} is not UTF-8", path.display()),
     })
-}
-
-fn check_transform(t: &Transform) -> Result<()> {
-    let bad = |reason: String| {
-        Err(Error::InvalidInput {
-            input: "cMo",
-            reason,
-        })
-    };
-    if t.iter().flatten().any(|v| !v.is_finite()) {
-        return bad("has a non-finite entry".into());
-    }
-    if t[3] != [0.0, 0.0, 0.0, 1.0] {
-        return bad(format!("last row is {:?}, not [0, 0, 0, 1]", t[3]));
-    }
-    for i in 0..3 {
-        for j in 0..3 {
-            let dot: f64 = (0..3).map(|k| t[k][i] * t[k][j]).sum();
-            let expected = if i == j { 1.0 } else { 0.0 };
-            if (dot - expected).abs() > 1e-6 {
-                return bad(format!(
-                    "rotation block is not orthonormal (column {i}·column {j} = {dot})"
-                ));
-            }
-        }
-    }
-    Ok(())
 }
 
 impl MbtTracker {
@@ -160,7 +157,19 @@ impl MbtTracker {
         Ok(Self {
             inner,
             lost_threshold: DEFAULT_LOST_THRESHOLD_DEG,
+            last_pose: None,
         })
+    }
+
+    /// The segments of the loaded CAD model as ViSP's edge tracker holds them: every 3-D line
+    /// of the `.cao` file and every side of its polygonal faces, each once (ends in the object
+    /// frame, metres). Cylinders and circles are not included.
+    pub fn model_lines(&self) -> Result<Vec<[[f64; 3]; 2]>> {
+        let lines = self
+            .inner
+            .model_lines()
+            .map_err(Error::visp("vpMbGenericTracker::getLline"))?;
+        Ok(lines.into_iter().map(|l| [l.a, l.b]).collect())
     }
 
     /// The camera intrinsics read from the settings file.
@@ -191,23 +200,33 @@ impl MbtTracker {
         Ok(())
     }
 
-    /// The current pose `ᶜMₒ` (row-major, metres).
-    pub fn pose(&self) -> Transform {
-        rows(self.inner.pose())
+    /// The current pose `ᶜMₒ` (metres): the last valid one, the identity before any
+    /// initialisation.
+    pub fn pose(&self) -> Isometry3<f64> {
+        self.last_pose.unwrap_or_else(Isometry3::identity)
     }
 
-    /// (Re-)initialises the tracker at pose `c_m_o` (`ᶜMₒ`, row-major, metres) on `image`,
-    /// e.g. from an AprilTag pose or a pose predicted from the last one.
-    pub fn init_from_pose(&mut self, image: &GrayImage, c_m_o: &Transform) -> Result<()> {
-        check_transform(c_m_o)?;
+    /// (Re-)initialises the tracker at pose `c_m_o` (`ᶜMₒ`, metres) on `image`, e.g. from an
+    /// AprilTag pose or a pose predicted from the last one.
+    pub fn init_from_pose(&mut self, image: GrayView<'_>, c_m_o: &Isometry3<f64>) -> Result<()> {
+        let finite = c_m_o.translation.vector.iter().all(|v| v.is_finite())
+            && c_m_o.rotation.coords.iter().all(|v| v.is_finite());
+        if !finite {
+            return Err(Error::InvalidInput {
+                input: "cMo",
+                reason: format!("has a non-finite entry: {c_m_o}"),
+            });
+        }
         self.inner
             .pin_mut()
-            .init_from_pose(&image.to_ffi(), &flat(c_m_o))
-            .map_err(Error::visp("vpMbGenericTracker::initFromPose"))
+            .init_from_pose(&to_ffi(&image), &pose_to_ffi(c_m_o))
+            .map_err(Error::visp("vpMbGenericTracker::initFromPose"))?;
+        self.last_pose = Some(*c_m_o);
+        Ok(())
     }
 
     /// (Re-)initialises the tracker from a ViSP pose file (see [`read_pose_file`]).
-    pub fn init_from_pose_file(&mut self, image: &GrayImage, path: &Path) -> Result<()> {
+    pub fn init_from_pose_file(&mut self, image: GrayView<'_>, path: &Path) -> Result<()> {
         let c_m_o = read_pose_file(path)?;
         self.init_from_pose(image, &c_m_o)
     }
@@ -216,9 +235,9 @@ impl MbtTracker {
     /// `vpPose`, as `initFromPoints` does after clicks) and returns the pose found, `ᶜMₒ`.
     pub fn init_from_points(
         &mut self,
-        image: &GrayImage,
+        image: GrayView<'_>,
         points: &[PointCorrespondence],
-    ) -> Result<Transform> {
+    ) -> Result<Isometry3<f64>> {
         if points.len() < 4 {
             return Err(Error::InvalidInput {
                 input: "points",
@@ -244,27 +263,40 @@ impl MbtTracker {
                 z: p.object[2],
             })
             .collect();
-        self.inner
+        let pose = self
+            .inner
             .pin_mut()
-            .init_from_points(&image.to_ffi(), &ffi_points)
-            .map(rows)
-            .map_err(Error::visp("vpMbGenericTracker::initFromPoints"))
+            .init_from_points(&to_ffi(&image), &ffi_points)
+            .map_err(Error::visp("vpMbGenericTracker::initFromPoints"))?;
+        let pose = from_ffi(pose)?;
+        self.last_pose = Some(pose);
+        Ok(pose)
     }
 
     /// Tracks the object in the next frame (same size as the initialisation image).
     ///
     /// A frame on which ViSP gives up is not an error: it comes back with `lost` set and ViSP's
     /// message in `failure`. Errors are for misuse (no initialisation, wrong image size).
-    pub fn track(&mut self, image: &GrayImage) -> Result<TrackResult> {
+    pub fn track(&mut self, image: GrayView<'_>) -> Result<TrackResult> {
         let outcome = self
             .inner
             .pin_mut()
-            .track(&image.to_ffi())
+            .track(&to_ffi(&image))
             .map_err(Error::visp("vpMbGenericTracker::track"))?;
-        let failure = (!outcome.failure.is_empty()).then_some(outcome.failure);
+        let mut failure = (!outcome.failure.is_empty()).then_some(outcome.failure);
         let error = outcome.projection_error;
+        let c_m_o = match from_ffi(outcome.c_m_o) {
+            Ok(pose) => {
+                self.last_pose = Some(pose);
+                pose
+            }
+            Err(e) => {
+                failure = Some(format!("ViSP's pose after the frame is invalid: {e}"));
+                self.pose()
+            }
+        };
         Ok(TrackResult {
-            c_m_o: rows(outcome.c_m_o),
+            c_m_o,
             projection_error: error,
             lost: failure.is_some() || !error.is_finite() || error > self.lost_threshold,
             failure,

@@ -6,7 +6,9 @@ mod common;
 use std::path::PathBuf;
 
 use common::*;
-use vigil_visp::{AprilTagFamily, Error, GrayImage, detect_apriltags_visp};
+use vigil_vision::GrayView;
+use vigil_vision::apriltag::{Family, LIBAPRILTAG_TO_PIXEL_CENTRE};
+use vigil_visp::{Error, VISP_FAMILIES, detect_apriltags_visp};
 
 fn benchmark() -> PathBuf {
     visp_images().join("AprilTag/benchmark/640x480")
@@ -21,7 +23,8 @@ fn read_png(name: &str) -> Pgm {
     }
 }
 
-/// `corners_<family>.txt`: blocks of an id line and four `u v` lines.
+/// `corners_<family>.txt`: blocks of an id line and four `u v` lines, in libapriltag's pixel
+/// convention, converted to vigil's.
 fn ground_truth(name: &str) -> Vec<(i32, [[f64; 2]; 4])> {
     let text = std::fs::read_to_string(benchmark().join(name)).unwrap();
     let lines: Vec<&str> = text.lines().filter(|l| !l.trim().is_empty()).collect();
@@ -33,7 +36,10 @@ fn ground_truth(name: &str) -> Vec<(i32, [[f64; 2]; 4])> {
                     .split_whitespace()
                     .map(|w| w.parse().unwrap())
                     .collect();
-                [v[0], v[1]]
+                [
+                    v[0] + LIBAPRILTAG_TO_PIXEL_CENTRE,
+                    v[1] + LIBAPRILTAG_TO_PIXEL_CENTRE,
+                ]
             };
             (
                 block[0].trim().parse().unwrap(),
@@ -43,11 +49,11 @@ fn ground_truth(name: &str) -> Vec<(i32, [[f64; 2]; 4])> {
         .collect()
 }
 
-const FAMILIES: [(AprilTagFamily, &str); 4] = [
-    (AprilTagFamily::Tag36h11, "36_11"),
-    (AprilTagFamily::Tag25h9, "25_09"),
-    (AprilTagFamily::Tag16h5, "16_05"),
-    (AprilTagFamily::Circle21h7, "21_07"),
+const FAMILIES: [(Family, &str); 4] = [
+    (Family::Tag36h11, "36_11"),
+    (Family::Tag25h9, "25_09"),
+    (Family::Tag16h5, "16_05"),
+    (Family::TagCircle21h7, "21_07"),
 ];
 
 #[test]
@@ -55,7 +61,7 @@ fn every_benchmark_tag_is_found_at_its_ground_truth_corners() {
     for (family, suffix) in FAMILIES {
         let image = read_png(&format!("tag{suffix}_640x480.png"));
         let truth = ground_truth(&format!("corners_tag{suffix}.txt"));
-        let mut found = detect_apriltags_visp(&image.view(), family, 1.0).unwrap();
+        let mut found = detect_apriltags_visp(image.view(), family, 1.0).unwrap();
         found.sort_by_key(|t| t.id);
         let ids: Vec<i32> = found.iter().map(|t| t.id).collect();
         let expected: Vec<i32> = truth.iter().map(|t| t.0).collect();
@@ -80,23 +86,23 @@ fn every_benchmark_tag_is_found_at_its_ground_truth_corners() {
 fn decimation_still_finds_every_tag() {
     let image = read_png("tag36_11_640x480.png");
     let truth = ground_truth("corners_tag36_11.txt");
-    let found = detect_apriltags_visp(&image.view(), AprilTagFamily::Tag36h11, 2.0).unwrap();
+    let found = detect_apriltags_visp(image.view(), Family::Tag36h11, 2.0).unwrap();
     assert_eq!(found.len(), truth.len());
 }
 
 #[test]
 fn a_blank_image_has_no_tags() {
     let blank = vec![200u8; 640 * 480];
-    let image = GrayImage::packed(&blank, 640, 480).unwrap();
-    let found = detect_apriltags_visp(&image, AprilTagFamily::Tag36h11, 1.0).unwrap();
+    let image = GrayView::new(&blank, 640, 480, 640).unwrap();
+    let found = detect_apriltags_visp(image, Family::Tag36h11, 1.0).unwrap();
     assert!(found.is_empty());
 }
 
 #[test]
 fn a_decimation_below_one_is_rejected() {
     let blank = vec![200u8; 64 * 48];
-    let image = GrayImage::packed(&blank, 64, 48).unwrap();
-    let err = detect_apriltags_visp(&image, AprilTagFamily::Tag36h11, 0.5).unwrap_err();
+    let image = GrayView::new(&blank, 64, 48, 64).unwrap();
+    let err = detect_apriltags_visp(image, Family::Tag36h11, 0.5).unwrap_err();
     assert!(
         matches!(
             err,
@@ -106,5 +112,24 @@ fn a_decimation_below_one_is_rejected() {
             }
         ),
         "{err}"
+    );
+}
+
+#[test]
+fn a_family_visp_does_not_decode_is_rejected_by_name() {
+    let blank = vec![200u8; 64 * 48];
+    let image = GrayView::new(&blank, 64, 48, 64).unwrap();
+    assert_eq!(VISP_FAMILIES.len(), 4);
+    let err = detect_apriltags_visp(image, Family::TagStandard41h12, 1.0).unwrap_err();
+    let message = err.to_string();
+    assert!(
+        matches!(
+            err,
+            Error::InvalidInput {
+                input: "family",
+                ..
+            }
+        ) && message.contains("tagStandard41h12"),
+        "{message}"
     );
 }

@@ -6,21 +6,27 @@ mod common;
 use std::path::PathBuf;
 
 use common::*;
-use vigil_visp::{Features, MbtTracker, TrackResult, Transform};
+use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion};
+use vigil_visp::{Features, MbtTracker, TrackResult};
 
 fn castle() -> PathBuf {
     visp_images().join("mbt-depth/Castle-simu")
 }
 
 /// `CameraPose/Camera_%03d.txt`: the true cMo, four rows of four numbers.
-fn true_pose(index: usize) -> Transform {
+fn true_pose(index: usize) -> Isometry3<f64> {
     let text = std::fs::read_to_string(castle().join(format!("CameraPose/Camera_{index:03}.txt")))
         .unwrap();
     let v: Vec<f64> = text
         .split_whitespace()
         .map(|w| w.parse().unwrap())
         .collect();
-    std::array::from_fn(|r| std::array::from_fn(|c| v[4 * r + c]))
+    // The files print 6-7 digits: the nearest rotation, not a check of orthonormality.
+    let r = Rotation3::from_matrix(&Matrix3::from_fn(|i, j| v[4 * i + j]));
+    Isometry3::from_parts(
+        Translation3::new(v[3], v[7], v[11]),
+        UnitQuaternion::from_rotation_matrix(&r),
+    )
 }
 
 const FRAMES: usize = 40;
@@ -38,13 +44,13 @@ fn track_castle(features: Features) -> Vec<(TrackResult, f64, f64)> {
         .map(|k| read_pgm(&castle().join(format!("Images/Image_{k:04}.pgm"))))
         .collect();
     tracker
-        .init_from_pose(&frames[0].view(), &true_pose(1))
+        .init_from_pose(frames[0].view(), &true_pose(1))
         .unwrap();
     frames
         .iter()
         .enumerate()
         .map(|(k, frame)| {
-            let r = tracker.track(&frame.view()).unwrap();
+            let r = tracker.track(frame.view()).unwrap();
             let (t, a) = pose_step(&r.c_m_o, &true_pose(k + 1));
             (r, t, a)
         })

@@ -5,7 +5,8 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use common::*;
-use vigil_visp::{Error, Features, GrayImage, MbtTracker, PointCorrespondence, read_pose_file};
+use vigil_vision::GrayView;
+use vigil_visp::{Error, Features, MbtTracker, PointCorrespondence, read_pose_file};
 
 fn scratch(name: &str, contents: &str) -> PathBuf {
     let path = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("vigil-visp-{name}"));
@@ -109,7 +110,7 @@ fn a_missing_pose_file_is_an_io_error() {
 #[test]
 fn tracking_before_any_initialisation_is_an_error() {
     let frame = cube_frame(0);
-    let err = cube_tracker().track(&frame.view()).unwrap_err();
+    let err = cube_tracker().track(frame.view()).unwrap_err();
     assert!(err.to_string().contains("not initialised"), "{err}");
 }
 
@@ -118,22 +119,22 @@ fn tracking_a_frame_of_another_size_is_an_error() {
     let frame = cube_frame(0);
     let mut tracker = cube_tracker();
     tracker
-        .init_from_pose_file(&frame.view(), &mbt().join("cube.0.pos"))
+        .init_from_pose_file(frame.view(), &mbt().join("cube.0.pos"))
         .unwrap();
     let small = vec![0u8; 320 * 240];
     let err = tracker
-        .track(&GrayImage::packed(&small, 320, 240).unwrap())
+        .track(GrayView::new(&small, 320, 240, 320).unwrap())
         .unwrap_err();
     assert!(err.to_string().contains("320x240"), "{err}");
 }
 
 #[test]
-fn a_pose_whose_rotation_is_not_orthonormal_is_rejected() {
+fn a_pose_with_a_non_finite_entry_is_rejected() {
     let frame = cube_frame(0);
-    let mut skewed = read_pose_file(&mbt().join("cube.0.pos")).unwrap();
-    skewed[0][0] *= 1.1;
+    let mut broken = read_pose_file(&mbt().join("cube.0.pos")).unwrap();
+    broken.translation.vector.x = f64::NAN;
     let err = cube_tracker()
-        .init_from_pose(&frame.view(), &skewed)
+        .init_from_pose(frame.view(), &broken)
         .unwrap_err();
     assert!(
         matches!(err, Error::InvalidInput { input: "cMo", .. }),
@@ -149,7 +150,7 @@ fn fewer_than_four_correspondences_are_rejected() {
         object: [0.0, 0.0, 0.0],
     };
     let err = cube_tracker()
-        .init_from_points(&frame.view(), &[point; 3])
+        .init_from_points(frame.view(), &[point; 3])
         .unwrap_err();
     assert!(
         matches!(
@@ -161,14 +162,4 @@ fn fewer_than_four_correspondences_are_rejected() {
         ),
         "{err}"
     );
-}
-
-#[test]
-fn an_image_buffer_too_small_for_its_size_and_stride_is_rejected() {
-    let pixels = vec![0u8; 100];
-    let err = GrayImage::new(&pixels, 10, 10, 12).unwrap_err();
-    assert!(err.to_string().contains("stride 12"), "{err}");
-    assert!(GrayImage::new(&pixels, 10, 10, 9).is_err());
-    assert!(GrayImage::new(&pixels, 0, 10, 10).is_err());
-    assert!(GrayImage::new(&pixels, 10, 10, 10).is_ok());
 }

@@ -3,8 +3,9 @@
 mod common;
 
 use common::*;
+use nalgebra::Isometry3;
 use vigil_visp::{
-    DEFAULT_LOST_THRESHOLD_DEG, Features, MbtTracker, PointCorrespondence, TrackResult, Transform,
+    DEFAULT_LOST_THRESHOLD_DEG, Features, MbtTracker, PointCorrespondence, TrackResult,
     read_pose_file,
 };
 
@@ -12,7 +13,7 @@ fn cube_tracker(features: Features) -> MbtTracker {
     MbtTracker::new(&mbt().join("cube.xml"), &mbt().join("cube.cao"), features).unwrap()
 }
 
-fn cube_init_pose() -> Transform {
+fn cube_init_pose() -> Isometry3<f64> {
     read_pose_file(&mbt().join("cube.0.pos")).unwrap()
 }
 
@@ -20,11 +21,11 @@ fn cube_init_pose() -> Transform {
 fn track_cube(features: Features, frames: &[Pgm]) -> Vec<TrackResult> {
     let mut tracker = cube_tracker(features);
     tracker
-        .init_from_pose(&frames[0].view(), &cube_init_pose())
+        .init_from_pose(frames[0].view(), &cube_init_pose())
         .unwrap();
     frames
         .iter()
-        .map(|f| tracker.track(&f.view()).unwrap())
+        .map(|f| tracker.track(f.view()).unwrap())
         .collect()
 }
 
@@ -66,7 +67,7 @@ const CUBE_CORNERS: [[f64; 3]; 8] = [
 
 /// Wrong initial poses: the sequence's initial pose turned about the object origin or shifted
 /// in the camera frame, by amounts ViSP does not recover from.
-fn wrong_initial_poses() -> Vec<(String, Transform)> {
+fn wrong_initial_poses() -> Vec<(String, Isometry3<f64>)> {
     let start = cube_init_pose();
     let mut poses = Vec::new();
     for (name, axis) in [
@@ -162,9 +163,9 @@ fn the_lost_threshold_separates_tracked_frames_from_broken_ones() {
     for features in [Features::Edges, Features::EdgesAndKlt] {
         for (_, pose) in wrong_initial_poses() {
             let mut tracker = cube_tracker(features);
-            tracker.init_from_pose(&frames[0].view(), &pose).unwrap();
+            tracker.init_from_pose(frames[0].view(), &pose).unwrap();
             for (frame, truth) in frames[..10].iter().zip(&reference) {
-                let r = tracker.track(&frame.view()).unwrap();
+                let r = tracker.track(frame.view()).unwrap();
                 if is_off(&r, truth) {
                     off.push(r.projection_error);
                 } else {
@@ -211,12 +212,12 @@ fn a_blank_frame_is_reported_lost_with_visps_reason() {
     for features in [Features::Edges, Features::EdgesAndKlt] {
         let mut tracker = cube_tracker(features);
         tracker
-            .init_from_pose(&frames[0].view(), &cube_init_pose())
+            .init_from_pose(frames[0].view(), &cube_init_pose())
             .unwrap();
-        assert!(!tracker.track(&frames[0].view()).unwrap().lost);
+        assert!(!tracker.track(frames[0].view()).unwrap().lost);
         let blank = vec![128u8; 640 * 480];
         let r = tracker
-            .track(&vigil_visp::GrayImage::packed(&blank, 640, 480).unwrap())
+            .track(vigil_vision::GrayView::new(&blank, 640, 480, 640).unwrap())
             .unwrap();
         assert!(r.lost, "{features:?}: {r:?}");
         let reason = r.failure.unwrap_or_default();
@@ -229,22 +230,22 @@ fn reinitialising_at_the_last_good_pose_after_a_loss_resumes_tracking() {
     let frames = cube_frames(20);
     let mut tracker = cube_tracker(Features::EdgesAndKlt);
     tracker
-        .init_from_pose(&frames[0].view(), &cube_init_pose())
+        .init_from_pose(frames[0].view(), &cube_init_pose())
         .unwrap();
     let mut last_good = cube_init_pose();
     for frame in &frames[..10] {
-        last_good = tracker.track(&frame.view()).unwrap().c_m_o;
+        last_good = tracker.track(frame.view()).unwrap().c_m_o;
     }
     let blank = vec![0u8; 640 * 480];
-    let blank = vigil_visp::GrayImage::packed(&blank, 640, 480).unwrap();
-    assert!(tracker.track(&blank).unwrap().lost);
+    let blank = vigil_vision::GrayView::new(&blank, 640, 480, 640).unwrap();
+    assert!(tracker.track(blank).unwrap().lost);
     // KLT has dropped its points: without re-initialisation the next real frame fails too.
-    assert!(tracker.track(&frames[10].view()).unwrap().lost);
+    assert!(tracker.track(frames[10].view()).unwrap().lost);
     tracker
-        .init_from_pose(&frames[10].view(), &last_good)
+        .init_from_pose(frames[10].view(), &last_good)
         .unwrap();
     for (k, frame) in frames[10..].iter().enumerate() {
-        let r = tracker.track(&frame.view()).unwrap();
+        let r = tracker.track(frame.view()).unwrap();
         assert!(!r.lost, "frame {} after re-initialisation: {r:?}", k + 10);
     }
 }
@@ -254,7 +255,8 @@ fn init_from_points_recovers_the_pose_that_projects_them() {
     let frame = cube_frame(0);
     let mut tracker = cube_tracker(Features::Edges);
     let cam = tracker.intrinsics();
-    let truth = cube_init_pose();
+    let truth_pose = cube_init_pose();
+    let truth = rows(&truth_pose);
     // Pinhole projection written here, independently of ViSP.
     let points: Vec<PointCorrespondence> = CUBE_CORNERS
         .iter()
@@ -268,15 +270,15 @@ fn init_from_points_recovers_the_pose_that_projects_them() {
             }
         })
         .collect();
-    let found = tracker.init_from_points(&frame.view(), &points).unwrap();
-    let (t, r) = pose_step(&found, &truth);
+    let found = tracker.init_from_points(frame.view(), &points).unwrap();
+    let (t, r) = pose_step(&found, &truth_pose);
     assert!(
         t < 1e-6 && r < 1e-6,
         "{t} m, {r} rad from the projecting pose"
     );
-    let (t, r) = pose_step(&tracker.pose(), &truth);
+    let (t, r) = pose_step(&tracker.pose(), &truth_pose);
     assert!(t < 1e-6 && r < 1e-6, "tracker pose {t} m, {r} rad off");
-    assert!(!tracker.track(&frame.view()).unwrap().lost);
+    assert!(!tracker.track(frame.view()).unwrap().lost);
 }
 
 #[test]
@@ -298,9 +300,9 @@ fn a_wrong_initial_pose_is_reported_lost_on_every_frame() {
     );
     for features in [Features::Edges, Features::EdgesAndKlt] {
         let mut tracker = cube_tracker(features);
-        tracker.init_from_pose(&frames[0].view(), &wrong).unwrap();
+        tracker.init_from_pose(frames[0].view(), &wrong).unwrap();
         for (k, frame) in frames.iter().enumerate() {
-            let r = tracker.track(&frame.view()).unwrap();
+            let r = tracker.track(frame.view()).unwrap();
             assert!(r.lost, "{features:?}, frame {k}: {r:?}");
         }
     }
@@ -313,16 +315,16 @@ fn degenerate_initial_poses_give_lost_frames_not_crashes() {
     let identity = rotation([1.0, 0.0, 0.0], 0.0);
     for (name, shift) in [
         ("behind the camera", [0.0, 0.0, -1.0]),
-        ("at the camera centre", [0.0, 0.0, -start[2][3]]),
+        ("at the camera centre", [0.0, 0.0, -start.translation.z]),
         ("100 m away", [0.0, 0.0, 100.0]),
         ("far off to the side", [5.0, 0.0, 0.0]),
     ] {
         for features in [Features::Edges, Features::EdgesAndKlt] {
             let mut tracker = cube_tracker(features);
             let pose = perturb(&start, identity, shift);
-            tracker.init_from_pose(&frames[0].view(), &pose).unwrap();
+            tracker.init_from_pose(frames[0].view(), &pose).unwrap();
             for frame in &frames {
-                let r = tracker.track(&frame.view()).unwrap();
+                let r = tracker.track(frame.view()).unwrap();
                 assert!(r.lost && r.failure.is_some(), "{name}, {features:?}: {r:?}");
             }
         }
@@ -341,18 +343,18 @@ fn a_frame_with_row_padding_is_tracked_like_the_packed_frame() {
         row[..src.len()].copy_from_slice(src);
     }
     let padded_view =
-        vigil_visp::GrayImage::new(&padded, frame.width, frame.height, stride as u32).unwrap();
+        vigil_vision::GrayView::new(&padded, frame.width, frame.height, stride as u32).unwrap();
     let mut packed_tracker = cube_tracker(Features::Edges);
     let mut padded_tracker = cube_tracker(Features::Edges);
     packed_tracker
-        .init_from_pose(&frame.view(), &cube_init_pose())
+        .init_from_pose(frame.view(), &cube_init_pose())
         .unwrap();
     padded_tracker
-        .init_from_pose(&padded_view, &cube_init_pose())
+        .init_from_pose(padded_view, &cube_init_pose())
         .unwrap();
     assert_eq!(
-        packed_tracker.track(&frame.view()).unwrap(),
-        padded_tracker.track(&padded_view).unwrap()
+        packed_tracker.track(frame.view()).unwrap(),
+        padded_tracker.track(padded_view).unwrap()
     );
 }
 

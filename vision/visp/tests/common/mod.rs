@@ -4,7 +4,8 @@
 
 use std::path::{Path, PathBuf};
 
-use vigil_visp::{GrayImage, Transform};
+use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion};
+use vigil_vision::GrayView;
 
 /// Debian `visp-images-data`.
 pub fn visp_images() -> PathBuf {
@@ -27,8 +28,8 @@ pub struct Pgm {
 }
 
 impl Pgm {
-    pub fn view(&self) -> GrayImage<'_> {
-        GrayImage::packed(&self.pixels, self.width, self.height).unwrap()
+    pub fn view(&self) -> GrayView<'_> {
+        GrayView::new(&self.pixels, self.width, self.height, self.width).unwrap()
     }
 }
 
@@ -81,19 +82,15 @@ pub fn cube_frames(count: usize) -> Vec<Pgm> {
     (0..count).map(cube_frame).collect()
 }
 
-/// Translation distance (metres) and rotation angle (radians) between two transforms.
-pub fn pose_step(a: &Transform, b: &Transform) -> (f64, f64) {
-    let translation = (0..3)
-        .map(|r| (a[r][3] - b[r][3]).powi(2))
-        .sum::<f64>()
-        .sqrt();
-    // trace(Raᵀ Rb) = 1 + 2 cos θ
-    let trace: f64 = (0..3)
-        .flat_map(|i| (0..3).map(move |k| (i, k)))
-        .map(|(i, k)| a[k][i] * b[k][i])
-        .sum();
-    let angle = ((trace - 1.0) / 2.0).clamp(-1.0, 1.0).acos();
-    (translation, angle)
+/// Translation distance (metres) and rotation angle (radians) between two poses.
+pub fn pose_step(a: &Isometry3<f64>, b: &Isometry3<f64>) -> (f64, f64) {
+    let translation = (a.translation.vector - b.translation.vector).norm();
+    (translation, a.rotation.angle_to(&b.rotation))
+}
+
+/// The row-major homogeneous matrix of a pose (`m[row][col]`).
+pub fn rows(p: &Isometry3<f64>) -> [[f64; 4]; 4] {
+    vigil_vision::rows_from_isometry(p)
 }
 
 /// Rotation by `angle` radians about the unit `axis`, as a 3×3 row-major matrix (Rodrigues).
@@ -109,13 +106,11 @@ pub fn rotation(axis: [f64; 3], angle: f64) -> [[f64; 3]; 3] {
 }
 
 /// `t` moved by `translation` (metres, camera frame) and turned by `r` about the object origin.
-pub fn perturb(t: &Transform, r: [[f64; 3]; 3], translation: [f64; 3]) -> Transform {
-    let mut out = *t;
-    for i in 0..3 {
-        for j in 0..3 {
-            out[i][j] = (0..3).map(|k| t[i][k] * r[k][j]).sum();
-        }
-        out[i][3] += translation[i];
-    }
-    out
+pub fn perturb(t: &Isometry3<f64>, r: [[f64; 3]; 3], translation: [f64; 3]) -> Isometry3<f64> {
+    let r = Rotation3::from_matrix_unchecked(Matrix3::from_fn(|i, j| r[i][j]));
+    let [x, y, z] = translation;
+    Isometry3::from_parts(
+        Translation3::from(t.translation.vector + nalgebra::Vector3::new(x, y, z)),
+        t.rotation * UnitQuaternion::from_rotation_matrix(&r),
+    )
 }
