@@ -37,6 +37,14 @@ fn hrp2c_has_a_free_pelvis_and_30_hinges_at_hrp2_scale() {
     let camera = &model.cameras[model.camera_id("head_camera").unwrap()];
     assert_eq!(camera.resolution, [320, 240]);
     assert!((camera.fovy - 60f64.to_radians()).abs() < 1e-12);
+    // f = (240/2) / tan(30°), principal point at the centre of the 320×240 image.
+    let pinhole = camera.intrinsics(None).unwrap();
+    assert!(
+        (pinhole.px - 120.0 * 3f64.sqrt()).abs() < 1e-9,
+        "{pinhole:?}"
+    );
+    assert_eq!([pinhole.u0, pinhole.v0], [159.5, 119.5]);
+    assert_eq!(pinhole.size, Some([320, 240]));
 }
 
 #[test]

@@ -56,19 +56,6 @@ use spans::SpanIndex;
 /// Default obstacle height, metres, when the file gives none.
 pub const DEFAULT_OBSTACLE_HEIGHT: f64 = 2.0;
 
-/// AprilTag families a landmark may name (those Debian's libapriltag 3.3 ships).
-pub const APRILTAG_FAMILIES: [&str; 9] = [
-    "tag16h5",
-    "tag25h9",
-    "tag36h10",
-    "tag36h11",
-    "tagCircle21h7",
-    "tagCircle49h12",
-    "tagCustom48h12",
-    "tagStandard41h12",
-    "tagStandard52h13",
-];
-
 /// A validated scene, SI units, world frame.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Scene {

@@ -4,11 +4,12 @@ use std::f64::consts::PI;
 use std::path::Path;
 
 use geo::{Area, Contains, Distance, Euclidean, LineString, Point, Polygon, Validation};
+use vigil_vision::apriltag::Family;
 
 use super::raw::{RawFov, RawLandmarkKind, RawScene};
 use super::{
-    APRILTAG_FAMILIES, Bounds, DEFAULT_OBSTACLE_HEIGHT, Diagnostic, Landmark, LandmarkKind,
-    Obstacle, PlannerParams, Query, ReducedRobot, Scene, SceneError, SpanIndex,
+    Bounds, DEFAULT_OBSTACLE_HEIGHT, Diagnostic, Landmark, LandmarkKind, Obstacle, PlannerParams,
+    Query, ReducedRobot, Scene, SceneError, SpanIndex,
 };
 
 /// Collects problems with the field they belong to.
@@ -223,12 +224,14 @@ fn landmarks(c: &mut Checker, raw: &RawScene, source: &Path, bounds: Bounds) -> 
                         c.bad(&f("kind"), "an apriltag landmark needs `family`");
                         String::new()
                     }
-                    Some(fam) if !APRILTAG_FAMILIES.contains(&fam.as_str()) => {
+                    Some(fam)
+                        if fam.parse::<Family>().ok().map(Family::name) != Some(fam.as_str()) =>
+                    {
                         c.bad(
                             &f("family"),
                             format!(
                                 "unknown AprilTag family {fam:?}; expected one of {}",
-                                APRILTAG_FAMILIES.join(", ")
+                                Family::ALL.map(Family::name).join(", ")
                             ),
                         );
                         fam.clone()

@@ -132,9 +132,15 @@ impl Camera {
     /// `R_world_optical = R_world_camera · OPTICAL_FROM_MUJOCO`, as a (w, x, y, z) quaternion.
     pub const OPTICAL_FROM_MUJOCO: [f64; 4] = [0.0, 1.0, 0.0, 0.0];
 
-    /// Focal length in pixels for an image `height` pixels tall: (height/2) / tan(fovy/2).
-    pub fn focal_px(&self, height: u32) -> f64 {
-        0.5 * f64::from(height) / (0.5 * self.fovy).tan()
+    /// The pinhole this camera renders at `size` = `[width, height]` pixels (its default
+    /// [`Camera::resolution`] when `None`), in vigil's pixel conventions: vigil-vision's
+    /// [`vigil_vision::camera::Camera::from_fovy`], the one fovy → intrinsics conversion.
+    pub fn intrinsics(
+        &self,
+        size: Option<[u32; 2]>,
+    ) -> Result<vigil_vision::camera::Camera, vigil_vision::VisionError> {
+        let [width, height] = size.unwrap_or(self.resolution);
+        vigil_vision::camera::Camera::from_fovy(width, height, self.fovy)
     }
 }
 
