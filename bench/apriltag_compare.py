@@ -37,7 +37,8 @@ HERE = Path(__file__).resolve().parent
 def read_truth(path: Path | None, swap: bool = False) -> dict[int, np.ndarray | None]:
     """Corners per id from ViSP's files (an id line, then four ``u v`` lines). The 1920×1080
     benchmark image has no corner file: its ids 0–4 are known, its corners are not.
-    ``AprilTag/ground_truth_detection.txt`` lists (row, column): ``swap`` turns it to (u, v)."""
+    ``AprilTag/ground_truth_detection.txt`` lists (row, column): ``swap`` turns it to (u, v).
+    The files are in libapriltag's pixel convention; the corners come back in vigil's."""
     if path is None:
         return dict.fromkeys(range(5))
     lines = [ln.split() for ln in path.read_text().splitlines() if ln.strip()]
@@ -45,7 +46,8 @@ def read_truth(path: Path | None, swap: bool = False) -> dict[int, np.ndarray | 
     for k in range(0, len(lines), 5):
         tag_id = int(lines[k][0].split("_")[-1])
         corners = np.array([[float(a), float(b)] for a, b in lines[k + 1 : k + 5]])
-        out[tag_id] = corners[:, ::-1] if swap else corners
+        corners = corners[:, ::-1] if swap else corners
+        out[tag_id] = corners + vision.LIBAPRILTAG_TO_PIXEL_CENTRE
     return out
 
 
@@ -106,7 +108,10 @@ def run_opencv(gray, decimate, repeats):
     )
     ms, (corners, ids, _) = timed(lambda: detector.detectMarkers(gray), repeats)
     ids = [] if ids is None else ids.ravel().tolist()
-    return ms, {i: c.reshape(4, 2).astype(float) for i, c in zip(ids, corners, strict=True)}
+    # ArUco's AprilTag refinement reports libapriltag's pixel convention (its corners match the
+    # benchmark's unconverted ground truth to 0.15 px): converted like libapriltag's.
+    shift = vision.LIBAPRILTAG_TO_PIXEL_CENTRE
+    return ms, {i: c.reshape(4, 2).astype(float) + shift for i, c in zip(ids, corners, strict=True)}
 
 
 def run_raw(binary: Path, pgm: Path, decimate, repeats):
@@ -121,7 +126,9 @@ def run_raw(binary: Path, pgm: Path, decimate, repeats):
     for ln in lines[1:]:
         if ln.strip():
             v = ln.split()
-            found[int(v[0])] = np.array([float(x) for x in v[1:]]).reshape(4, 2)
+            corners = np.array([float(x) for x in v[1:]]).reshape(4, 2)
+            # libapriltag's own convention, converted to vigil's as vigil's detector does
+            found[int(v[0])] = corners + vision.LIBAPRILTAG_TO_PIXEL_CENTRE
     return float(lines[0]), found
 
 

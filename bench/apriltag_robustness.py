@@ -23,9 +23,11 @@ ROOT = Path("/usr/share/visp-images-data/ViSP-images/AprilTag/benchmark/640x480"
 
 
 def truth() -> dict[int, np.ndarray]:
+    """The benchmark's corners (libapriltag's pixel convention) in vigil's."""
     lines = [ln.split() for ln in (ROOT / "corners_tag36_11.txt").read_text().splitlines() if ln]
+    shift = vision.LIBAPRILTAG_TO_PIXEL_CENTRE
     return {
-        int(lines[k][0]): np.array([[float(u), float(v)] for u, v in lines[k + 1 : k + 5]])
+        int(lines[k][0]): np.array([[float(u), float(v)] for u, v in lines[k + 1 : k + 5]]) + shift
         for k in range(0, len(lines), 5)
     }
 

@@ -91,7 +91,7 @@ def test_corners_are_reported_in_the_pixel_centre_convention(vigil, tmp_path):
     raw = vision.detect_apriltags(vision.load_gray(str(BENCH / "tag36_11_640x480.png")))
     raw0 = np.asarray(next(d for d in raw if d["id"] == 0)["corners"])
     ours0 = np.asarray(next(d for d in frame["detections"] if d["id"] == 0)["corners"])
-    assert np.abs(ours0 - (raw0 - 0.5)).max() < 1e-9
+    assert np.abs(ours0 - raw0).max() < 1e-9, "the detector's corners, already pixel-centred"
 
 
 @pytest.mark.parametrize(

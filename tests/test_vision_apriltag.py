@@ -16,10 +16,13 @@ TAG36_11 = BENCH / "tag36_11_640x480.png"
 
 
 def ground_truth(path: Path) -> dict[int, np.ndarray]:
-    """``corners_*.txt``: an id line, then four ``u v`` lines in libapriltag's corner order."""
+    """``corners_*.txt``: an id line, then four ``u v`` lines in libapriltag's corner order and
+    pixel convention, converted to vigil's."""
     rows = [line.split() for line in path.read_text().splitlines() if line.strip()]
+    shift = vision.LIBAPRILTAG_TO_PIXEL_CENTRE
     return {
-        int(rows[k][0]): np.array(rows[k + 1 : k + 5], dtype=float) for k in range(0, len(rows), 5)
+        int(rows[k][0]): np.array(rows[k + 1 : k + 5], dtype=float) + shift
+        for k in range(0, len(rows), 5)
     }
 
 
@@ -105,7 +108,8 @@ def test_rendered_tag_reads_back_from_python():
     image = np.pad(np.kron(tag, np.ones((scale, scale), dtype=np.uint8)), pad, constant_values=255)
     found = vision.detect_apriltags(np.ascontiguousarray(image), refine_edges=False)
     assert [d["id"] for d in found] == [42]
-    near = pad + grid["border_start"] * scale
+    # An edge e pixels from the image's border is at e − 0.5 in the pixel-centre convention.
+    near = pad + grid["border_start"] * scale - 0.5
     far = near + grid["width_at_border"] * scale
     expected = [[near, far], [far, far], [far, near], [near, near]]
     assert np.abs(np.asarray(found[0]["corners"]) - expected).max() < 0.02
@@ -146,10 +150,12 @@ def test_load_gray_errors_name_the_file_and_reason(tmp_path):
 
 
 def test_tag_pose_matches_visps_ground_truth(benchmark_image):
-    """ids 0–2 are 0.2 m tag36h11 squares, ids 3–4 0.1 m; camera 700, 700, 320, 240."""
+    """ids 0–2 are 0.2 m tag36h11 squares, ids 3–4 0.1 m; camera 700, 700, 320, 240 in
+    libapriltag's pixel convention (ViSP's computation), 319.5, 239.5 in vigil's."""
+    u0, v0 = 320.0 + vision.LIBAPRILTAG_TO_PIXEL_CENTRE, 240.0 + vision.LIBAPRILTAG_TO_PIXEL_CENTRE
     for d in vision.detect_apriltags(benchmark_image):
         size = 0.2 if d["id"] < 3 else 0.1
-        best, other = vision.estimate_tag_pose(d["corners"], size, 700.0, 700.0, 320.0, 240.0)
+        best, other = vision.estimate_tag_pose(d["corners"], size, 700.0, 700.0, u0, v0)
         truth = np.loadtxt(BENCH / f"cMo_{d['id']}.txt")
         c_m_o = np.asarray(best["cMo"])
         assert np.allclose(c_m_o[3], [0, 0, 0, 1])

@@ -8,6 +8,8 @@ import cv2
 import numpy as np
 import pytest
 
+from vigil._core import vision
+
 visp = pytest.importorskip("vigil._core.visp")
 
 DATA = Path("/usr/share/visp-images-data/ViSP-images")
@@ -117,8 +119,10 @@ def test_visp_apriltags_are_found_at_the_benchmark_corners():
     lines = [
         ln.split() for ln in (BENCH / "corners_tag36_11.txt").read_text().splitlines() if ln.strip()
     ]
+    # libapriltag's pixel convention in the file; ViSP's corners come back in vigil's
+    shift = vision.LIBAPRILTAG_TO_PIXEL_CENTRE
     truth = {
-        int(lines[k][0]): np.array(lines[k + 1 : k + 5], dtype=float)
+        int(lines[k][0]): np.array(lines[k + 1 : k + 5], dtype=float) + shift
         for k in range(0, len(lines), 5)
     }
     found = {d["id"]: d["corners"] for d in visp.detect_apriltags_visp(image, "tag36h11", 1.0)}

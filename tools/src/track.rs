@@ -11,15 +11,13 @@ use pyo3::types::PyDict;
 use vigil_vision::GrayView;
 use vigil_vision::apriltag::{DetectorOptions, Family};
 use vigil_vision::track::{
-    APRILTAG_TO_PIXEL_CENTRE, Observation, RejectReason, TagTracker, TrackOptions, TrackState,
-    Verdict,
+    Observation, RejectReason, TagTracker, TrackOptions, TrackState, Verdict,
 };
 
 use crate::camera::PyCamera;
 
 fn matrix(pose: &Isometry3<f64>) -> [[f64; 4]; 4] {
-    let m = pose.to_homogeneous();
-    std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)]))
+    vigil_vision::rows_from_isometry(pose)
 }
 
 fn observation<'py>(py: Python<'py>, id: u32, o: &Observation) -> PyResult<Bound<'py, PyDict>> {
@@ -63,9 +61,8 @@ fn observation<'py>(py: Python<'py>, id: u32, o: &Observation) -> PyResult<Bound
 }
 
 /// Tracks every AprilTag of `family` (detected square of side `size` metres) through a
-/// sequence seen by `camera`. `pixel_offset` is added to libapriltag's corners (−0.5, the
-/// default, converts them to the pixel-centre convention of vigil's and OpenCV's cameras; 0
-/// reproduces ViSP's own poses). `process(image)` returns one dict per id seen so far:
+/// sequence seen by `camera`; corners are in vigil's pixel-centre convention, like the camera.
+/// `process(image)` returns one dict per id seen so far:
 /// `{id, state, verdict, reason, corners, cMo (4x4 row-major, ViSP tag frame, metres) or None,
 /// error (px), predicted}`.
 #[pyclass(name = "TagTracker", module = "vigil._core.track")]
@@ -74,14 +71,13 @@ pub struct PyTagTracker(Mutex<TagTracker>);
 #[pymethods]
 impl PyTagTracker {
     #[new]
-    #[pyo3(signature = (family, size, camera, decimate = 1.0, threads = 1, pixel_offset = APRILTAG_TO_PIXEL_CENTRE))]
+    #[pyo3(signature = (family, size, camera, decimate = 1.0, threads = 1))]
     fn new(
         family: &str,
         size: f64,
         camera: &PyCamera,
         decimate: f32,
         threads: usize,
-        pixel_offset: f64,
     ) -> PyResult<Self> {
         let err = |e: vigil_vision::VisionError| PyValueError::new_err(e.to_string());
         let family: Family = family.parse().map_err(err)?;
@@ -90,15 +86,8 @@ impl PyTagTracker {
             threads,
             ..DetectorOptions::default()
         };
-        let tracker = TagTracker::new(
-            family,
-            size,
-            camera.0,
-            options,
-            TrackOptions::default(),
-            pixel_offset,
-        )
-        .map_err(err)?;
+        let tracker = TagTracker::new(family, size, camera.0, options, TrackOptions::default())
+            .map_err(err)?;
         Ok(PyTagTracker(Mutex::new(tracker)))
     }
 

@@ -1,7 +1,7 @@
 //! Python bindings: `vigil._core.vision`, AprilTag detection and image loading of vigil-vision.
 //!
-//! Pixel coordinates are libapriltag's (pixel (i, j) spans [i, i+1] × [j, j+1]; see
-//! `vigil_vision::apriltag::Detection`).
+//! Pixel coordinates are in vigil's pixel-centre convention (pixel (0, 0) is the centre of the
+//! top-left pixel; see `vigil_vision::apriltag::Detection`).
 
 use std::sync::Mutex;
 
@@ -100,8 +100,8 @@ fn detection_dict<'py>(py: Python<'py>, d: &Detection) -> PyResult<Bound<'py, Py
 /// Returns one dict per tag, sorted by id: `family` (str), `id`, `hamming` (bits corrected),
 /// `decision_margin`, `center` `[u, v]`, `corners` `[[u, v]] × 4` in libapriltag's order
 /// (bottom-left, bottom-right, top-right, top-left for an upright tag) and `homography` (3×3,
-/// row-major, from tag coordinates −1…1 to pixels). Pixels: x right, y down, pixel (i, j)
-/// spans [i, i+1] × [j, j+1]. Options are libapriltag's: `decimate` (quad_decimate ≥ 1),
+/// row-major, from tag coordinates −1…1 to pixels). Pixels: x right, y down, pixel (0, 0) the
+/// centre of the top-left pixel (vigil's convention, converted from libapriltag's). Options are libapriltag's: `decimate` (quad_decimate ≥ 1),
 /// `sigma` (quad_sigma, px), `threads`, `refine_edges`, `sharpening` (decode_sharpening).
 /// Raises `TypeError` if `image` is not an array, `ValueError` for a wrong dtype, shape,
 /// layout, family name or option.
@@ -201,8 +201,8 @@ fn pose_dict<'py>(py: Python<'py>, pose: &TagPose) -> PyResult<Bound<'py, PyDict
     Ok(dict)
 }
 
-/// Both planar poses of a square tag from its four `corners` (pixels, libapriltag's order, in
-/// the camera's pixel convention), its `tag_size` (metres, side of the detected square) and an
+/// Both planar poses of a square tag from its four `corners` (pixels, libapriltag's order,
+/// vigil's pixel-centre convention), its `tag_size` (metres, side of the detected square) and an
 /// ideal pinhole camera `px, py, u0, v0` (pixels).
 ///
 /// Returns two dicts, the lower reprojection error first: `cMo` (4×4 row-major, the tag in the
@@ -242,5 +242,9 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(family_grid, m)?)?;
     m.add_function(wrap_pyfunction!(families, m)?)?;
     m.add_function(wrap_pyfunction!(estimate_tag_pose, m)?)?;
+    m.add(
+        "LIBAPRILTAG_TO_PIXEL_CENTRE",
+        apriltag::LIBAPRILTAG_TO_PIXEL_CENTRE,
+    )?;
     Ok(())
 }

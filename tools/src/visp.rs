@@ -4,15 +4,15 @@
 use std::path::Path;
 use std::sync::Mutex;
 
-use numpy::ndarray::Array2;
-use numpy::{PyArray2, PyReadonlyArray2, PyUntypedArrayMethods};
+use nalgebra::Isometry3;
+use numpy::ndarray::{Array2, Array3};
+use numpy::{PyArray2, PyArray3, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use vigil_visp::{
-    AprilTagFamily, Error, Features, GrayImage, InteractionMatrix, MbtTracker, PointCorrespondence,
-    ServoPoint, Transform,
-};
+use vigil_vision::GrayView;
+use vigil_vision::apriltag::Family;
+use vigil_visp::{Error, Features, InteractionMatrix, MbtTracker, PointCorrespondence, ServoPoint};
 
 fn to_py(e: Error) -> PyErr {
     match e {
@@ -26,7 +26,7 @@ fn to_py(e: Error) -> PyErr {
 /// when its rows are not contiguous.
 fn with_gray<T>(
     image: &PyReadonlyArray2<'_, u8>,
-    f: impl FnOnce(&GrayImage) -> vigil_visp::Result<T>,
+    f: impl FnOnce(GrayView<'_>) -> vigil_visp::Result<T>,
 ) -> PyResult<T> {
     let [height, width] = [image.shape()[0], image.shape()[1]];
     let dims = |n: usize, what: &str| {
@@ -46,11 +46,11 @@ fn with_gray<T>(
             &owned
         }
     };
-    let gray = GrayImage::packed(pixels, w, h).map_err(to_py)?;
-    f(&gray).map_err(to_py)
+    let gray = GrayView::new(pixels, w, h, w).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    f(gray).map_err(to_py)
 }
 
-fn transform_from_array(array: &PyReadonlyArray2<'_, f64>, name: &str) -> PyResult<Transform> {
+fn transform_from_array(array: &PyReadonlyArray2<'_, f64>, name: &str) -> PyResult<Isometry3<f64>> {
     if array.shape() != [4, 4] {
         return Err(PyValueError::new_err(format!(
             "{name} must be a 4x4 array, got shape {:?}",
@@ -58,16 +58,19 @@ fn transform_from_array(array: &PyReadonlyArray2<'_, f64>, name: &str) -> PyResu
         )));
     }
     let a = array.as_array();
-    Ok(std::array::from_fn(|r| std::array::from_fn(|c| a[[r, c]])))
+    let rows = std::array::from_fn(|r| std::array::from_fn(|c| a[[r, c]]));
+    vigil_vision::isometry_from_rows(&rows)
+        .map_err(|e| PyValueError::new_err(format!("{name}: {e}")))
 }
 
-fn transform_to_array<'py>(py: Python<'py>, t: &Transform) -> Bound<'py, PyArray2<f64>> {
-    PyArray2::from_owned_array(py, Array2::from_shape_fn((4, 4), |(r, c)| t[r][c]))
+fn transform_to_array<'py>(py: Python<'py>, t: &Isometry3<f64>) -> Bound<'py, PyArray2<f64>> {
+    let rows = vigil_vision::rows_from_isometry(t);
+    PyArray2::from_owned_array(py, Array2::from_shape_fn((4, 4), |(r, c)| rows[r][c]))
 }
 
 /// How the next frame initialises the tracker, when no image was given to an init method.
 enum PendingInit {
-    Pose(Transform),
+    Pose(Isometry3<f64>),
     Points(Vec<PointCorrespondence>),
 }
 
@@ -109,7 +112,11 @@ impl ModelTracker {
     }
 }
 
-fn apply(tracker: &mut MbtTracker, init: &PendingInit, gray: &GrayImage) -> vigil_visp::Result<()> {
+fn apply(
+    tracker: &mut MbtTracker,
+    init: &PendingInit,
+    gray: GrayView<'_>,
+) -> vigil_visp::Result<()> {
     match init {
         PendingInit::Pose(c_m_o) => tracker.init_from_pose(gray, c_m_o),
         PendingInit::Points(points) => tracker.init_from_points(gray, points).map(|_| ()),
@@ -240,21 +247,23 @@ impl ModelTracker {
     }
 }
 
-fn family_from_name(name: &str) -> PyResult<AprilTagFamily> {
-    match name {
-        "tag36h11" => Ok(AprilTagFamily::Tag36h11),
-        "tag25h9" => Ok(AprilTagFamily::Tag25h9),
-        "tag16h5" => Ok(AprilTagFamily::Tag16h5),
-        "tagCircle21h7" => Ok(AprilTagFamily::Circle21h7),
-        _ => Err(PyValueError::new_err(format!(
-            "family {name:?} is not one of tag36h11, tag25h9, tag16h5, tagCircle21h7 \
-             (the families Debian's ViSP 3.5 decodes)"
-        ))),
-    }
+/// The segments of a `.cao` CAD model as ViSP's tracker parses it: an (N, 2, 3) float array,
+/// segment k from `[k, 0]` to `[k, 1]` in the object frame (metres): every 3-D line of the
+/// model and every side of its polygonal faces, each once (cylinders and circles are not
+/// included). Raises `OSError` for a missing file, `ValueError` for one ViSP cannot load.
+#[pyfunction]
+fn model_lines<'py>(
+    py: Python<'py>,
+    path: std::path::PathBuf,
+) -> PyResult<Bound<'py, PyArray3<f64>>> {
+    let lines = vigil_visp::model_lines(&path).map_err(to_py)?;
+    let array = Array3::from_shape_fn((lines.len(), 2, 3), |(k, e, c)| lines[k][e][c]);
+    Ok(PyArray3::from_owned_array(py, array))
 }
 
 /// Detects AprilTags with ViSP's `vpDetectorAprilTag` (one thread) in `image` (2-D uint8):
-/// a list of `{"id": int, "corners": 4x2 array of (u, v) pixels in libapriltag's order}`.
+/// a list of `{"id": int, "corners": 4x2 array of (u, v) pixels in libapriltag's order and
+/// vigil's pixel-centre convention}`. Raises `ValueError` for a family ViSP does not decode.
 #[pyfunction]
 #[pyo3(signature = (image, family = "tag36h11", decimate = 1.0))]
 fn detect_apriltags_visp<'py>(
@@ -263,7 +272,9 @@ fn detect_apriltags_visp<'py>(
     family: &str,
     decimate: f32,
 ) -> PyResult<Vec<Bound<'py, PyDict>>> {
-    let family = family_from_name(family)?;
+    let family: Family = family
+        .parse()
+        .map_err(|e: vigil_vision::VisionError| PyValueError::new_err(e.to_string()))?;
     let tags = with_gray(&image, |gray| {
         vigil_visp::detect_apriltags_visp(gray, family, decimate)
     })?;
@@ -341,6 +352,7 @@ fn servo_control_law<'py>(
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<ModelTracker>()?;
     m.add_function(wrap_pyfunction!(detect_apriltags_visp, m)?)?;
+    m.add_function(wrap_pyfunction!(model_lines, m)?)?;
     m.add_function(wrap_pyfunction!(servo_control_law, m)?)?;
     m.add(
         "DEFAULT_LOST_THRESHOLD_DEG",

@@ -30,12 +30,16 @@ class Result:
 
 
 def read_corners(path: Path) -> dict[int, np.ndarray]:
-    """Ground-truth corners of ViSP's AprilTag benchmark: an id line, then four ``u v`` lines."""
+    """Ground-truth corners of ViSP's AprilTag benchmark: an id line, then four ``u v`` lines,
+    in libapriltag's pixel convention, returned in vigil's."""
+    from vigil._core import vision
+
     lines = [ln.split() for ln in path.read_text().splitlines() if ln.strip()]
     out: dict[int, np.ndarray] = {}
     for k in range(0, len(lines), 5):
         tag_id = int(lines[k][0])
-        out[tag_id] = np.array([[float(u), float(v)] for u, v in lines[k + 1 : k + 5]])
+        corners = np.array([[float(u), float(v)] for u, v in lines[k + 1 : k + 5]])
+        out[tag_id] = corners + vision.LIBAPRILTAG_TO_PIXEL_CENTRE
     return out
 
 
@@ -125,15 +129,16 @@ TAG_SCENE = """
 """
 
 
-def project(model, data, camera: str, points: np.ndarray, width: int, height: int) -> np.ndarray:
-    """Pixel coordinates (pixel-centre convention) of world points seen by a MuJoCo camera."""
+#: MuJoCo's camera frame (x right, y up, looking along −z) to the optical frame (x right,
+#: y down, z forward): ``R_optical = R_mujoco · diag(1, −1, −1)``.
+OPTICAL_FROM_MUJOCO = np.diag([1.0, -1.0, -1.0])
+
+
+def world_to_optical(model, data, camera: str, points: np.ndarray) -> np.ndarray:
+    """World points (N×3) in the optical frame of a MuJoCo camera."""
     cam = model.camera(camera).id
-    f = (height / 2) / np.tan(np.radians(model.cam_fovy[cam]) / 2)
-    rot = data.cam_xmat[cam].reshape(3, 3)
-    pc = (points - data.cam_xpos[cam]) @ rot
-    u = width / 2 + f * pc[:, 0] / -pc[:, 2] - 0.5
-    v = height / 2 - f * pc[:, 1] / -pc[:, 2] - 0.5
-    return np.stack([u, v], axis=1)
+    rotation = data.cam_xmat[cam].reshape(3, 3) @ OPTICAL_FROM_MUJOCO
+    return (points - data.cam_xpos[cam]) @ rotation
 
 
 def check_mujoco() -> Result:
@@ -173,9 +178,14 @@ def check_mujoco() -> Result:
     gray = np.ascontiguousarray(cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY))
     detections = vision.detect_apriltags(gray, family="tag36h11")
     seconds = time.perf_counter() - t0
+    from vigil._core import camera as _camera
+
     b = half * black_cells / cells
     corners3d = np.array([[-b, -b, 0.001], [b, -b, 0.001], [b, b, 0.001], [-b, b, 0.001]])
-    truth = project(model, data, "eye", corners3d, width, height)
+    eye = _camera.Camera.from_fovy(
+        width, height, np.radians(model.cam_fovy[model.camera("eye").id])
+    )
+    truth = eye.project(world_to_optical(model, data, "eye", corners3d))
     name = f"MuJoCo {mujoco.__version__} headless render ({backend}: {renderer_name})"
     ids = [d["id"] for d in detections]
     if ids != [7]:
@@ -186,9 +196,8 @@ def check_mujoco() -> Result:
             seconds,
             "check the texture mapping and lighting of the doctor scene",
         )
-    # libapriltag puts pixel (i, j)'s centre at (i + 0.5, j + 0.5); `project` uses vigil's
-    # pixel-centre convention (centre at (i, j)), hence the half-pixel shift.
-    detected = np.asarray(detections[0]["corners"], dtype=float) - 0.5
+    # Both in vigil's pixel-centre convention: the detector converts libapriltag's.
+    detected = np.asarray(detections[0]["corners"], dtype=float)
     err = corner_error(detected, truth)
     ok = err < 0.5
     return Result(

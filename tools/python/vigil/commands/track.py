@@ -31,25 +31,23 @@ def run(args) -> int:
         settings = Path(args.tracker_settings or args.camera)
         model = (settings, Path(args.model), Path(args.init))
     writer = overlay.Mp4Writer(args.video) if args.video else None
-    model_cam = None
-    model_edges = None
+    model_camera = None
+    model_lines = None
 
     def on_frame(image, record):
-        nonlocal model_cam, model_edges
+        nonlocal model_camera, model_lines
         if writer is None:
             return
-        if model is not None and model_cam is None:
-            model_cam = load_camera(model[0]).to_dict()
+        if model is not None and model_camera is None:
+            model_camera = load_camera(model[0])
             try:
-                model_edges = overlay.read_cao_edges(model[1])
-            except (OSError, ValueError) as err:
+                model_lines = overlay.load_model_lines(model[1])
+            except (OSError, ValueError, RuntimeError) as err:
                 raise UserError(str(err)) from err
-        frame = overlay.draw_frame(
-            image, record, camera_dict, args.tag_size, model_cam, model_edges
-        )
+        frame = overlay.draw_frame(image, record, camera, args.tag_size, model_camera, model_lines)
         writer.write(frame)
 
-    camera_dict = load_camera(args.camera).to_dict()
+    camera = load_camera(args.camera)
     try:
         result = track_sequence(
             args.sequence,
