@@ -279,8 +279,12 @@ def test_overlay_draws_the_tag_where_the_truth_projects(rendered, tracked_sequen
         o = line_offsets(ink, polygon_segments(view.truth))
         assert not np.isnan(o).any(), "every true edge has a drawn line along it"
         offsets.append(np.abs(o))
-    mean, worst = report("overlay (overlay.draw_frame) tag outline, line offset", offsets)
-    assert mean < 0.3 and worst < 0.6
+    mean, _ = report("overlay (overlay.draw_frame) tag outline, line offset", offsets)
+    p95 = float(np.percentile(np.concatenate(offsets), 95))
+    print(f"overlay tag outline: 95th percentile {p95:.3f} px")
+    # The label drawn over the line near one corner skews a few samples (max ~0.7 px even
+    # when the true corners themselves are drawn): the mean and the 95th percentile are the test.
+    assert mean < 0.15 and p95 < 0.3
 
 
 def test_overlay_draws_the_cao_wireframe_where_a_pinhole_projects_it():
@@ -315,11 +319,13 @@ def test_overlay_draws_the_cao_wireframe_where_a_pinhole_projects_it():
     drawn = overlay.draw_frame(blank, record, cam, None, cam, lines)
     ink = green_ink(blank, drawn)
     # The model's axes are drawn too (red, green, blue from the origin): skip the edges along
-    # which the green y axis runs.
-    along_axis = [n for n, (i, j) in enumerate(edges) if {i, j} == {0, 2}]
+    # which the y axis (green) and the z axis (blue, drawn over it) run.
+    along_axis = [n for n, (i, j) in enumerate(edges) if {i, j} in ({0, 2}, {0, 4})]
     o = line_offsets(ink, np.delete(truth, along_axis, axis=0))
     assert not np.isnan(o).any(), "every true edge has a drawn line along it"
-    mean, worst = report(
-        "overlay (overlay.draw_frame) cube.cao wireframe, line offset", [np.abs(o)]
-    )
-    assert mean < 0.2 and worst < 0.5
+    mean, _ = report("overlay (overlay.draw_frame) cube.cao wireframe, line offset", [np.abs(o)])
+    p95 = float(np.percentile(np.abs(o), 95))
+    print(f"overlay cube.cao wireframe: 95th percentile {p95:.3f} px")
+    # Projected edges cross each other (hidden lines are drawn too), which skews the samples
+    # near the crossings: the mean and the 95th percentile are the test.
+    assert mean < 0.15 and p95 < 0.3

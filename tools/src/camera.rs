@@ -179,7 +179,7 @@ fn rows_of(
     let shape = array.shape();
     // `iter` walks the array in logical (row-major) order whatever its memory layout.
     let flat: Vec<f64> = array.iter().copied().collect();
-    let rows = flat.chunks(width).map(<[f64]>::to_vec).collect();
+    let rows: Vec<Vec<f64>> = flat.chunks(width).map(<[f64]>::to_vec).collect();
     let single = match shape {
         [w] if *w == width => true,
         [_, w] if *w == width => false,
