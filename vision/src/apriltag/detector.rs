@@ -330,9 +330,10 @@ unsafe fn convert(family: Family, det: &ffi::apriltag_detection_t) -> Detection 
     }
     // To the pixel-centre convention: u' = u + d, v' = v + d, i.e. H' = T(d) · H.
     let d = LIBAPRILTAG_TO_PIXEL_CENTRE;
-    for r in 0..2 {
-        for c in 0..3 {
-            homography[r][c] += d * homography[2][c];
+    let last = homography[2];
+    for row in &mut homography[..2] {
+        for (h, l) in row.iter_mut().zip(last) {
+            *h += d * l;
         }
     }
     let shift = |p: [f64; 2]| [p[0] + d, p[1] + d];
