@@ -29,12 +29,16 @@ class Result:
 
 
 def read_corners(path: Path) -> dict[int, np.ndarray]:
-    """Ground-truth corners of ViSP's AprilTag benchmark: an id line, then four ``u v`` lines."""
+    """Ground-truth corners of ViSP's AprilTag benchmark: an id line, then four ``u v`` lines,
+    in libapriltag's pixel convention, returned in vigil's."""
+    from vigil._core import vision
+
     lines = [ln.split() for ln in path.read_text().splitlines() if ln.strip()]
     out: dict[int, np.ndarray] = {}
     for k in range(0, len(lines), 5):
         tag_id = int(lines[k][0])
-        out[tag_id] = np.array([[float(u), float(v)] for u, v in lines[k + 1 : k + 5]])
+        corners = np.array([[float(u), float(v)] for u, v in lines[k + 1 : k + 5]])
+        out[tag_id] = corners + vision.LIBAPRILTAG_TO_PIXEL_CENTRE
     return out
 
 
@@ -117,17 +121,6 @@ TAG_SCENE = """
 """
 
 
-def project(model, data, camera: str, points: np.ndarray, width: int, height: int) -> np.ndarray:
-    """Pixel coordinates (pixel-centre convention) of world points seen by a MuJoCo camera."""
-    cam = model.camera(camera).id
-    f = (height / 2) / np.tan(np.radians(model.cam_fovy[cam]) / 2)
-    rot = data.cam_xmat[cam].reshape(3, 3)
-    pc = (points - data.cam_xpos[cam]) @ rot
-    u = width / 2 + f * pc[:, 0] / -pc[:, 2] - 0.5
-    v = height / 2 - f * pc[:, 1] / -pc[:, 2] - 0.5
-    return np.stack([u, v], axis=1)
-
-
 def check_mujoco() -> Result:
     from vigil import render
 
@@ -144,15 +137,14 @@ def check_mujoco() -> Result:
     model = spec.compile()
     with render.Renderer(model, offsamples=4) as renderer:
         renderer.set_configuration(model.qpos0)
-        data = renderer.data
         renderer.camera("eye", size=(width, height))  # makes the GL context; not timed
         t1 = time.perf_counter()
-        gray = renderer.camera("eye", size=(width, height), gray=True).image
+        frame = renderer.camera("eye", size=(width, height), gray=True)
+        gray = frame.image
         render_ms = (time.perf_counter() - t1) * 1e3
     detections = vision.detect_apriltags(gray, family="tag36h11")
     seconds = time.perf_counter() - t0
-    corners3d = render.tag_corners(size)
-    truth = project(model, data, "eye", corners3d, width, height)
+    truth = frame.project(render.tag_corners(size))  # the panel sits at the world origin
     name = f"MuJoCo {mujoco.__version__} headless render ({backend}: {renderer_name})"
     ids = [d["id"] for d in detections]
     if ids != [7]:
@@ -163,9 +155,8 @@ def check_mujoco() -> Result:
             seconds,
             "check the texture mapping and lighting of the doctor scene",
         )
-    # libapriltag puts pixel (i, j)'s centre at (i + 0.5, j + 0.5); `project` uses vigil's
-    # pixel-centre convention (centre at (i, j)), hence the half-pixel shift.
-    detected = np.asarray(detections[0]["corners"], dtype=float) - 0.5
+    # Both in vigil's pixel-centre convention: the detector converts libapriltag's.
+    detected = np.asarray(detections[0]["corners"], dtype=float)
     err = corner_error(detected, truth)
     ok = err < 0.5
     return Result(

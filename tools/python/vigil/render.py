@@ -252,6 +252,13 @@ class CameraFrame:
         """This frame's camera model (:func:`camera_intrinsics`)."""
         return camera_intrinsics(self.width, self.height, self.fovy)
 
+    def project(self, points_world: np.ndarray) -> np.ndarray:
+        """Pixel coordinates (N×2, vigil's pixel-centre convention) of world points (N×3) in
+        this frame: the points moved into the optical frame by this frame's pose, then
+        projected by ``vigil._core.camera`` (the one projection of the project)."""
+        points = np.asarray(points_world, dtype=float).reshape(-1, 3)
+        return np.asarray(self.intrinsics().project((points - self.position) @ self.rotation))
+
 
 OPTICAL_FROM_MUJOCO = np.diag([1.0, -1.0, -1.0])
 """R_mujoco_camera_optical: a MuJoCo camera frame turned 180° about its x axis."""
