@@ -26,6 +26,9 @@ APT_PACKAGES := python3 python3-venv python3-dev libpython3.11-dev build-essenti
 PYPROJECT := tools/pyproject.toml
 pins = $(shell python3 tools/pins.py $(PYPROJECT) $(1))
 
+# Tests and tools read UTF-8 files whatever the machine's locale (a bare Debian has none set).
+export PYTHONUTF8 := 1
+
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 # Everything the extension module is built from: a change of any of these rebuilds it; a change of
 # Python sources alone does not (the package's Python files are used in place from tools/python).
