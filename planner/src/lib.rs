@@ -11,6 +11,13 @@
 //! - [`scene`]: the scene format, its parsing and its validation (errors name the file,
 //!   the line, the field and the reason).
 //! - [`synthesis`]: optimal free-space paths for the reduced model (paper §4.2).
+//! - [`freespace`]: each landmark's free space (dilated obstacles, shadows, range, facing) and
+//!   the exact validity of primitives in it.
+//! - [`roadmap`]: the generalized Voronoi graph of a free space, weighted.
+//! - [`plan`]: the planner among obstacles with one or several landmarks (paper §4.3,
+//!   `docs/planner.md`).
+//! - [`footprints`]: the left and right footprints along a path (paper §4.4), the one
+//!   footprint generator of the project.
 //!
 //! Frames and units: world frame, z up, metres and radians; headings are counter-clockwise
 //! from the world x axis.
@@ -44,7 +51,9 @@
 //! assert_eq!(scene.landmarks.len(), 1);
 //! ```
 
-pub mod check;
-pub mod oracle;
+pub mod footprints;
+pub mod freespace;
+pub mod plan;
+pub mod roadmap;
 pub mod scene;
 pub mod synthesis;

@@ -6,6 +6,7 @@ use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use vigil_planner::footprints::{Foot, Stepping, footprints};
 use vigil_planner::synthesis::{
     Direction, Fov, Kind, Optimality, Path, Pose, Query, Sign, SynthesisError, shortest as solve,
 };
@@ -113,6 +114,38 @@ impl PyPath {
         let array = Array2::from_shape_vec((samples.len(), 5), data)
             .map_err(|e| PyValueError::new_err(e.to_string()))?;
         Ok(array.into_pyarray(py))
+    }
+
+    /// The footprints along the path (vigil-planner's one footprint generator, paper §4.4):
+    /// `(foot, x, y, θ)` tuples, foot `"left"` or `"right"`, world frame; double support at
+    /// the start, before every cusp and rotation in place, and at the goal; steps of at most
+    /// `step_length` metres and `max_turn` radians, feet `step_width` apart.
+    #[pyo3(signature = (step_length, step_width, max_turn = 0.3))]
+    fn footprints(
+        &self,
+        step_length: f64,
+        step_width: f64,
+        max_turn: f64,
+    ) -> PyResult<Vec<(&'static str, f64, f64, f64)>> {
+        let stepping = Stepping {
+            step_length,
+            step_width,
+            max_turn,
+        };
+        let landmark = self.0.landmark();
+        let pieces: Vec<_> = self.0.segments().iter().map(|s| (*s, landmark)).collect();
+        let prints = footprints(self.0.start(), &pieces, &stepping)
+            .map_err(|e| PyValueError::new_err(format!("footprints: {e}")))?;
+        Ok(prints
+            .iter()
+            .map(|f| {
+                let foot = match f.foot {
+                    Foot::Left => "left",
+                    Foot::Right => "right",
+                };
+                (foot, f.x, f.y, f.theta)
+            })
+            .collect())
     }
 }
 

@@ -4,11 +4,12 @@ use std::f64::consts::PI;
 use std::path::Path;
 
 use geo::{Area, Contains, Distance, Euclidean, LineString, Point, Polygon, Validation};
+use vigil_vision::apriltag::Family;
 
 use super::raw::{RawFov, RawLandmarkKind, RawScene};
 use super::{
-    APRILTAG_FAMILIES, Bounds, DEFAULT_OBSTACLE_HEIGHT, Diagnostic, Landmark, LandmarkKind,
-    Obstacle, PlannerParams, Query, ReducedRobot, Scene, SceneError, SpanIndex,
+    Bounds, DEFAULT_OBSTACLE_HEIGHT, Diagnostic, Landmark, LandmarkKind, Obstacle, PlannerParams,
+    Query, ReducedRobot, Scene, SceneError, SpanIndex,
 };
 
 /// Collects problems with the field they belong to.
@@ -65,8 +66,8 @@ pub(super) fn build(raw: RawScene, source: &Path, spans: &SpanIndex) -> Result<S
     let bounds = bounds(&mut c, &raw);
     let robot = robot(&mut c, &raw);
     let planner = planner(&mut c, &raw);
-    let landmarks = landmarks(&mut c, &raw, source, bounds);
     let obstacles = obstacles(&mut c, &raw);
+    let landmarks = landmarks(&mut c, &raw, source, bounds, &obstacles);
     let query = raw.query.as_ref().map(|q| {
         query(
             &mut c, q.start, q.goal, bounds, &robot, &obstacles, &landmarks,
@@ -188,7 +189,13 @@ fn planner(c: &mut Checker, raw: &RawScene) -> PlannerParams {
     }
 }
 
-fn landmarks(c: &mut Checker, raw: &RawScene, source: &Path, bounds: Bounds) -> Vec<Landmark> {
+fn landmarks(
+    c: &mut Checker,
+    raw: &RawScene,
+    source: &Path,
+    bounds: Bounds,
+    obstacles: &[Obstacle],
+) -> Vec<Landmark> {
     if raw.landmark.is_empty() {
         c.bad("landmark", "a scene needs at least one [[landmark]]");
     }
@@ -223,12 +230,14 @@ fn landmarks(c: &mut Checker, raw: &RawScene, source: &Path, bounds: Bounds) -> 
                         c.bad(&f("kind"), "an apriltag landmark needs `family`");
                         String::new()
                     }
-                    Some(fam) if !APRILTAG_FAMILIES.contains(&fam.as_str()) => {
+                    Some(fam)
+                        if fam.parse::<Family>().ok().map(Family::name) != Some(fam.as_str()) =>
+                    {
                         c.bad(
                             &f("family"),
                             format!(
                                 "unknown AprilTag family {fam:?}; expected one of {}",
-                                APRILTAG_FAMILIES.join(", ")
+                                Family::ALL.map(Family::name).join(", ")
                             ),
                         );
                         fam.clone()
@@ -284,13 +293,114 @@ fn landmarks(c: &mut Checker, raw: &RawScene, source: &Path, bounds: Bounds) -> 
                 LandmarkKind::Model { model, init }
             }
         };
+        let (facing, max_incidence) = facing(c, i, l, obstacles);
         out.push(Landmark {
             name: l.name.clone(),
             position: l.position,
             kind,
+            facing,
+            max_incidence,
         });
     }
     out
+}
+
+/// The landmark's facing (explicit, or the outward normal of the obstacle face it sits on) and
+/// its largest incidence angle, radians; reports a landmark buried in an obstacle, a facing
+/// that points into the face it is mounted on and an incidence limit outside (0°, 180°].
+fn facing(
+    c: &mut Checker,
+    i: usize,
+    l: &super::raw::RawLandmark,
+    obstacles: &[Obstacle],
+) -> (Option<f64>, f64) {
+    let f = |name: &str| format!("landmark[{i}].{name}");
+    let max_incidence = match l.max_incidence_deg {
+        None => PI / 2.0,
+        Some(a) => {
+            if c.finite(&f("max_incidence_deg"), &[a]) && !(a > 0.0 && a <= 180.0) {
+                c.bad(
+                    &f("max_incidence_deg"),
+                    format!("must lie in (0°, 180°], got {a}°"),
+                );
+            }
+            a.to_radians()
+        }
+    };
+    let explicit = l.facing_deg.and_then(|d| {
+        c.finite(&f("facing_deg"), &[d])
+            .then_some(wrap(d.to_radians()))
+    });
+    let p = [l.position[0], l.position[1]];
+    if !p.iter().all(|v| v.is_finite()) {
+        return (explicit, max_incidence);
+    }
+    // The face the landmark is mounted on: the nearest boundary edge within FACE_TOLERANCE.
+    let mut face: Option<(usize, f64, f64)> = None; // (obstacle, distance, outward normal)
+    for (k, o) in obstacles.iter().enumerate() {
+        if polygon_problem(&o.polygon).is_some() {
+            continue;
+        }
+        let n = o.polygon.len();
+        for j in 0..n {
+            let (a, b) = (o.polygon[j], o.polygon[(j + 1) % n]);
+            let d = point_segment_distance(p, a, b);
+            if d <= super::FACE_TOLERANCE && face.is_none_or(|(_, best, _)| d < best) {
+                // Counter-clockwise polygon: the outward normal is the edge turned clockwise.
+                let normal = (-(b[0] - a[0])).atan2(b[1] - a[1]);
+                face = Some((k, d, normal));
+            }
+        }
+        if face.is_none() && to_geo(&o.polygon).contains(&Point::new(p[0], p[1])) {
+            c.bad(
+                &f("position"),
+                format!(
+                    "({}, {}) lies inside obstacle[{k}], where it cannot be seen (a landmark on a face must lie within {} m of its boundary)",
+                    p[0],
+                    p[1],
+                    super::FACE_TOLERANCE
+                ),
+            );
+        }
+    }
+    match (explicit, face) {
+        (Some(n), Some((k, _, normal))) => {
+            if wrap(n - normal).abs() >= PI / 2.0 {
+                c.bad(
+                    &f("facing_deg"),
+                    format!(
+                        "{}° points into obstacle[{k}], on whose face the landmark sits (outward normal {:.1}°)",
+                        l.facing_deg.unwrap_or(f64::NAN),
+                        normal.to_degrees()
+                    ),
+                );
+            }
+            (Some(n), max_incidence)
+        }
+        (Some(n), None) => (Some(n), max_incidence),
+        (None, Some((_, _, normal))) => (Some(normal), max_incidence),
+        (None, None) => {
+            if l.max_incidence_deg.is_some() {
+                c.bad(
+                    &f("max_incidence_deg"),
+                    "needs `facing_deg`: a free-standing landmark without a facing is a point seen from every side",
+                );
+            }
+            (None, max_incidence)
+        }
+    }
+}
+
+/// Distance from `p` to the segment `a`–`b`, metres.
+fn point_segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let (ux, uy) = (b[0] - a[0], b[1] - a[1]);
+    let len2 = ux * ux + uy * uy;
+    let t = if len2 > 0.0 {
+        (((p[0] - a[0]) * ux + (p[1] - a[1]) * uy) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p[0] - a[0] - t * ux).hypot(p[1] - a[1] - t * uy)
 }
 
 fn obstacles(c: &mut Checker, raw: &RawScene) -> Vec<Obstacle> {
@@ -395,69 +505,78 @@ fn query(
         if !c.finite(name, &cfg) {
             continue;
         }
-        let p = [cfg[0], cfg[1]];
-        if !bounds.contains(p) {
-            c.bad(
-                name,
-                format!(
-                    "({}, {}) lies outside the bounds {:?}..{:?}",
-                    p[0], p[1], bounds.min, bounds.max
-                ),
-            );
-            continue;
-        }
-        for (i, o) in obstacles.iter().enumerate() {
-            if polygon_problem(&o.polygon).is_some() {
-                continue;
-            }
-            let poly = to_geo(&o.polygon);
-            let point = Point::new(p[0], p[1]);
-            if poly.contains(&point) {
-                c.bad(
-                    name,
-                    format!("({}, {}) lies inside obstacle[{i}]", p[0], p[1]),
-                );
-            } else {
-                let d = Euclidean.distance(&point, &poly);
-                if d < robot.radius {
-                    c.bad(
-                        name,
-                        format!(
-                            "({}, {}) lies inside obstacle[{i}] dilated by the robot radius {} m (clearance {d:.3} m)",
-                            p[0], p[1], robot.radius
-                        ),
-                    );
-                }
-            }
-        }
-        let theta = cfg[2].to_radians();
-        let (lo, hi) = robot.fov;
-        let bearings: Vec<(String, f64)> = landmarks
-            .iter()
-            .map(|l| {
-                let phi = wrap((l.position[1] - p[1]).atan2(l.position[0] - p[0]) - theta);
-                (l.name.clone(), phi)
-            })
-            .collect();
-        if !bearings.is_empty() && !bearings.iter().any(|(_, phi)| (lo..=hi).contains(phi)) {
-            let seen: Vec<String> = bearings
-                .iter()
-                .map(|(n, phi)| format!("{n} at {:.1}°", phi.to_degrees()))
-                .collect();
-            c.bad(
-                name,
-                format!(
-                    "heading {}° keeps no landmark in the field of view [{:.1}°, {:.1}°] (bearings: {})",
-                    cfg[2],
-                    lo.to_degrees(),
-                    hi.to_degrees(),
-                    seen.join(", ")
-                ),
-            );
+        for reason in pose_problems(cfg, bounds, robot, obstacles, landmarks) {
+            c.bad(name, reason);
         }
     }
     Query {
         start: [start[0], start[1], start[2].to_radians()],
         goal: [goal[0], goal[1], goal[2].to_radians()],
     }
+}
+
+/// Why the configuration `cfg` = [x, y, heading in degrees] breaks the scene's rules for a start
+/// or goal: outside the bounds, inside an obstacle or its dilation by the robot radius, or a
+/// heading that keeps no landmark in the field of view. Empty when it is fine.
+pub(super) fn pose_problems(
+    cfg: [f64; 3],
+    bounds: Bounds,
+    robot: &ReducedRobot,
+    obstacles: &[Obstacle],
+    landmarks: &[Landmark],
+) -> Vec<String> {
+    let mut out = Vec::new();
+    if !cfg.iter().all(|v| v.is_finite()) {
+        out.push(format!("must be finite numbers, got {cfg:?}"));
+        return out;
+    }
+    let p = [cfg[0], cfg[1]];
+    if !bounds.contains(p) {
+        out.push(format!(
+            "({}, {}) lies outside the bounds {:?}..{:?}",
+            p[0], p[1], bounds.min, bounds.max
+        ));
+        return out;
+    }
+    for (i, o) in obstacles.iter().enumerate() {
+        if polygon_problem(&o.polygon).is_some() {
+            continue;
+        }
+        let poly = to_geo(&o.polygon);
+        let point = Point::new(p[0], p[1]);
+        if poly.contains(&point) {
+            out.push(format!("({}, {}) lies inside obstacle[{i}]", p[0], p[1]));
+        } else {
+            let d = Euclidean.distance(&point, &poly);
+            if d < robot.radius {
+                out.push(format!(
+                    "({}, {}) lies inside obstacle[{i}] dilated by the robot radius {} m (clearance {d:.3} m)",
+                    p[0], p[1], robot.radius
+                ));
+            }
+        }
+    }
+    let theta = cfg[2].to_radians();
+    let (lo, hi) = robot.fov;
+    let bearings: Vec<(String, f64)> = landmarks
+        .iter()
+        .map(|l| {
+            let phi = wrap((l.position[1] - p[1]).atan2(l.position[0] - p[0]) - theta);
+            (l.name.clone(), phi)
+        })
+        .collect();
+    if !bearings.is_empty() && !bearings.iter().any(|(_, phi)| (lo..=hi).contains(phi)) {
+        let seen: Vec<String> = bearings
+            .iter()
+            .map(|(n, phi)| format!("{n} at {:.1}°", phi.to_degrees()))
+            .collect();
+        out.push(format!(
+            "heading {}° keeps no landmark in the field of view [{:.1}°, {:.1}°] (bearings: {})",
+            cfg[2],
+            lo.to_degrees(),
+            hi.to_degrees(),
+            seen.join(", ")
+        ));
+    }
+    out
 }

@@ -6,7 +6,6 @@ timed. A check returns a :class:`Result`; :func:`run_all` runs them in order.
 
 from __future__ import annotations
 
-import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -30,12 +29,16 @@ class Result:
 
 
 def read_corners(path: Path) -> dict[int, np.ndarray]:
-    """Ground-truth corners of ViSP's AprilTag benchmark: an id line, then four ``u v`` lines."""
+    """Ground-truth corners of ViSP's AprilTag benchmark: an id line, then four ``u v`` lines,
+    in libapriltag's pixel convention, returned in vigil's."""
+    from vigil._core import vision
+
     lines = [ln.split() for ln in path.read_text().splitlines() if ln.strip()]
     out: dict[int, np.ndarray] = {}
     for k in range(0, len(lines), 5):
         tag_id = int(lines[k][0])
-        out[tag_id] = np.array([[float(u), float(v)] for u, v in lines[k + 1 : k + 5]])
+        corners = np.array([[float(u), float(v)] for u, v in lines[k + 1 : k + 5]])
+        out[tag_id] = corners + vision.LIBAPRILTAG_TO_PIXEL_CENTRE
     return out
 
 
@@ -109,73 +112,39 @@ def check_visp() -> Result:
 TAG_SCENE = """
 <mujoco model="doctor-tag">
   <visual>
-    <global offwidth="{w}" offheight="{h}"/>
-    <quality shadowsize="0"/>
     <headlight ambient="0.6 0.6 0.6" diffuse="0.4 0.4 0.4" specular="0 0 0"/>
   </visual>
-  <asset>
-    <texture name="tag" type="2d" file="{texture}"/>
-    <material name="tag" texture="tag" rgba="1 1 1 1" specular="0" shininess="0"/>
-  </asset>
   <worldbody>
-    <geom name="tag" type="box" size="{half} {half} 0.001" material="tag" rgba="1 1 1 1"/>
     <camera name="eye" pos="0.03 -0.02 {distance}" fovy="{fovy}"/>
   </worldbody>
 </mujoco>
 """
 
 
-def project(model, data, camera: str, points: np.ndarray, width: int, height: int) -> np.ndarray:
-    """Pixel coordinates (pixel-centre convention) of world points seen by a MuJoCo camera."""
-    cam = model.camera(camera).id
-    f = (height / 2) / np.tan(np.radians(model.cam_fovy[cam]) / 2)
-    rot = data.cam_xmat[cam].reshape(3, 3)
-    pc = (points - data.cam_xpos[cam]) @ rot
-    u = width / 2 + f * pc[:, 0] / -pc[:, 2] - 0.5
-    v = height / 2 - f * pc[:, 1] / -pc[:, 2] - 0.5
-    return np.stack([u, v], axis=1)
-
-
 def check_mujoco() -> Result:
-    from vigil.gl import select_backend
+    from vigil import render
 
     t0 = time.perf_counter()
-    backend, renderer_name = select_backend()
-    import cv2
+    info = render.gl_info()
+    backend, renderer_name = info.backend, info.renderer
     import mujoco
 
     from vigil._core import vision
 
-    width, height, half, distance = 320, 240, 0.1, 0.6
-    tag = vision.tag_image("tag36h11", 7)
-    grid = vision.family_grid("tag36h11")
-    cells, black_cells = grid["total_width"], grid["width_at_border"]
-    if tag.shape != (cells, cells) or grid["border_start"] * 2 + black_cells != cells:
-        raise RuntimeError(f"unexpected tag36h11 image layout {grid} for an image of {tag.shape}")
-    with tempfile.TemporaryDirectory() as tmp:
-        texture = Path(tmp) / "tag.png"
-        big = cv2.resize(tag, (cells * 32, cells * 32), interpolation=cv2.INTER_NEAREST)
-        cv2.imwrite(str(texture), cv2.cvtColor(big, cv2.COLOR_GRAY2RGB))
-        xml = TAG_SCENE.format(
-            w=width, h=height, texture=texture, half=half, distance=distance, fovy=60
-        )
-        model = mujoco.MjModel.from_xml_string(xml)
-    data = mujoco.MjData(model)
-    mujoco.mj_forward(model, data)
-    renderer = mujoco.Renderer(model, height=height, width=width)
-    try:
+    width, height, size, distance = 320, 240, 0.16, 0.6
+    spec = mujoco.MjSpec.from_string(TAG_SCENE.format(distance=distance, fovy=60))
+    render.add_tag(spec, name="tag", family="tag36h11", tag_id=7, size=size)
+    model = spec.compile()
+    with render.Renderer(model, offsamples=4) as renderer:
+        renderer.set_configuration(model.qpos0)
+        renderer.camera("eye", size=(width, height))  # makes the GL context; not timed
         t1 = time.perf_counter()
-        renderer.update_scene(data, camera="eye")
-        rgb = renderer.render()
+        frame = renderer.camera("eye", size=(width, height), gray=True)
+        gray = frame.image
         render_ms = (time.perf_counter() - t1) * 1e3
-    finally:
-        renderer.close()
-    gray = np.ascontiguousarray(cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY))
     detections = vision.detect_apriltags(gray, family="tag36h11")
     seconds = time.perf_counter() - t0
-    b = half * black_cells / cells
-    corners3d = np.array([[-b, -b, 0.001], [b, -b, 0.001], [b, b, 0.001], [-b, b, 0.001]])
-    truth = project(model, data, "eye", corners3d, width, height)
+    truth = frame.project(render.tag_corners(size))  # the panel sits at the world origin
     name = f"MuJoCo {mujoco.__version__} headless render ({backend}: {renderer_name})"
     ids = [d["id"] for d in detections]
     if ids != [7]:
@@ -186,9 +155,8 @@ def check_mujoco() -> Result:
             seconds,
             "check the texture mapping and lighting of the doctor scene",
         )
-    # libapriltag puts pixel (i, j)'s centre at (i + 0.5, j + 0.5); `project` uses vigil's
-    # pixel-centre convention (centre at (i, j)), hence the half-pixel shift.
-    detected = np.asarray(detections[0]["corners"], dtype=float) - 0.5
+    # Both in vigil's pixel-centre convention: the detector converts libapriltag's.
+    detected = np.asarray(detections[0]["corners"], dtype=float)
     err = corner_error(detected, truth)
     ok = err < 0.5
     return Result(

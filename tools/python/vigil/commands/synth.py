@@ -48,7 +48,18 @@ def register(sub) -> None:
         help="sensor distance limits (m); default r_min = 1%% of the smaller start/goal distance, no r_max",
     )
     p.add_argument(
-        "--json", action="store_true", help="print JSON (angles in radians) instead of text"
+        "--step-length", type=float, default=0.2, metavar="M", help="footprints: step length (0.2)"
+    )
+    p.add_argument(
+        "--step-width", type=float, default=0.19, metavar="M", help="footprints: feet apart (0.19)"
+    )
+    p.add_argument(
+        "--max-turn", type=float, default=0.3, metavar="RAD", help="footprints: turn per step (0.3)"
+    )
+    p.add_argument(
+        "--json",
+        action="store_true",
+        help="print JSON (angles in radians, with the footprints `vigil walk` reads) instead of text",
     )
     p.set_defaults(func=run)
 
@@ -97,7 +108,12 @@ def run(args) -> int:
     except ValueError as err:
         raise UserError(str(err)) from None
     samples = path.sample(0.01, math.radians(1.0))
+    for name in ("step_length", "step_width", "max_turn"):
+        value = getattr(args, name)
+        if not (math.isfinite(value) and 0 < value < 10):
+            raise UserError(f"--{name.replace('_', '-')}: must be a positive number, got {value}")
     if args.json:
+        feet = path.footprints(args.step_length, args.step_width, args.max_turn)
         doc = {
             "word": path.word,
             "cost": path.cost,
@@ -108,6 +124,7 @@ def run(args) -> int:
                 for s in path.segments
             ],
             "samples": [[float(v) for v in row[:4]] + [int(row[4])] for row in samples],
+            "footprints": [{"foot": f, "x": x, "y": y, "theta": t} for f, x, y, t in feet],
         }
         json.dump(doc, sys.stdout)
         sys.stdout.write("\n")
