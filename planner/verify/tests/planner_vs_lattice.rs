@@ -8,10 +8,7 @@
 //!   the confusion table and the planner / lattice cost ratio (median, max) are printed with
 //!   `--nocapture`.
 //!
-//! Built only with the `planner-api` feature (the planner's API, owned by the planner):
-//! `cargo test -p vigil-planner-verify --features planner-api --test planner_vs_lattice -- --nocapture`.
-
-#![cfg(feature = "planner-api")]
+//! `cargo test -p vigil-planner-verify --test planner_vs_lattice -- --nocapture`.
 
 use vigil_planner::footprints::Sole;
 use vigil_planner::plan::{Plan, PlanOptions, Planner, Status};

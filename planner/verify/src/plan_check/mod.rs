@@ -70,8 +70,8 @@ pub struct World {
 impl World {
     /// The rules of `scene`. A landmark within [`FACE_TOLERANCE`] of an obstacle's boundary
     /// faces along the outward normal of the nearest edge (derived here) and is seen from its
-    /// front half-plane (incidence ≤ 90°); the others are seen from every side. With the
-    /// `planner-api` feature the scene's `facing` and `max_incidence` are used where given.
+    /// front half-plane (incidence ≤ 90°); the others are seen from every side. The scene's
+    /// explicit `facing` and `max_incidence` are used where given.
     pub fn from_scene(scene: &Scene) -> World {
         let obstacles: Vec<Vec<[f64; 2]>> =
             scene.obstacles.iter().map(|o| o.polygon.clone()).collect();
@@ -80,17 +80,13 @@ impl World {
             .iter()
             .map(|l| {
                 let xy = [l.position[0], l.position[1]];
-                // with the scene's own facing rules (`planner-api`), an explicit facing and
-                // incidence limit are taken from the scene; face-mounted landmarks are
-                // resolved here, independently of the scene's validation
-                #[cfg(feature = "planner-api")]
+                // an explicit facing and incidence limit are taken from the scene;
+                // face-mounted landmarks are resolved here, independently of the scene's
+                // validation
                 let (facing, max_incidence) = (
                     l.facing.or_else(|| face_normal(xy, &obstacles)),
                     l.max_incidence,
                 );
-                #[cfg(not(feature = "planner-api"))]
-                let (facing, max_incidence) =
-                    (face_normal(xy, &obstacles), std::f64::consts::FRAC_PI_2);
                 Seen {
                     xy,
                     facing,
