@@ -1,6 +1,6 @@
 //! Plans the query of each obstacle scene under `datasets/scenes/` and prints cost, length,
 //! backward fraction, switches, roadmap sizes and times. With `--fov-deg H` the robot's half-angle
-//! is replaced by H (the shipped two- and four-landmark scenes have no switching region at theirs).
+//! is replaced by H.
 //!
 //! ```sh
 //! cargo run --release -p vigil-planner --example plan_scenes
@@ -68,12 +68,5 @@ fn main() {
             }
         };
         report("query", start);
-        if name == "obstacles.toml" {
-            // The shipped start is hidden by the low table (heights are ignored); from (7.5, 2.2)
-            // facing the closet the closet is in view.
-            let l = scene.landmarks[0].position;
-            let heading = (l[1] - 2.2).atan2(l[0] - 7.5);
-            report("start (7.5, 2.2)", Pose::new(7.5, 2.2, heading));
-        }
     }
 }

@@ -107,7 +107,8 @@ fn angles_are_converted_to_radians_and_clockwise_polygons_reoriented() {
     let s = Scene::from_toml_str(text, "inline.toml").unwrap();
     assert!((s.robot.fov.0 - (-20f64).to_radians()).abs() < 1e-15);
     assert!((s.robot.fov.1 - 35f64.to_radians()).abs() < 1e-15);
-    assert_eq!(s.robot.range, (0.0, f64::INFINITY));
+    // without `range`, r_min is the robot's radius (a landmark inside the disc has no bearing)
+    assert_eq!(s.robot.range, (s.robot.radius, f64::INFINITY));
     let q = s.query.unwrap();
     assert!((q.goal[2] - std::f64::consts::PI).abs() < 1e-15);
     let p = &s.obstacles[0].polygon;

@@ -99,10 +99,8 @@ fn the_wall_of_the_obstacle_scene_hides_the_closet() {
     // Straight below the partition wall (x 2..5.5, y 2.6..2.9) the closet at (4, 5.8) is hidden.
     assert!(!fs.contains([4.0, 1.5]));
     assert!(fs.contains([4.0, 4.0]));
-    // Heights are ignored (planar model): the low table (x 6.2..7.2, y 1.0..1.8) hides the
-    // closet from the query's start.
-    assert!(!fs.contains([7.5, 0.6]));
-    assert!(fs.contains([7.5, 2.0]));
+    // The query's start sees it past the low table's corner.
+    assert!(fs.contains([7.5, 0.6]));
 }
 
 fn sample_hits(arc: &SpiralArc, a: P, b: P, n: usize) -> (bool, f64) {
@@ -176,6 +174,50 @@ fn spiral_meets_a_radial_segment_where_it_crosses_its_angle() {
         arc.meets_segment([-2.0, 0.0], [r2 * 1.01, 0.0]),
         "through the centre"
     );
+}
+
+#[test]
+fn spiral_test_on_segments_nearly_through_the_centre_agrees_with_sampling() {
+    // Shadow edges are rays from the landmark, radial only up to the rounding of the polygon
+    // algebra: their supporting line passes within ~1e-9 of the centre, outside the radial
+    // branch's threshold. Regression: the foot of the perpendicular was taken from a vector
+    // that cancels to rounding noise there, and such crossings were missed (random scene 224).
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let mut hits = 0;
+    for _ in 0..2000 {
+        let phi: f64 = rng.random_range(0.2..1.3) * if rng.random_bool(0.5) { 1.0 } else { -1.0 };
+        let psi0: f64 = rng.random_range(-3.0..3.0);
+        let centre = [rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)];
+        let arc = SpiralArc {
+            centre,
+            rho0: rng.random_range(-0.5..1.0),
+            psi0,
+            kappa: -1.0 / phi.tan(),
+            psi_lo: psi0,
+            psi_hi: psi0 + rng.random_range(0.1..3.0),
+        };
+        let ang: f64 = rng.random_range(-3.2..3.2);
+        let (r0, r1) = (rng.random_range(0.2..2.0), rng.random_range(2.0..5.0));
+        let off = rng.random_range(1e-11..1e-8) * if rng.random_bool(0.5) { 1.0 } else { -1.0 };
+        let at = |r: f64| {
+            [
+                centre[0] + r * ang.cos() - off * ang.sin(),
+                centre[1] + r * ang.sin() + off * ang.cos(),
+            ]
+        };
+        let (a, b) = (at(r0), at(r1));
+        let (sampled, closest) = sample_hits(&arc, a, b, 20000);
+        if !sampled && closest < 1e-3 {
+            continue;
+        }
+        assert_eq!(
+            arc.meets_segment(a, b),
+            sampled,
+            "arc {arc:?} segment {a:?}–{b:?}"
+        );
+        hits += usize::from(sampled);
+    }
+    assert!(hits > 100, "{hits} crossings");
 }
 
 #[test]

@@ -83,13 +83,15 @@ impl SpiralArc {
         if p.abs() <= 1e-12 * scale {
             return self.meets_radial(a, b);
         }
-        // Foot of the perpendicular from L and its polar angle.
-        let t = -dot(da, u) / (len * len);
-        let foot = [da[0] + t * u[0], da[1] + t * u[1]];
+        // Polar angle of the foot of the perpendicular from L: the foot is −p n̂ with n̂ the
+        // unit normal (−u_y, u_x) / |u|. Taken from the normal, not from da − (da·û) û, whose
+        // cancellation leaves the direction meaningless for a segment nearly through L (an
+        // edge of a shadow ray, radial up to rounding).
+        let foot_dir = [p.signum() * u[1], -p.signum() * u[0]];
         let alpha_a = da[1].atan2(da[0]);
         let db = sub(b, l);
         let alpha_b = alpha_a + crate::synthesis::wrap(db[1].atan2(db[0]) - alpha_a);
-        let psi_n = alpha_a + crate::synthesis::wrap(foot[1].atan2(foot[0]) - alpha_a);
+        let psi_n = alpha_a + crate::synthesis::wrap(foot_dir[1].atan2(foot_dir[0]) - alpha_a);
         let (w_lo, w_hi) = (alpha_a.min(alpha_b), alpha_a.max(alpha_b));
         let ln_p = p.abs().ln();
         let m_lo = ((self.psi_lo - w_hi) / TAU).ceil() as i64;

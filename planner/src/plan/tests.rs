@@ -83,18 +83,25 @@ fn check(s: &Scene, plan: &super::Plan, start: Pose, goal: Pose) {
 
 #[test]
 fn plans_on_the_shipped_scenes_keep_every_rule() {
-    // At the shipped half-angles (30°, 35°) no point sees two landmarks within the aperture
-    // (see the next test); 35° and 45° open switching regions.
-    for (name, half) in [("two_landmarks.toml", 35f64), ("four_landmarks.toml", 45.0)] {
-        let mut s = scene(name);
-        s.robot.fov = (-half.to_radians(), half.to_radians());
+    // The shipped scenes at their own field of view (±30°, inside the head camera's ±37.6°).
+    for (name, switches) in [
+        ("obstacles.toml", 0),
+        ("two_landmarks.toml", 1),
+        ("four_landmarks.toml", 3),
+    ] {
+        let s = scene(name);
         let planner = Planner::new(&s).unwrap();
         let (start, goal) = planner.scene_query().unwrap();
         let plan = planner
             .plan(start, goal, &PlanOptions::from_scene(&s))
             .unwrap();
+        assert!(matches!(plan.status, Status::Ok), "{name}: {:?}", plan.status);
         check(&s, &plan, start, goal);
-        assert!(plan.stats.switches >= 1, "{name}: the scene needs a switch");
+        assert!(
+            plan.stats.switches >= switches,
+            "{name}: the scene needs {switches} switches, the plan has {}",
+            plan.stats.switches
+        );
         let again = planner
             .plan(start, goal, &PlanOptions::from_scene(&s))
             .unwrap();
@@ -113,10 +120,13 @@ fn a_start_hidden_from_every_landmark_is_no_path_naming_the_occluder() {
     let s = scene("obstacles.toml");
     let planner = Planner::new(&s).unwrap();
     let q = s.query.unwrap();
-    // Heights are ignored: the low table hides the closet from the scene's start.
+    // Just south of the partition wall (obstacle[0]), facing the closet behind it.
+    let (x, y) = (3.5, 2.2);
+    let l = s.landmarks[0].position;
+    let start = Pose::new(x, y, (l[1] - y).atan2(l[0] - x));
     let plan = planner
         .plan(
-            Pose::new(q.start[0], q.start[1], q.start[2]),
+            start,
             Pose::new(q.goal[0], q.goal[1], q.goal[2]),
             &PlanOptions::from_scene(&s),
         )
@@ -125,32 +135,19 @@ fn a_start_hidden_from_every_landmark_is_no_path_naming_the_occluder() {
         panic!("expected no path")
     };
     assert!(
-        reason.contains("start") && reason.contains("occluded by obstacle[1]"),
+        reason.contains("start") && reason.contains("occluded by obstacle[0]"),
         "{reason}"
     );
     assert_eq!(plan.to_json()["status"], "no_path");
 }
 
 #[test]
-fn the_obstacle_scene_is_served_from_a_visible_start() {
-    let s = scene("obstacles.toml");
-    let planner = Planner::new(&s).unwrap();
-    let q = s.query.unwrap();
-    let l = s.landmarks[0].position;
-    let p = [7.5, 2.2];
-    let heading = (l[1] - p[1]).atan2(l[0] - p[0]);
-    let start = Pose::new(p[0], p[1], heading);
-    let goal = Pose::new(q.goal[0], q.goal[1], q.goal[2]);
-    let plan = planner
-        .plan(start, goal, &PlanOptions::from_scene(&s))
-        .unwrap();
-    check(&s, &plan, start, goal);
-}
-
-#[test]
-fn without_a_switching_region_the_shipped_multi_landmark_queries_have_no_path() {
+fn without_a_switching_region_the_multi_landmark_queries_have_no_path() {
+    // At ±15° no free point sees two landmarks within the aperture (the closest pairs subtend
+    // about 45° from anywhere in the rooms), so start and goal stay apart.
     for name in ["two_landmarks.toml", "four_landmarks.toml"] {
-        let s = scene(name);
+        let mut s = scene(name);
+        s.robot.fov = (-15f64.to_radians(), 15f64.to_radians());
         let planner = Planner::new(&s).unwrap();
         let (a, b) = planner.scene_query().unwrap();
         let plan = planner.plan(a, b, &PlanOptions::from_scene(&s)).unwrap();

@@ -147,8 +147,10 @@ fn robot(c: &mut Checker, raw: &RawScene) -> ReducedRobot {
             (lo, hi)
         }
     };
+    // A landmark inside the robot's own disc has no bearing (and the sightline starts past it):
+    // the effective r_min is at least the radius.
     let range = match r.range {
-        None => (0.0, f64::INFINITY),
+        None => (r.radius.max(0.0), f64::INFINITY),
         Some([rmin, rmax]) => {
             if c.finite("robot.range", &[rmin, rmax]) && !(0.0 <= rmin && rmin < rmax) {
                 c.bad(
@@ -156,7 +158,7 @@ fn robot(c: &mut Checker, raw: &RawScene) -> ReducedRobot {
                     format!("must be [r_min, r_max] with 0 <= r_min < r_max, got [{rmin}, {rmax}]"),
                 );
             }
-            (rmin, rmax)
+            (rmin.max(r.radius), rmax)
         }
     };
     ReducedRobot {
