@@ -9,6 +9,7 @@
 use pyo3::prelude::*;
 
 mod camera;
+mod planner;
 mod scene;
 mod sequence;
 mod synthesis;
@@ -41,6 +42,7 @@ fn add_submodule(
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     add_submodule(m, "camera", camera::register)?;
+    add_submodule(m, "planner", planner::register)?;
     add_submodule(m, "scene", scene::register)?;
     add_submodule(m, "sequence", sequence::register)?;
     add_submodule(m, "synthesis", synthesis::register)?;

@@ -113,3 +113,49 @@ impl Plan {
         out
     }
 }
+
+impl super::Planner {
+    /// What the planner built for the scene, for figures: the collision-free set (disc centre
+    /// outside the dilated obstacles, inside the shrunk bounds) and, per landmark, its free
+    /// space and its roadmap. Polygons are `{"exterior": [[x, y], …], "holes": [[[x, y], …]]}`.
+    pub fn geometry_json(&self) -> Value {
+        fn polygons(m: &geo::MultiPolygon<f64>) -> Value {
+            let ring = |r: &geo::LineString<f64>| -> Value {
+                r.0.iter()
+                    .map(|c| json!([c.x, c.y]))
+                    .collect::<Vec<_>>()
+                    .into()
+            };
+            m.0.iter()
+                .map(|p| {
+                    json!({
+                        "exterior": ring(p.exterior()),
+                        "holes": p.interiors().iter().map(ring).collect::<Vec<_>>(),
+                    })
+                })
+                .collect::<Vec<_>>()
+                .into()
+        }
+        let scene = self.scene();
+        let landmarks: Vec<Value> = self
+            .free_spaces()
+            .iter()
+            .zip(self.roadmaps())
+            .map(|(fs, map)| {
+                json!({
+                    "name": scene.landmarks[fs.landmark].name,
+                    "position": fs.position,
+                    "free_space": polygons(&fs.region),
+                    "roadmap": {
+                        "nodes": map.nodes.iter().map(|n| json!(n.p)).collect::<Vec<_>>(),
+                        "edges": map.edges.iter().map(|e| json!([e.a, e.b])).collect::<Vec<_>>(),
+                    },
+                })
+            })
+            .collect();
+        json!({
+            "collision_free": polygons(self.collision_region()),
+            "landmarks": landmarks,
+        })
+    }
+}

@@ -287,6 +287,12 @@ impl Planner {
         &self.roadmaps
     }
 
+    /// The collision-free set of robot centres (bounds shrunk and obstacles dilated by the
+    /// radius).
+    pub fn collision_region(&self) -> &geo::MultiPolygon<f64> {
+        &self.collision.region
+    }
+
     /// Whether at `p` a rotation in place can hand the gaze from landmark `k` to `l` keeping one
     /// in view: the directions to both differ by at most the field of view's aperture.
     fn switchable(&self, p: P, k: usize, l: usize) -> bool {

@@ -95,7 +95,11 @@ fn plans_on_the_shipped_scenes_keep_every_rule() {
         let plan = planner
             .plan(start, goal, &PlanOptions::from_scene(&s))
             .unwrap();
-        assert!(matches!(plan.status, Status::Ok), "{name}: {:?}", plan.status);
+        assert!(
+            matches!(plan.status, Status::Ok),
+            "{name}: {:?}",
+            plan.status
+        );
         check(&s, &plan, start, goal);
         assert!(
             plan.stats.switches >= switches,

@@ -40,7 +40,11 @@ fn main() {
             s.end.theta
         );
     }
-    let pieces: Vec<_> = plan.pieces.iter().map(|p| (p.segment, p.landmark)).collect();
+    let pieces: Vec<_> = plan
+        .pieces
+        .iter()
+        .map(|p| (p.segment, p.landmark))
+        .collect();
     let report = check_plan(
         &World::from_scene(&rs.scene),
         rs.start,
