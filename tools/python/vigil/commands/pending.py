@@ -5,7 +5,6 @@ from __future__ import annotations
 import sys
 
 PENDING = {
-    "plan": "plan a path, gaze schedule and footprints for a scene (issue: planner II)",
     "simulate": "closed-loop walk with visual servoing in MuJoCo",
 }
 

@@ -4,6 +4,8 @@ and the effect of the backward penalty Q on one query, with footprints (paper Fi
 from __future__ import annotations
 
 import math
+import os
+import tempfile
 from collections import Counter
 from pathlib import Path as FilePath
 
@@ -27,16 +29,28 @@ def save(fig, out: FilePath) -> list[FilePath]:
     else:
         targets = [out.with_name(out.name + ".png"), out.with_name(out.name + ".svg")]
     written = []
-    for target in targets:
-        target.parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(
-            target,
-            dpi=150,
-            bbox_inches="tight",
-            metadata={"Date": None} if target.suffix == ".svg" else None,
-        )
-        written.append(target)
-    plt.close(fig)
+    try:
+        for target in targets:
+            target.parent.mkdir(parents=True, exist_ok=True)
+            # A temporary file beside the target, renamed: no half-written figure.
+            fd, tmp = tempfile.mkstemp(
+                prefix=f".{target.stem}.", suffix=target.suffix, dir=target.parent
+            )
+            os.close(fd)
+            try:
+                fig.savefig(
+                    tmp,
+                    dpi=150,
+                    bbox_inches="tight",
+                    metadata={"Date": None} if target.suffix == ".svg" else None,
+                )
+                os.chmod(tmp, 0o644)
+                os.replace(tmp, target)
+            finally:
+                FilePath(tmp).unlink(missing_ok=True)
+            written.append(target)
+    finally:
+        plt.close(fig)
     return written
 
 
