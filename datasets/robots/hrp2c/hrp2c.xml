@@ -3,6 +3,8 @@
   Not the real HRP-2 model (which is not public): dimensions, masses and joint limits are
   HRP-2-scale figures documented, with their sources, in README.md next to this file.
   Frames: world z up; robot x forward, y left. Zero joint angles = straight legs, arms down.
+  Only the robot: the floor, the lights and the sky belong to the world it is attached to
+  (vigil.world, docs/world.md).
 -->
 <mujoco model="hrp2c">
   <compiler angle="degree" autolimits="true" inertiafromgeom="true"/>
@@ -15,11 +17,6 @@
   </visual>
 
   <asset>
-    <texture name="sky" type="skybox" builtin="gradient" width="64" height="64"
-             rgb1="0.55 0.65 0.78" rgb2="0.93 0.95 0.98"/>
-    <texture name="grid" type="2d" builtin="checker" width="256" height="256"
-             rgb1="0.82 0.82 0.80" rgb2="0.62 0.62 0.60"/>
-    <material name="floor" texture="grid" texrepeat="8 8"/>
     <material name="shell" rgba="0.85 0.86 0.90 1"/>
     <material name="joint" rgba="0.25 0.32 0.55 1"/>
     <material name="sole" rgba="0.15 0.15 0.15 1"/>
@@ -51,10 +48,6 @@
   </default>
 
   <worldbody>
-    <light name="sun" pos="1.5 -1.0 3.5" dir="-0.4 0.25 -1" directional="true" castshadow="false"
-           diffuse="0.6 0.6 0.6"/>
-    <geom name="floor" type="plane" size="10 10 0.05" material="floor" contype="1" conaffinity="1"/>
-
     <body name="pelvis" pos="0 0 0.705">
       <freejoint name="root"/>
       <geom name="waist" type="box" size="0.10 0.13 0.09" pos="0 0 0.08" mass="7.4"/>

@@ -80,11 +80,33 @@ def export(mjcf_path: str | Path) -> dict:
 
     path = Path(mjcf_path)
     model = mujoco.MjModel.from_xml_path(str(path))
+    return export_model(model, source=path.name)
+
+
+def export_model(
+    model, *, source: str, name: str | None = None, root: int | None = None
+) -> dict:
+    """A compiled ``MjModel`` as the JSON-ready dict of :func:`export`. In a world that holds
+    more than the robot (``vigil.world``), ``root`` is the robot's root body: only the world
+    body, the robot's subtree and the sites and cameras on it are exported (bodies renumbered
+    in order), and every joint must belong to the robot. ``name`` replaces the model's
+    name."""
+    import mujoco
+
     obj = mujoco.mjtObj
+    root = _root_body(model) if root is None else root
+    keep = [0] + [b for b in range(1, model.nbody) if model.body_rootid[b] == root]
+    new_index = {b: k for k, b in enumerate(keep)}
+    for j in range(model.njnt):
+        if int(model.jnt_bodyid[j]) not in new_index:
+            raise ValueError(
+                f"joint {_name(model, obj.mjOBJ_JOINT, j)!r} is not on the robot rooted at body "
+                f"{_name(model, obj.mjOBJ_BODY, root)!r}: the export holds the robot's joints only"
+            )
     bodies = [
         {
             "name": _name(model, obj.mjOBJ_BODY, b),
-            "parent": int(model.body_parentid[b]) if b > 0 else None,
+            "parent": new_index[int(model.body_parentid[b])] if b > 0 else None,
             "pos": _floats(model.body_pos[b]),
             "quat": _floats(model.body_quat[b]),
             "mass": float(model.body_mass[b]),
@@ -94,7 +116,7 @@ def export(mjcf_path: str | Path) -> dict:
                 "diagonal": _floats(model.body_inertia[b]),
             },
         }
-        for b in range(model.nbody)
+        for b in keep
     ]
     joints = []
     for j in range(model.njnt):
@@ -104,7 +126,7 @@ def export(mjcf_path: str | Path) -> dict:
             {
                 "name": _name(model, obj.mjOBJ_JOINT, j),
                 "type": kind,
-                "body": int(model.jnt_bodyid[j]),
+                "body": new_index[int(model.jnt_bodyid[j])],
                 "pos": _floats(model.jnt_pos[j]),
                 "axis": _floats(model.jnt_axis[j]),
                 "range": _floats(model.jnt_range[j]) if limited else None,
@@ -115,21 +137,24 @@ def export(mjcf_path: str | Path) -> dict:
     sites = [
         {
             "name": _name(model, obj.mjOBJ_SITE, s),
-            "body": int(model.site_bodyid[s]),
+            "body": new_index[int(model.site_bodyid[s])],
             "pos": _floats(model.site_pos[s]),
             "quat": _floats(model.site_quat[s]),
         }
         for s in range(model.nsite)
+        if int(model.site_bodyid[s]) in new_index and model.site_bodyid[s] != 0
     ]
     cameras = []
     for c in range(model.ncam):
-        name = _name(model, obj.mjOBJ_CAMERA, c)
+        if int(model.cam_bodyid[c]) not in new_index or model.cam_bodyid[c] == 0:
+            continue
+        camera = _name(model, obj.mjOBJ_CAMERA, c)
         if int(model.cam_mode[c]) != int(mujoco.mjtCamLight.mjCAMLIGHT_FIXED):
-            raise ValueError(f"{path}: camera {name!r}: only fixed cameras are supported")
+            raise ValueError(f"{source}: camera {camera!r}: only fixed cameras are supported")
         cameras.append(
             {
-                "name": name,
-                "body": int(model.cam_bodyid[c]),
+                "name": camera,
+                "body": new_index[int(model.cam_bodyid[c])],
                 "pos": _floats(model.cam_pos[c]),
                 "quat": _floats(model.cam_quat[c]),
                 "fovy_deg": float(model.cam_fovy[c]),
@@ -149,14 +174,15 @@ def export(mjcf_path: str | Path) -> dict:
         _name(model, obj.mjOBJ_KEY, k) or f"key{k}": _floats(model.key_qpos[k])
         for k in range(model.nkey)
     }
-    root = _root_body(model)
+    if name is None:
+        name = model.names[: model.names.index(b"\0")].decode() if model.names else ""
     return {
         "format": FORMAT,
         "version": VERSION,
-        "source": path.name,
+        "source": source,
         "mujoco_version": mujoco.__version__,
-        "name": model.names[: model.names.index(b"\0")].decode() if model.names else "",
-        "root_body": root,
+        "name": name,
+        "root_body": new_index[root],
         "sole": _numeric(model, "sole_size"),
         "nq": int(model.nq),
         "nv": int(model.nv),
