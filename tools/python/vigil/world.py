@@ -639,7 +639,6 @@ def _check_landmarks(scene: dict) -> None:
     built)."""
     from vigil._core import vision
 
-    base = Path(scene.get("source") or ".").parent
     for i, lm in enumerate(scene.get("landmarks", [])):
         kind = lm.get("kind") or {}
         if kind.get("kind") == "apriltag":
@@ -652,11 +651,9 @@ def _check_landmarks(scene: dict) -> None:
                 raise _landmark_error(lm, i, f"tag size must be positive, got {kind.get('size')}")
             del layout
         elif kind.get("kind") == "model":
-            path = base / str(kind.get("model", ""))
+            path = Path(str(kind.get("model", "")))
             if not path.is_file():
-                raise _landmark_error(
-                    lm, i, f"model file {str(path)!r} does not exist (relative to the scene file)"
-                )
+                raise _landmark_error(lm, i, f"model file {str(path)!r} does not exist")
         else:
             raise _landmark_error(lm, i, f"unknown landmark kind {kind.get('kind')!r}")
 
@@ -718,10 +715,12 @@ def build(
         _light(spec, lo, hi, shadows)
         frame = spec.worldbody.add_frame(pos=[start[0], start[1], 0.0], quat=_yaw_quat(start[2]))
         _without_prefix_warning(lambda: spec.attach(robot_spec, frame=frame, prefix=""))
-        home_key = _place_keyframes(spec, start)
         if observer:
             body = spec.worldbody.add_body(name=OBSERVER, mocap=True, pos=[lo[0], lo[1], 3.0])
             body.add_camera(name=OBSERVER, fovy=60.0, resolution=[320, 240])
+        # The attached keyframes get their values at the first compile; move them, compile again.
+        _without_prefix_warning(spec.compile)
+        home_key = _place_keyframes(spec, start)
         model = _without_prefix_warning(spec.compile)
     except BaseException:
         tmp.cleanup()
@@ -787,7 +786,7 @@ def _floor(spec, lo, hi) -> None:
         rgb1=[0.80, 0.80, 0.78],
         rgb2=[0.66, 0.66, 0.64],
     )
-    floor = spec.add_material(name="floor", texuniform=True, texrepeat=[0.5, 0.5])
+    floor = spec.add_material(name="floor", texuniform=True, texrepeat=[1.0, 1.0])
     floor.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "grid"  # 1 m squares
     centre, half = 0.5 * (lo + hi), 0.5 * (hi - lo) + FLOOR_MARGIN
     spec.worldbody.add_geom(
@@ -863,7 +862,6 @@ def _landmarks(spec, scene: dict, assets: Path) -> list[Landmark]:
 
     from vigil._core import visp
 
-    base = Path(scene.get("source") or ".").parent
     built = []
     slugs: set[str] = set()
     spec.add_material(name="board", rgba=[1, 1, 1, 1], specular=0.0, emission=TAG_EMISSION)
@@ -946,7 +944,7 @@ def _landmarks(spec, scene: dict, assets: Path) -> list[Landmark]:
                 )
             built.append(Landmark(kind="apriltag", faces=tuple(faces), **common))
         else:
-            source = base / kind["model"]
+            source = Path(kind["model"])  # the loader joined it with the scene's folder
             try:
                 lines = np.asarray(visp.model_lines(source), float).reshape(-1, 3)
             except (OSError, ValueError, RuntimeError) as err:
