@@ -583,26 +583,23 @@ _EMPTY_PREFIX = "Attaching a spec with an empty prefix"
 def _without_prefix_warning(call):
     """Runs ``call()`` with MuJoCo's warning about attaching with an empty prefix dropped: the
     robot is attached without a prefix on purpose (its joints, sites and camera keep their
-    names) and nothing else in the world shares them. MuJoCo prints the warning on the C
-    ``stderr`` as well as raising a Python warning; every other line is passed on."""
-    import sys
+    names, which nothing else in the world uses). MuJoCo's default handler would print it and
+    append it to ``MUJOCO_LOG.TXT`` in the current folder; any other MuJoCo warning becomes a
+    Python warning."""
+    import mujoco
 
-    sys.stderr.flush()
-    saved = os.dup(2)
-    with tempfile.TemporaryFile(mode="w+b") as captured:
-        os.dup2(captured.fileno(), 2)
-        try:
-            with warnings.catch_warnings():
-                warnings.filterwarnings("ignore", message=_EMPTY_PREFIX)
-                return call()
-        finally:
-            os.dup2(saved, 2)
-            os.close(saved)
-            captured.seek(0)
-            text = captured.read().decode(errors="replace")
-            kept = [ln for ln in text.splitlines() if ln.strip() and _EMPTY_PREFIX not in ln]
-            if kept:
-                sys.stderr.write("\n".join(kept) + "\n")
+    def handler(message: str) -> None:
+        if _EMPTY_PREFIX not in message:
+            warnings.warn(f"MuJoCo: {message}", stacklevel=2)
+
+    previous = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(handler)
+    try:
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message=_EMPTY_PREFIX)
+            return call()
+    finally:
+        mujoco.set_mju_user_warning(previous)
 
 
 def _landmark_error(lm: dict, index: int, reason: str) -> ValueError:
