@@ -226,14 +226,20 @@ def render(
     camera_name: str | None = None,
 ) -> Path:
     """Renders the model in its first keyframe as PNG: from a free camera looking at the root
-    body, or from the model's camera ``camera_name`` at its own resolution."""
+    body, or from the model's camera ``camera_name`` at its own resolution. The robot stands
+    on the floor of an empty :mod:`vigil.world` at the origin (its MJCF holds no floor or
+    light)."""
     from vigil.render import Renderer, select_backend
 
     select_backend()  # before MuJoCo is first imported
     import matplotlib.image
     import mujoco
 
-    model = mujoco.MjModel.from_xml_path(str(mjcf_path))
+    from vigil import world
+
+    stage = world.build(None, robot=mjcf_path, start=(0.0, 0.0, 0.0), observer=False)
+    model = stage.model
+    stage.close()
 
     with Renderer(model) as renderer:
         if model.nkey:

@@ -243,15 +243,20 @@ def replay(
 ) -> int:
     """Renders the motion with MuJoCo from an outside camera following the pelvis (every
     ``every``-th sample, ``size`` = (width, height), shadows off) into ``video`` (MP4) and the
-    middle frame into ``frame`` (PNG); returns the number of frames."""
+    middle frame into ``frame`` (PNG); returns the number of frames. The robot stands in an
+    empty :mod:`vigil.world` (floor and light; the robot MJCF has neither)."""
     import cv2
-    import mujoco
 
+    from vigil import world
     from vigil.progress import bar
     from vigil.render import Renderer
     from vigil.video import VideoWriter
 
-    model = mujoco.MjModel.from_xml_path(str(mjcf))
+    # The robot MJCF holds only the robot: it walks on the floor of an empty world, placed at
+    # the world origin so that q (the robot's qpos order, which the world keeps) is unchanged.
+    stage = world.build(None, robot=mjcf, start=(0.0, 0.0, 0.0), observer=False)
+    model = stage.model
+    stage.close()
     indices = list(range(0, len(q), every))
     middle = indices[len(indices) // 2]
     with (

@@ -666,7 +666,8 @@ def build(
     """Builds the world of ``scene`` (a scene file, or the dict :func:`vigil.scene.load`
     returns) with the robot MJCF ``robot`` (default hrp2c) attached at ``start`` = (x, y,
     heading in radians) (default: the scene's query start, else the centre of the bounds
-    facing +x). ``scene=None`` builds an empty 12 m × 12 m room around the origin.
+    facing +x). ``scene=None`` builds an empty room around the origin: a 20 m × 20 m floor
+    without bound marks (a stage for the robot alone: ``vigil walk``'s replay, pictures).
 
     Raises ValueError naming the landmark for a landmark that cannot be drawn (an unknown
     tag family or an id out of range, a model file that does not exist), before anything is
@@ -676,6 +677,7 @@ def build(
 
     from vigil import data as vigil_data
 
+    marks = scene is not None
     if scene is None:
         scene = {
             "source": None,
@@ -706,7 +708,7 @@ def build(
         spec.option.timestep = robot_spec.option.timestep
         spec.option.gravity = robot_spec.option.gravity
         _visual(spec, shadows)
-        _floor(spec, lo, hi)
+        _floor(spec, lo, hi, marks)
         obstacles = _obstacles(spec, scene["obstacles"])
         landmarks = _landmarks(spec, scene, assets)
         _light(spec, lo, hi, shadows)
@@ -762,7 +764,7 @@ def _light(spec, lo, hi, shadows: bool) -> None:
     )
 
 
-def _floor(spec, lo, hi) -> None:
+def _floor(spec, lo, hi, marks: bool) -> None:
     import mujoco
 
     spec.add_texture(
@@ -795,8 +797,9 @@ def _floor(spec, lo, hi) -> None:
         contype=1,
         conaffinity=1,
     )
-    mark = spec.add_material(name="bounds", rgba=[0.65, 0.12, 0.10, 1.0])
-    del mark
+    if not marks:
+        return
+    spec.add_material(name="bounds", rgba=[0.65, 0.12, 0.10, 1.0])
     width, thick = 0.04, 0.002
     edges = {
         "south": ([0.5 * (lo[0] + hi[0]), lo[1]], [0.5 * (hi[0] - lo[0]) + width / 2, width / 2]),
