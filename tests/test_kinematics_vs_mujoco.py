@@ -162,12 +162,14 @@ from vigil.render import select_backend
 select_backend()
 import mujoco
 import numpy as np
+from vigil import world
 mjcf, qpos, marker = sys.argv[1], json.loads(sys.argv[2]), json.loads(sys.argv[3])
-spec = mujoco.MjSpec.from_file(mjcf)
+# the robot on the floor and under the light of an empty world (its MJCF has neither)
+spec = world.build(None, robot=mjcf, start=(0.0, 0.0, 0.0), observer=False).spec
 spec.worldbody.add_geom(
     type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.015, 0, 0], pos=marker, rgba=[1, 0, 0, 1]
 )
-m = spec.compile()
+m = world.compile_spec(spec)
 d = mujoco.MjData(m)
 d.qpos[:] = qpos
 mujoco.mj_forward(m, d)

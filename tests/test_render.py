@@ -15,7 +15,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from vigil import render
+from vigil import render, world
 from vigil._core import vision
 
 REPO = Path(__file__).resolve().parent.parent
@@ -129,7 +129,8 @@ def test_a_mujoco_imported_first_keeps_its_backend():
 def robot():
     """hrp2c with a mocap marker sphere and a tag panel 1.2 m ahead of the home-pose head
     camera, facing it, rolled 20° and turned 25° away."""
-    spec = mujoco.MjSpec.from_file(str(MJCF))
+    # the robot on the floor and under the light of an empty world (its MJCF has neither)
+    spec = world.build(None, robot=MJCF, start=(0.0, 0.0, 0.0), observer=False).spec
     marker = spec.worldbody.add_body(name="marker", mocap=True, pos=[5, 5, -5])
     marker.add_geom(
         type=mujoco.mjtGeom.mjGEOM_SPHERE,
@@ -168,7 +169,7 @@ def robot():
             pos=(eye + offset).tolist(),
             quat=quat.tolist(),
         )
-    model = spec.compile()
+    model = world.compile_spec(spec)
     renderer = render.Renderer(model)
     mujoco.mj_resetDataKeyframe(model, renderer.data, model.key("home").id)
     renderer.set_configuration(renderer.data.qpos.copy())

@@ -393,6 +393,22 @@ class World:
         mujoco.mj_kinematics(self.model, data)
         mujoco.mj_camlight(self.model, data)
 
+    def outside_view(self, size: tuple[int, int] = (800, 600), data=None) -> np.ndarray:
+        """An RGB picture of the world from the ``observer`` camera above the corner of the
+        bounds at their minimum, looking at their centre, with the robot at home at its start
+        (``data`` if given: its state is drawn and the observer moved)."""
+        import mujoco
+
+        lo = np.asarray(self.scene["bounds"]["min"], float)
+        hi = np.asarray(self.scene["bounds"]["max"], float)
+        eye = [*(lo - 0.1 * (hi - lo)), 0.4 * float(np.max(hi - lo))]
+        with render.Renderer(self.model, data, offsamples=4) as renderer:
+            if data is None:
+                renderer.data.qpos[:] = self.home_qpos()
+            mujoco.mj_kinematics(self.model, renderer.data)
+            self.place_observer(renderer.data, eye, [*(0.5 * (lo + hi)), 0.7])
+            return renderer.camera(OBSERVER, size=size).image
+
     # --- ground truth ------------------------------------------------------------------
 
     def _ray_clear(self, data, origin, point, allowed: set[int], exclude_body: int) -> bool:
@@ -600,6 +616,12 @@ def _without_prefix_warning(call):
             return call()
     finally:
         mujoco.set_mju_user_warning(previous)
+
+
+def compile_spec(spec):
+    """``spec.compile()`` for a spec holding the attached robot (e.g. ``World.spec`` with more
+    added to it), without MuJoCo's warning about the robot's empty prefix."""
+    return _without_prefix_warning(spec.compile)
 
 
 def _landmark_error(lm: dict, index: int, reason: str) -> ValueError:

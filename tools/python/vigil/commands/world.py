@@ -16,6 +16,25 @@ def _start(text: str) -> tuple[float, float, float]:
     return x, y, math.radians(heading)
 
 
+def _picture(built, out: str) -> None:
+    import os
+    import tempfile
+    from pathlib import Path
+
+    import cv2
+
+    out_path = Path(out)
+    out_path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{out_path.name}.", suffix=".png", dir=out_path.parent)
+    os.close(fd)
+    try:
+        if not cv2.imwrite(tmp, built.outside_view()[..., ::-1]):
+            raise UserError(f"{out_path}: cannot write PNG", exit_code=1)
+        os.replace(tmp, out_path)
+    finally:
+        Path(tmp).unlink(missing_ok=True)
+
+
 def run(args) -> int:
     from vigil import render
 
@@ -36,6 +55,8 @@ def run(args) -> int:
         raise UserError(f"{args.scene}: {err}") from err
     try:
         path = built.save(args.output)
+        if args.picture:
+            _picture(built, args.picture)
     finally:
         built.close()
     if not args.quiet:
@@ -67,5 +88,8 @@ def register(sub) -> None:
         help="robot start pose (default: the scene's query start)",
     )
     p.add_argument("--shadows", action="store_true", help="cast shadows (slower to render)")
+    p.add_argument(
+        "--picture", metavar="PNG", help="also write an outside view with the robot at its start"
+    )
     p.add_argument("--quiet", action="store_true", help="print nothing on success")
     p.set_defaults(func=run)
