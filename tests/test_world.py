@@ -14,15 +14,14 @@ import subprocess
 import sys
 from pathlib import Path
 
+import mujoco
 import numpy as np
 import pytest
+from matplotlib.path import Path as PolygonPath
 
 from vigil import render, robot, world  # vigil.render before mujoco: it picks the backend
 from vigil import scene as scene_mod
-
-import mujoco  # noqa: E402  (after vigil.render)
-from matplotlib.path import Path as PolygonPath  # noqa: E402
-from vigil._core import vision, visp  # noqa: E402
+from vigil._core import vision, visp
 
 REPO = Path(__file__).resolve().parent.parent
 SCENES = sorted((REPO / "datasets/scenes").glob("*.toml"))
@@ -157,8 +156,11 @@ def test_the_non_convex_obstacle_is_built_from_convex_pieces(worlds):
     assert len(w.obstacles[1]) == 4  # an L with six corners: four triangles
     assert w.model.geom("obstacle0").type == mujoco.mjtGeom.mjGEOM_BOX
     pieces = world.prism_pieces(w.scene["obstacles"][1]["polygon"], 0.9)
-    area = sum(0.5 * abs(np.cross(p["vertices"][1] - p["vertices"][0],
-                                  p["vertices"][2] - p["vertices"][0])[2]) for p in pieces)
+    area = sum(
+        0.5
+        * abs(np.cross(p["vertices"][1] - p["vertices"][0], p["vertices"][2] - p["vertices"][0])[2])
+        for p in pieces
+    )
     assert area == pytest.approx(1.5 * 0.5 + 0.5 * 1.0, abs=1e-12)
 
 
@@ -215,9 +217,10 @@ def test_the_robot_exported_from_the_world_is_the_standalone_export_placed(world
         q = np.zeros(4)
         mujoco.mju_mulQuat(q, yaw, np.array(b0["quat"]))
         np.testing.assert_allclose(b1["quat"], q, atol=1e-12)
-    for q0, q1 in [(alone["qpos0"], placed["qpos0"]), *zip(alone["keyframes"].values(),
-                                                          placed["keyframes"].values(),
-                                                          strict=True)]:
+    for q0, q1 in [
+        (alone["qpos0"], placed["qpos0"]),
+        *zip(alone["keyframes"].values(), placed["keyframes"].values(), strict=True),
+    ]:
         assert q1[7:] == q0[7:]
         np.testing.assert_allclose(q1[:3], rot @ q0[:3] + shift, atol=1e-12)
 
@@ -303,8 +306,15 @@ def test_a_landmark_that_cannot_be_drawn_is_refused_by_name(kind, message, tmp_p
 def test_the_cli_exits_2_naming_the_landmark_and_writes_nothing(scene, message, tmp_path):
     out = tmp_path / "out"
     run = subprocess.run(
-        [sys.executable, "-m", "vigil", "world", str(REPO / "tests/data/bad_scenes" / scene),
-         "-o", str(out)],
+        [
+            sys.executable,
+            "-m",
+            "vigil",
+            "world",
+            str(REPO / "tests/data/bad_scenes" / scene),
+            "-o",
+            str(out),
+        ],
         capture_output=True,
         text=True,
         check=False,
@@ -318,8 +328,17 @@ def test_the_cli_exits_2_naming_the_landmark_and_writes_nothing(scene, message, 
 def test_the_cli_writes_a_world_for_the_viewer(tmp_path):
     out = tmp_path / "two"
     run = subprocess.run(
-        [sys.executable, "-m", "vigil", "world", str(REPO / "datasets/scenes/two_landmarks.toml"),
-         "-o", str(out), "--start", "2,1.5,45"],
+        [
+            sys.executable,
+            "-m",
+            "vigil",
+            "world",
+            str(REPO / "datasets/scenes/two_landmarks.toml"),
+            "-o",
+            str(out),
+            "--start",
+            "2,1.5,45",
+        ],
         capture_output=True,
         text=True,
         check=False,

@@ -9,13 +9,12 @@ import json
 import math
 from pathlib import Path
 
+import mujoco  # noqa: F401  (after vigil.render)
 import numpy as np
 import pytest
 
 from vigil import cli, render, world  # vigil.render before mujoco: it picks the backend
-
-import mujoco  # noqa: E402,F401  (after vigil.render)
-from vigil._core import sequence, vision  # noqa: E402
+from vigil._core import sequence, vision
 
 REPO = Path(__file__).resolve().parent.parent
 SIZE = (320, 240)
@@ -53,7 +52,9 @@ def test_a_written_sequence_is_tracked_by_vigil_track_within_a_pixel_of_its_trut
     observer = two.model.body(world.OBSERVER).id
     with render.Renderer(two.model, offsamples=0) as r:
         r.set_configuration(two.home_qpos())
-        camera = render.camera_intrinsics(*SIZE, math.radians(two.model.cam(world.OBSERVER).fovy[0]))
+        camera = render.camera_intrinsics(
+            *SIZE, math.radians(two.model.cam(world.OBSERVER).fovy[0])
+        )
         with world.SequenceWriter(out, camera, world=two) as writer:
             for k, (eye, target) in enumerate(_moving_camera(two, lm, 12)):
                 two.place_observer(r.data, eye, target)
@@ -74,8 +75,19 @@ def test_a_written_sequence_is_tracked_by_vigil_track_within_a_pixel_of_its_trut
 
     result_path = tmp_path / "track.json"
     code = cli.main(
-        ["track", str(out), "--camera", str(out / "camera.xml"), "--tags", face.family,
-         "--tag-size", str(face.size), "-o", str(result_path), "--quiet"]
+        [
+            "track",
+            str(out),
+            "--camera",
+            str(out / "camera.xml"),
+            "--tags",
+            face.family,
+            "--tag-size",
+            str(face.size),
+            "-o",
+            str(result_path),
+            "--quiet",
+        ]
     )
     assert code == 0
     tracked = json.loads(result_path.read_text())["frames"]
@@ -125,7 +137,9 @@ def test_a_frame_with_other_intrinsics_is_refused_and_nothing_is_left(two, tmp_p
     with render.Renderer(two.model, offsamples=0) as r:
         r.set_configuration(two.home_qpos())
         frame = r.camera(world.OBSERVER, size=SIZE, gray=True)
-        with pytest.raises(ValueError, match="intrinsics"):
-            with world.SequenceWriter(tmp_path / "seq", camera, world=two) as writer:
-                writer.add(frame, t=0.0, data=r.data)
+        with (
+            pytest.raises(ValueError, match="intrinsics"),
+            world.SequenceWriter(tmp_path / "seq", camera, world=two) as writer,
+        ):
+            writer.add(frame, t=0.0, data=r.data)
     assert list(tmp_path.iterdir()) == []

@@ -83,9 +83,7 @@ def export(mjcf_path: str | Path) -> dict:
     return export_model(model, source=path.name)
 
 
-def export_model(
-    model, *, source: str, name: str | None = None, root: int | None = None
-) -> dict:
+def export_model(model, *, source: str, name: str | None = None, root: int | None = None) -> dict:
     """A compiled ``MjModel`` as the JSON-ready dict of :func:`export`. In a world that holds
     more than the robot (``vigil.world``), ``root`` is the robot's root body: only the world
     body, the robot's subtree and the sites and cameras on it are exported (bodies renumbered

@@ -29,7 +29,7 @@ import tempfile
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Self
 
 import numpy as np
 
@@ -417,9 +417,7 @@ class World:
         vec = np.asarray(point, float) - origin
         dist = float(np.linalg.norm(vec))
         hit = np.array([-1], dtype=np.int32)
-        d = mujoco.mj_ray(
-            self.model, data, origin, vec / dist, None, 1, exclude_body, hit
-        )
+        d = mujoco.mj_ray(self.model, data, origin, vec / dist, None, 1, exclude_body, hit)
         return hit[0] < 0 or hit[0] in allowed or d >= dist - 1e-4
 
     def _face_truth(self, frame, data, corners_world, normal, allowed, exclude, max_inc):
@@ -489,8 +487,13 @@ class World:
                         lm.max_incidence,
                     )
                     entry["faces"].append(
-                        {"geom": face.geom, "family": face.family, "id": face.tag_id,
-                         "side": face.side, **rec}
+                        {
+                            "geom": face.geom,
+                            "family": face.family,
+                            "id": face.tag_id,
+                            "side": face.side,
+                            **rec,
+                        }
                     )
             else:
                 assert lm.box is not None
@@ -586,7 +589,7 @@ class World:
             self._tmp.cleanup()
             self._tmp = None
 
-    def __enter__(self) -> World:
+    def __enter__(self) -> Self:
         return self
 
     def __exit__(self, *exc: object) -> None:
@@ -662,13 +665,11 @@ def _check_landmarks(scene: dict) -> None:
         kind = lm.get("kind") or {}
         if kind.get("kind") == "apriltag":
             try:
-                layout = vision.family_grid(kind["family"])
-                vision.tag_image(kind["family"], int(kind["id"]))
+                vision.tag_image(kind["family"], int(kind["id"]))  # the family and the id
             except (ValueError, KeyError) as err:
                 raise _landmark_error(lm, i, f"cannot draw tag: {err}") from err
             if not kind.get("size", 0) > 0:
                 raise _landmark_error(lm, i, f"tag size must be positive, got {kind.get('size')}")
-            del layout
         elif kind.get("kind") == "model":
             path = Path(str(kind.get("model", "")))
             if not path.is_file():
@@ -904,16 +905,16 @@ def _landmarks(spec, scene: dict, assets: Path) -> list[Landmark]:
             heading, rule = _free_facing(position, scene)
         rotation = facing_rotation(heading)
         normal = rotation[:, 2]
-        common = dict(
-            index=i,
-            name=lm["name"],
-            position=position,
-            rotation=rotation,
-            facing=heading,
-            facing_rule=rule,
-            mounted=mounted,
-            max_incidence=float(lm.get("max_incidence") or math.pi / 2),
-        )
+        common = {
+            "index": i,
+            "name": lm["name"],
+            "position": position,
+            "rotation": rotation,
+            "facing": heading,
+            "facing_rule": rule,
+            "mounted": mounted,
+            "max_incidence": float(lm.get("max_incidence") or math.pi / 2),
+        }
         if kind["kind"] == "apriltag":
             family, tag_id, size = kind["family"], int(kind["id"]), float(kind["size"])
             layout = render.tag_layout(family)
@@ -981,9 +982,7 @@ def _landmarks(spec, scene: dict, assets: Path) -> list[Landmark]:
             colour = _MODEL_COLOURS[i % len(_MODEL_COLOURS)]
             if not cv2.imwrite(str(texture), _noise_texture(colour, seed=i)[..., ::-1]):
                 raise OSError(f"{texture}: cannot write the model texture")
-            spec.add_texture(
-                name=box.geom, type=mujoco.mjtTexture.mjTEXTURE_2D, file=str(texture)
-            )
+            spec.add_texture(name=box.geom, type=mujoco.mjtTexture.mjTEXTURE_2D, file=str(texture))
             material = spec.add_material(name=box.geom, specular=0.0, shininess=0.0)
             material.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = box.geom
             spec.worldbody.add_geom(
@@ -1136,7 +1135,7 @@ class SequenceWriter:
             shutil.rmtree(self._staging, ignore_errors=True)
             self._staging = None
 
-    def __enter__(self) -> SequenceWriter:
+    def __enter__(self) -> Self:
         return self
 
     def __exit__(self, exc_type, *exc: object) -> None:

@@ -60,8 +60,11 @@ def run(args) -> int:
     finally:
         built.close()
     if not args.quiet:
-        names = ", ".join(f"{lm.name} ({lm.kind}, facing {math.degrees(lm.facing):.1f}° from "
-                          f"the {lm.facing_rule})" for lm in built.landmarks)
+        names = ", ".join(
+            f"{lm.name} ({lm.kind}, facing {math.degrees(lm.facing):.1f}° from "
+            f"the {lm.facing_rule})"
+            for lm in built.landmarks
+        )
         print(
             f"world: {built.model.ngeom} geoms, landmarks: {names or 'none'}; robot at "
             f"({built.start[0]:g}, {built.start[1]:g}, {math.degrees(built.start[2]):g}°) -> "
