@@ -63,7 +63,7 @@ def test_a_written_sequence_is_tracked_by_vigil_track_within_a_pixel_of_its_trut
             assert not out.exists()  # staged until closed
     names = sorted(p.name for p in out.iterdir())
     assert names[:3] == ["camera.xml", "frame00000.png", "frame00001.png"]
-    assert names[-2:] == ["ground_truth.json", "timestamps.txt"]
+    assert names[-3:] == ["ground_truth.json", "timestamps.txt", "tracker.xml"]
     truth = json.loads((out / "ground_truth.json").read_text())
     frames = truth["frames"]
     assert len(frames) == 13
@@ -143,3 +143,92 @@ def test_a_frame_with_other_intrinsics_is_refused_and_nothing_is_left(two, tmp_p
         ):
             writer.add(frame, t=0.0, data=r.data)
     assert list(tmp_path.iterdir()) == []
+
+
+def _write_pos(path: Path, c_m_o: np.ndarray) -> None:
+    import cv2
+
+    rvec, _ = cv2.Rodrigues(np.asarray(c_m_o, float)[:3, :3])
+    values = [*np.asarray(c_m_o, float)[:3, 3], *rvec.ravel()]
+    path.write_text("\n".join(repr(float(v)) for v in values) + "\n")
+
+
+def test_vigils_model_tracker_follows_the_rendered_box_of_its_generated_cao(tmp_path):
+    """The .cao written for a model landmark is the box drawn: ViSP's tracker, started at the
+    first frame's true pose, keeps the box's projected corners within a pixel of the truth while
+    the camera moves (640x480, 2.2 -> 1.6 m: the resolution at which ViSP's moving edges are
+    sub-pixel on these boxes; at 320x240 and 3 m it drifts by 2-6 px)."""
+    w = world.build(REPO / "tests/data/world/model_landmark.toml")
+    saved = w.save(tmp_path / "world").parent
+    closet = w.landmarks[0]
+    size = (640, 480)
+    camera = render.camera_intrinsics(*size, math.radians(w.model.cam(world.OBSERVER).fovy[0]))
+    centre, normal = closet.position, closet.rotation[:, 2]
+    observer = w.model.body(world.OBSERVER).id
+    out = tmp_path / "seq"
+    with (
+        render.Renderer(w.model, offsamples=0) as r,
+        world.SequenceWriter(out, camera, world=w) as s,
+    ):
+        r.set_configuration(w.home_qpos())
+        for k in range(12):
+            f = k / 11
+            a = math.radians(20.0 - 35.0 * f)
+            c, si = math.cos(a), math.sin(a)
+            d = np.array([c * normal[0] - si * normal[1], si * normal[0] + c * normal[1], 0.0])
+            w.place_observer(r.data, centre + (2.2 - 0.6 * f) * d + [0.0, 0.0, 0.6], centre)
+            s.add(r.camera(world.OBSERVER, size=size, gray=True), k / 30.0, r.data, observer)
+    truth = json.loads((out / "ground_truth.json").read_text())["frames"]
+    _write_pos(tmp_path / "init.pos", truth[0]["landmarks"][0]["cMo"])
+    result = tmp_path / "track.json"
+    code = cli.main(
+        [
+            "track",
+            str(out),
+            "--camera",
+            str(out / "camera.xml"),
+            "--model",
+            str(saved / "closet.cao"),
+            "--init",
+            str(tmp_path / "init.pos"),
+            "--tracker-settings",
+            str(out / "tracker.xml"),
+            "--no-reinit",
+            "-o",
+            str(result),
+            "--quiet",
+        ]
+    )
+    assert code == 0
+    corners = closet.box.corners()
+    worst = []
+    for rec, gt in zip(json.loads(result.read_text())["frames"], truth, strict=True):
+        assert not rec["model"]["lost"], rec["index"]
+        assert gt["landmarks"][0]["visible"]
+        tracked, true = np.asarray(rec["model"]["cMo"]), np.asarray(gt["landmarks"][0]["cMo"])
+        uv = [camera.project(corners @ m[:3, :3].T + m[:3, 3]) for m in (tracked, true)]
+        worst.append(float(np.linalg.norm(np.subtract(*uv), axis=1).max()))
+    print(
+        f"\nViSP on the rendered closet: box corners vs truth, worst {max(worst):.2f} px per frame"
+    )
+    assert max(worst) <= 1.0
+    w.close()
+
+
+def test_the_saved_initial_pose_is_the_head_cameras_view_of_the_box_at_the_start(tmp_path):
+    w = world.build(REPO / "tests/data/world/model_landmark.toml")
+    saved = w.save(tmp_path / "world").parent
+    values = [float(v) for v in (saved / "closet.pos").read_text().split()]
+    with render.Renderer(w.model, offsamples=0) as r:
+        r.set_configuration(w.home_qpos())
+        frame = r.camera("head_camera", gray=True)
+        truth = w.truth(frame, r.data, w.model.body("head").id)
+    c_m_o = np.asarray(truth["landmarks"][0]["cMo"])
+    _write_pos(tmp_path / "expected.pos", c_m_o)
+    expected = [float(v) for v in (tmp_path / "expected.pos").read_text().split()]
+    np.testing.assert_allclose(values, expected, atol=1e-12)
+    front = truth["landmarks"][0]["faces"][0]
+    # the robot starts facing the closet, as the scene's query says; the head camera, 0.6 m
+    # above the closet's centre and 3.9 m from it, looks down on it by 8.9°
+    assert front["visible"] and 8.0 < front["incidence_deg"] < 10.0
+    w.close()

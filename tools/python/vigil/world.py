@@ -1047,11 +1047,45 @@ def camera_xml(camera, name: str = "camera") -> str:
     )
 
 
+def tracker_xml(camera) -> str:
+    """Settings for ViSP's model-based tracker (``vigil track --tracker-settings``) with the
+    intrinsics of ``camera`` and moving-edge, KLT and face-visibility parameters chosen for
+    vigil's rendered boxes (see ``docs/world.md``)."""
+    d = camera.to_dict()
+    if d.get("distortion"):
+        raise ValueError("tracker_xml: only cameras without distortion are written")
+    return f"""<?xml version="1.0"?>
+<!-- written by vigil.world: ViSP model-based tracker settings for a rendered sequence -->
+<conf>
+  <ecm>
+    <mask><size>5</size><nb_mask>180</nb_mask></mask>
+    <range><tracking>8</tracking></range>
+    <contrast><edge_threshold>5000</edge_threshold><mu1>0.5</mu1><mu2>0.5</mu2></contrast>
+    <sample><step>4</step></sample>
+  </ecm>
+  <klt>
+    <mask_border>5</mask_border><max_features>300</max_features><window_size>5</window_size>
+    <quality>0.01</quality><min_distance>5</min_distance><harris>0.01</harris>
+    <size_block>3</size_block><pyramid_lvl>3</pyramid_lvl>
+  </klt>
+  <camera>
+    <u0>{d["u0"]!r}</u0><v0>{d["v0"]!r}</v0><px>{d["px"]!r}</px><py>{d["py"]!r}</py>
+  </camera>
+  <face>
+    <angle_appear>70</angle_appear><angle_disappear>80</angle_disappear>
+    <near_clipping>0.1</near_clipping><far_clipping>30</far_clipping>
+    <fov_clipping>0</fov_clipping>
+  </face>
+</conf>
+"""
+
+
 class SequenceWriter:
     """Writes rendered frames as a recorded sequence: ``frame00000.png``, … (gray),
-    ``camera.xml``, ``timestamps.txt`` (``FILE SECONDS``) and ``ground_truth.json`` (one
-    record per frame, :meth:`World.truth`). ``vigil track DIR --camera DIR/camera.xml`` reads
-    it as it reads a recording.
+    ``camera.xml``, ``timestamps.txt`` (``FILE SECONDS``), ``ground_truth.json`` (one
+    record per frame, :meth:`World.truth`) and ``tracker.xml`` (:func:`tracker_xml`, for
+    model landmarks). ``vigil track DIR --camera DIR/camera.xml`` reads it as it reads a
+    recording.
 
     ``camera`` is the intrinsics every frame must have (:class:`vigil._core.camera.Camera`);
     ``world`` gives the ground truth (none is recorded without it). Frames go into a staging
@@ -1109,6 +1143,7 @@ class SequenceWriter:
             return self.directory
         staging = self._staging
         (staging / "camera.xml").write_text(camera_xml(self.camera))
+        (staging / "tracker.xml").write_text(tracker_xml(self.camera))
         (staging / "timestamps.txt").write_text(
             "# frame file, seconds\n" + "".join(f"{n} {t!r}\n" for n, t in self._stamps)
         )
