@@ -225,6 +225,36 @@ def test_the_robot_exported_from_the_world_is_the_standalone_export_placed(world
         np.testing.assert_allclose(q1[:3], rot @ q0[:3] + shift, atol=1e-12)
 
 
+def test_the_rust_model_read_from_the_saved_world_moves_like_mujocos_world(worlds, tmp_path):
+    """``robot.model.json`` beside ``world.xml`` feeds ``vigil-wholebody``: its forward
+    kinematics at random configurations puts the robot's sites where MuJoCo puts them in the
+    compiled world."""
+    from vigil._core import wholebody
+
+    w = worlds["four_landmarks"]
+    saved = w.save(tmp_path / "out").parent
+    ours = wholebody.Model.load(str(saved / "robot.model.json"))
+    rng = np.random.default_rng(3)
+    data = mujoco.MjData(w.model)
+    sites = [w.model.site(s).id for s in range(w.model.nsite)]
+    worst = 0.0
+    for _ in range(50):
+        q = w.home_qpos()
+        q[:3] += rng.uniform(-0.5, 0.5, 3)
+        quat = rng.normal(size=4)
+        q[3:7] = quat / np.linalg.norm(quat)
+        for j in range(1, w.model.njnt):
+            lo, hi = w.model.jnt_range[j]
+            q[w.model.jnt_qposadr[j]] = rng.uniform(lo, hi)
+        data.qpos[:] = q
+        mujoco.mj_kinematics(w.model, data)
+        worst = max(
+            worst, np.abs(np.asarray(ours.fk(q)["site_xpos"]) - data.site_xpos[sites]).max()
+        )
+    print(f"\nRust FK from the world's robot.model.json vs MuJoCo's world: worst {worst:.1e} m")
+    assert worst <= 1e-9
+
+
 def test_world_xml_reloads_from_another_folder(worlds, tmp_path, monkeypatch):
     w = worlds[MODEL_SCENE.stem]
     path = w.save(tmp_path / "out")
@@ -250,6 +280,19 @@ def test_world_xml_reloads_from_another_folder(worlds, tmp_path, monkeypatch):
     np.testing.assert_allclose(model.geom_size, w.model.geom_size, atol=5e-6)
     np.testing.assert_allclose(model.key_qpos, w.model.key_qpos, atol=5e-6)
     np.testing.assert_array_equal(model.tex_data, w.model.tex_data)
+    # and it draws the same: the pillar's tag is found at the same corners in both
+    corners = []
+    for m in (w.model, model):
+        with render.Renderer(m, offsamples=0) as r:
+            r.set_configuration(w.home_qpos())
+            pose = w.face_pose(w.landmarks[1].faces[0])
+            eye, target = next(views(pose, 0.25))
+            w.place_observer(r.data, eye, target)
+            image = r.camera(world.OBSERVER, size=SIZE, gray=True).image
+        found = vision.detect_apriltags(image, family="tagStandard41h12")
+        assert [d["id"] for d in found] == [5]
+        corners.append(np.asarray(found[0]["corners"]))
+    assert np.abs(corners[0] - corners[1]).max() < 0.05
     assert json.loads((path.parent / "robot.model.json").read_text()) == w.robot_export()
     # the .cao is the box drawn: its corners are the corners of the rendered box geom
     lines = np.asarray(visp.model_lines(path.parent / "closet.cao")).reshape(-1, 3)
