@@ -84,7 +84,14 @@ def test_every_tag_of_every_shipped_scene_is_detected_where_the_geometry_puts_it
                     checked.append(f"{name}/{face.geom} {error:.3f}")
                     assert error <= 1.0, (name, face.geom, detected, expected)
     print(f"\n{len(checked)} tag faces, worst corner error {worst:.3f} px: " + ", ".join(checked))
-    assert len(checked) >= 17
+    # one face per landmark with a facing, two for a free-standing one
+    expected = sum(
+        1 if raw["facing"] is not None else 2
+        for w in worlds.values()
+        for raw, lm in zip(w.scene["landmarks"], w.landmarks, strict=True)
+        if lm.kind == "apriltag"
+    )
+    assert len(checked) == expected
 
 
 def test_facing_follows_the_scene_then_the_face_then_the_room_centre(worlds):
@@ -112,6 +119,25 @@ def test_facing_follows_the_scene_then_the_face_then_the_room_centre(worlds):
             np.testing.assert_allclose(
                 lm.rotation[:, 2], [*(d / np.linalg.norm(d)), 0.0], atol=1e-15
             )
+
+
+def test_with_shadows_the_light_casts_them_and_the_tags_are_still_found(tmp_path):
+    w = world.build(MODEL_SCENE, shadows=True)
+    assert w.model.light("sun").castshadow and w.model.vis.quality.shadowsize == 2048
+    face = w.landmarks[1].faces[0]
+    with render.Renderer(w.model, shadows=True, offsamples=0) as r:
+        r.set_configuration(w.home_qpos())
+        eye, target = next(views(w.face_pose(face, r.data), face.size))
+        w.place_observer(r.data, eye, target)
+        frame = r.camera(world.OBSERVER, size=SIZE, gray=True)
+    found = vision.detect_apriltags(frame.image, family=face.family)
+    assert [d["id"] for d in found] == [face.tag_id]
+    truth = frame.project(w.face_corners(face))
+    assert np.linalg.norm(np.asarray(found[0]["corners"]) - truth, axis=1).max() <= 1.0
+    w.close()
+    default = world.build(MODEL_SCENE)
+    assert not default.model.light("sun").castshadow and default.model.vis.quality.shadowsize == 0
+    default.close()
 
 
 def test_obstacle_prisms_occupy_their_polygons_up_to_their_heights(worlds):
@@ -395,3 +421,12 @@ def test_the_cli_writes_a_world_for_the_viewer(tmp_path):
     np.testing.assert_allclose(home[:2], [2.0, 1.5], atol=1e-6)
     np.testing.assert_allclose(home[3:7], world._yaw_quat(math.radians(45.0)), atol=1e-6)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["two"]  # no staging left behind
+
+
+def test_saving_again_into_the_same_folder_replaces_the_files(worlds, tmp_path):
+    w = worlds["free_space"]
+    first = w.save(tmp_path / "out")
+    (first.parent / "world.xml").write_text("stale")
+    again = w.save(tmp_path / "out")
+    assert again == first and mujoco.MjModel.from_xml_path(str(again)).ngeom == w.model.ngeom
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]  # no staging folder left
