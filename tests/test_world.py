@@ -105,8 +105,9 @@ def test_facing_follows_the_scene_then_the_face_then_the_room_centre(worlds):
         w = worlds[name]
         lo, hi = (np.asarray(w.scene["bounds"][k]) for k in ("min", "max"))
         for lm, raw in zip(w.landmarks, w.scene["landmarks"], strict=True):
-            if raw["facing"] is not None:
+            if raw["facing"] is not None:  # seen from the front only: printed on one side
                 assert lm.facing == pytest.approx(raw["facing"], abs=1e-12)
+                assert [f.side for f in lm.faces] == ["front"]
                 continue
             # free-standing: printed on both sides, the front towards the room centre (or the
             # start for a landmark at the centre)

@@ -115,7 +115,7 @@ def test_the_truth_says_hidden_when_an_obstacle_stands_between(two):
     closet = next(x for x in two.landmarks if x.name == "closet")
     face = closet.faces[0]
     centre = two.face_pose(face)[:3, 3]
-    obstacle = np.array([5.0, 4.25])  # centre of the big obstacle
+    obstacle = np.mean(two.scene["obstacles"][0]["polygon"], axis=0)  # the big obstacle
     # behind the obstacle as seen from the closet, looking at the closet through it
     direction = (obstacle - centre[:2]) / np.linalg.norm(obstacle - centre[:2])
     eye = np.array([*(obstacle + 1.8 * direction), 1.3])

@@ -923,8 +923,9 @@ def _landmarks(spec, scene: dict, assets: Path) -> list[Landmark]:
             sides = [("front", rotation)]
             if mounted:  # the board's back on the obstacle's face
                 board_centre = position + normal * (BOARD_THICKNESS / 2)
-            else:  # a free-standing board, printed on both sides
+            else:  # a free-standing board centred on the landmark's position
                 board_centre = position
+            if rule != "scene":  # no facing: a point seen from every side, printed on both
                 back = rotation @ np.diag([-1.0, 1.0, -1.0])  # turned about the up axis
                 sides.append(("back", back))
             spec.worldbody.add_geom(
