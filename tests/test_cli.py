@@ -1,9 +1,8 @@
-"""The ``vigil`` command line: every subcommand has help, unfinished ones say so."""
+"""The ``vigil`` command line: every subcommand has help."""
 
 from __future__ import annotations
 
 from vigil.cli import build_parser
-from vigil.commands.pending import PENDING
 
 
 def subcommands() -> list[str]:
@@ -14,18 +13,11 @@ def subcommands() -> list[str]:
 
 def test_every_subcommand_has_help(vigil):
     names = subcommands()
-    assert {"doctor", "check-scene"} <= set(names)
+    assert {"doctor", "check-scene", "plan", "simulate", "world"} <= set(names)
     for name in names:
         out = vigil(name, "--help")
         assert out.returncode == 0, name
         assert out.stdout.startswith("usage: vigil " + name), name
-
-
-def test_pending_subcommands_say_so_and_exit_2(vigil):
-    for name in PENDING:
-        out = vigil(name)
-        assert out.returncode == 2
-        assert out.stderr.strip() == f"vigil {name}: not implemented yet"
 
 
 def test_version(vigil):

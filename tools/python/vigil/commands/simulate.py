@@ -1,0 +1,89 @@
+"""``vigil simulate SCENE.toml -o DIR``: the closed loop in MuJoCo (plan, walk, render, detect,
+servo)."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+HELP = """\
+Writes into DIR: world.xml (+ textures), plan.json, plan.png, trajectory.npz, frames.json,
+metrics.json, camera.mp4, outside.mp4, plots.png, run.rrd (and sequence/ with --frames).
+Exit status: 0 when the run completed, 1 when the scene has no plan (nothing is written),
+2 on bad input (nothing is written).
+Examples:
+  vigil simulate datasets/scenes/two_landmarks.toml -o out/sim
+  vigil simulate datasets/scenes/obstacles.toml -o out/sim1 --seconds 5 --frames --noise 2
+"""
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "simulate",
+        help="closed loop in MuJoCo: walk the plan while servoing the gaze on rendered frames",
+        description="Plans the scene's query, walks it with the whole body (kinematic mode), renders "
+        "the head camera, detects the guiding landmark in the images and servoes the gaze on it.",
+        epilog=HELP,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("scene", metavar="SCENE.toml", help="scene file")
+    p.add_argument(
+        "-o", "--output", required=True, metavar="DIR", help="output folder (new or empty)"
+    )
+    p.add_argument("--seconds", type=float, metavar="S", help="stop after S simulated seconds")
+    p.add_argument(
+        "--frames", action="store_true", help="also write the frames as a recorded sequence"
+    )
+    p.add_argument(
+        "--noise", type=float, default=0.0, metavar="SIGMA", help="pixel noise (grey levels)"
+    )
+    p.add_argument("--camera-hz", type=float, default=30.0, metavar="HZ", help="camera rate (30)")
+    p.add_argument(
+        "--size", default="320,240", metavar="W,H", help="head camera image size (320,240)"
+    )
+    p.add_argument(
+        "--no-servo", action="store_true", help="walk without the gaze servo (comparison)"
+    )
+    p.add_argument("--no-video", action="store_true", help="skip camera.mp4 and outside.mp4")
+    p.add_argument("--no-rerun", action="store_true", help="skip the Rerun recording run.rrd")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from vigil.commands.synth import numbers
+    from vigil.errors import UserError
+    from vigil.simulate import Options
+    from vigil.simulate import run as simulate
+
+    w, h = numbers(args.size, "size", (2,))
+    if not (w >= 16 and h >= 16 and w == int(w) and h == int(h)):
+        raise UserError(f"--size: expected two integers ≥ 16, got {args.size}")
+    if args.seconds is not None and not (math.isfinite(args.seconds) and args.seconds > 0):
+        raise UserError(f"--seconds: must be a positive number, got {args.seconds}")
+    if not (math.isfinite(args.noise) and args.noise >= 0):
+        raise UserError(f"--noise: must be a non-negative number, got {args.noise}")
+    if not (math.isfinite(args.camera_hz) and 0 < args.camera_hz <= 200):
+        raise UserError(f"--camera-hz: must lie in (0, 200], got {args.camera_hz}")
+    opt = Options(
+        camera_hz=args.camera_hz,
+        size=(int(w), int(h)),
+        seconds=args.seconds,
+        frames=args.frames,
+        noise=args.noise,
+        servo=not args.no_servo,
+        videos=not args.no_video,
+        rerun=not args.no_rerun,
+        quiet=args.quiet,
+    )
+    m = simulate(args.scene, args.output, opt)
+    ratio = m["detection_ratio"]
+    print(
+        f"simulate: {m['simulated_seconds']:.1f} s simulated at {m['real_time_factor']:.2f}× real time; "
+        f"goal error {m['goal']['position_error'] * 100:.1f} cm / {m['goal']['heading_error_deg']:.1f}°; "
+        f"detected in {m['frames_detected_of_visible']}/{m['frames_visible']} visible frames"
+        + (f" ({ratio * 100:.1f} %)" if ratio is not None else "")
+        + f" -> {args.output}"
+    )
+    print(f"videos: {args.output}/camera.mp4, {args.output}/outside.mp4")
+    return 0

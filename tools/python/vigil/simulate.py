@@ -1,0 +1,615 @@
+"""``vigil simulate``: the closed loop in MuJoCo (kinematic mode). The planner's plan is walked by
+the whole body while the head camera is rendered, the guiding landmark detected in the rendered
+images and the gaze servoed on what was detected.
+
+Per control tick (``control_hz``, 200 Hz by default) the controller advances the whole body one
+step; per camera frame (``camera_hz``, 30 Hz) the head camera is rendered at the current
+configuration, the guiding landmark's tag is detected and tracked, and the servo's features are
+handed to the controller. The image is the only way the servo learns where the landmark is;
+the ground truth (camera pose, projected corners, visibility) is computed from the simulated
+world and only recorded.
+
+Everything is written into a folder beside ``DIR`` and moved in when complete.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import tempfile
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from vigil.errors import UserError
+
+HEAD_CAMERA = "head_camera"
+
+
+@dataclass
+class Options:
+    """What ``vigil simulate`` runs and writes."""
+
+    control_hz: float = 200.0
+    camera_hz: float = 30.0
+    size: tuple[int, int] = (320, 240)
+    seconds: float | None = None
+    """Stop after this much simulated time (default: the whole walk)."""
+    frames: bool = False
+    """Also write the rendered frames as a recorded sequence (``sequence/``)."""
+    noise: float = 0.0
+    """Gaussian pixel noise (grey levels, standard deviation) added to the rendered frames."""
+    seed: int = 0
+    servo: bool = True
+    """Servo the gaze on the detections (False: walk with the posture's gaze, for comparison)."""
+    gain: float = 2.0
+    """Rate of the visual task, 1/s."""
+    videos: bool = True
+    rerun: bool = True
+    outside_size: tuple[int, int] = (480, 360)
+    outside_hz: float = 10.0
+    """Frame rate of ``outside.mp4`` (the outside view is rendered at this rate only)."""
+    quiet: bool = False
+
+
+@dataclass
+class StageTimes:
+    """Wall-clock seconds per stage."""
+
+    plan: float = 0.0
+    world: float = 0.0
+    pattern: float = 0.0
+    sot: float = 0.0
+    render: float = 0.0
+    detect: float = 0.0
+    servo: float = 0.0
+    record: float = 0.0
+
+    def as_dict(self) -> dict[str, float]:
+        return {k: float(v) for k, v in self.__dict__.items()}
+
+
+@dataclass
+class Guide:
+    """Which landmark guides at each point of the walk: the plan's samples, followed by the
+    robot's planar position (the nearest sample ahead of the last one, so the schedule only
+    moves forward)."""
+
+    xy: np.ndarray
+    landmark: np.ndarray
+    _cursor: int = 0
+    window: int = field(default=400)
+
+    @classmethod
+    def from_plan(cls, plan: dict[str, Any], names: list[str]) -> Guide:
+        index = {n: i for i, n in enumerate(names)}
+        xy = np.array([[s["x"], s["y"]] for s in plan["samples"]], float)
+        lm = np.array([index[s["landmark"]] for s in plan["samples"]], int)
+        return cls(xy=xy, landmark=lm)
+
+    def at(self, p: np.ndarray) -> int:
+        lo, hi = self._cursor, min(len(self.xy), self._cursor + self.window)
+        d = np.hypot(*(self.xy[lo:hi] - p[:2]).T)
+        self._cursor = lo + int(np.argmin(d))
+        return int(self.landmark[self._cursor])
+
+
+def _tag_of(scene: dict[str, Any], k: int) -> tuple[str, int, float]:
+    lm = scene["landmarks"][k]
+    kind = lm["kind"]
+    if kind.get("type", "apriltag") != "apriltag" and "family" not in kind:
+        raise UserError(
+            f"landmark[{k}] {lm['name']!r}: only AprilTag landmarks are simulated so far "
+            "(model landmarks are built and tracked offline: vigil world, vigil track --model)"
+        )
+    return kind["family"], int(kind["id"]), float(kind["size"])
+
+
+def _staging(out_dir: Path) -> Path:
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    if out_dir.exists() and any(out_dir.iterdir()):
+        raise UserError(f"{out_dir}: exists and is not empty (nothing was written)")
+    return Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.partial-", dir=out_dir.parent))
+
+
+def _commit(staging: Path, out_dir: Path) -> None:
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(staging, 0o777 & ~umask)
+    if out_dir.exists():
+        out_dir.rmdir()  # empty, checked when staging
+    os.rename(staging, out_dir)
+
+
+def run(scene_path: str | Path, out_dir: str | Path, options: Options | None = None) -> dict:
+    """Runs the loop on ``scene_path`` and writes ``out_dir``; returns the metrics.
+
+    Raises :class:`UserError`: exit 1 when the plan fails (nothing simulated or written),
+    exit 2 for a bad scene or a landmark the renderer cannot draw."""
+    from vigil import render
+
+    opt = options or Options()
+    if not (opt.control_hz > 0 and opt.camera_hz > 0 and opt.camera_hz <= opt.control_hz):
+        raise UserError("the camera rate must be positive and at most the control rate")
+    try:
+        render.select_backend()
+    except render.RenderError as e:
+        raise UserError(f"rendering: {e}") from e
+    from vigil.planner import Planner
+
+    times = StageTimes()
+    scene_path, out_dir = Path(scene_path), Path(out_dir)
+    t0 = time.perf_counter()
+    try:
+        planner = Planner(scene_path)
+    except ValueError as e:
+        raise UserError(str(e)) from None
+    query = planner.query()
+    if query is None:
+        raise UserError(f"{scene_path}: the scene has no [query] to simulate")
+    plan = planner.plan()
+    times.plan = time.perf_counter() - t0
+    if not plan.ok:
+        raise UserError(f"{scene_path}: no path: {plan.reason} (nothing simulated)", exit_code=1)
+    scene = planner.scene
+    names = [lm["name"] for lm in scene["landmarks"]]
+    tags = [_tag_of(scene, k) for k in range(len(names))]
+    staging = _staging(out_dir)
+    try:
+        metrics = _simulate(planner, plan, scene_path, staging, opt, times, tags)
+        _commit(staging, out_dir)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    return metrics
+
+
+def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, times, tags) -> dict:
+    import mujoco
+
+    from vigil import progress, render, world
+    from vigil.output import write_json
+    from vigil.plotting.plan import plan_figure
+    from vigil.plotting.synthesis import save
+
+    scene = planner.scene
+    names = [lm["name"] for lm in scene["landmarks"]]
+    start, goal = planner.query()
+    doc = plan.to_json()
+    write_json(staging / "plan.json", doc)
+    title = (
+        f"{scene_path.name}: cost {doc['cost']:.2f} m, "
+        f"{doc['backward_fraction'] * 100:.0f} % backward, {doc['stats']['switches']} switch(es)"
+    )
+    save(plan_figure(scene, planner.geometry(), doc, start, goal, title), staging / "plan.png")
+
+    t0 = time.perf_counter()
+    try:
+        w = world.build(scene_path, start=start)
+    except ValueError as e:
+        raise UserError(str(e)) from None
+    w.save(staging)
+    times.world = time.perf_counter() - t0
+    model_json = staging / "robot.model.json"
+
+    footprints = [(f["foot"], f["x"], f["y"], f["theta"]) for f in doc["footprints"]]
+    controller = _controller(footprints, model_json, opt, times)
+    dt = controller.dt
+    n_ticks = controller.ticks
+    if opt.seconds is not None:
+        n_ticks = min(n_ticks, int(round(opt.seconds / dt)) + 1)
+    every = max(1, int(round(1.0 / (opt.camera_hz * dt))))
+    every_outside = max(1, int(round(1.0 / (opt.outside_hz * dt))))
+
+    guide = Guide.from_plan(doc, names)
+    width, height = opt.size
+    cam_model = None
+    trackers: dict[str, Any] = {}
+    from vigil._core.track import TagTracker
+
+    rng = np.random.default_rng(opt.seed)
+    data = mujoco.MjData(w.model)
+    renderer = render.Renderer(w.model, data, offsamples=0)
+    outside = render.Renderer(w.model, mujoco.MjData(w.model), offsamples=0)
+    frames: list[dict[str, Any]] = []
+    q_log, guiding_log, t_log = [], [], []
+    seq = None
+    videos = []
+    if opt.videos:
+        from vigil.video import VideoWriter
+
+        cam_video = VideoWriter(staging / "camera.mp4", fps=opt.camera_hz)
+        out_video = VideoWriter(staging / "outside.mp4", fps=opt.outside_hz)
+        videos = [cam_video, out_video]
+    rr = _Recording(staging / "run.rrd", scene, doc) if opt.rerun else None
+    bar = progress.bar(n_ticks, "simulate", quiet=opt.quiet, unit="tick")
+    wall0 = time.perf_counter()
+    try:
+        for tick in range(n_ticks):
+            t = tick * dt
+            q = controller.q
+            base = q[:3]
+            k = guide.at(base)
+            q_log.append(q.copy())
+            guiding_log.append(k)
+            t_log.append(t)
+            if tick % every == 0:
+                t1 = time.perf_counter()
+                renderer.set_configuration(q)
+                frame = renderer.camera(HEAD_CAMERA, size=(width, height), gray=True)
+                image = frame.image
+                if opt.noise > 0:
+                    noisy = image.astype(float) + rng.normal(0.0, opt.noise, image.shape)
+                    image = np.clip(np.round(noisy), 0, 255).astype(np.uint8)
+                    frame = render.CameraFrame(
+                        image=image,
+                        rotation=frame.rotation,
+                        position=frame.position,
+                        fovy=frame.fovy,
+                        width=frame.width,
+                        height=frame.height,
+                    )
+                times.render += time.perf_counter() - t1
+                if cam_model is None:
+                    cam_model = frame.intrinsics()
+                    if opt.frames:
+                        seq = world.SequenceWriter(staging / "sequence", cam_model, world=w)
+                t1 = time.perf_counter()
+                family, tag_id, size = tags[k]
+                key = f"{family}/{size!r}"
+                if key not in trackers:
+                    trackers[key] = TagTracker(family, size, cam_model)
+                detections = trackers[key].process(np.ascontiguousarray(image))
+                det = next((d for d in detections if d["id"] == tag_id), None)
+                seen = det is not None and det["verdict"] == "detected"
+                times.detect += time.perf_counter() - t1
+                t1 = time.perf_counter()
+                error = controller.servo(det if seen else None, cam_model, opt)
+                times.servo += time.perf_counter() - t1
+                t1 = time.perf_counter()
+                truth = w.truth(frame, renderer.data)
+                gt = truth["landmarks"][k]
+                face = _front_face(gt)
+                record = {
+                    "index": len(frames),
+                    "t": t,
+                    "guiding": k,
+                    "guiding_name": names[k],
+                    "detected": bool(seen),
+                    "detections": [
+                        {
+                            "id": int(d["id"]),
+                            "state": d["state"],
+                            "corners": np.asarray(d["corners"], float).tolist(),
+                        }
+                        for d in detections
+                        if d["verdict"] == "detected"
+                    ],
+                    "tracker_state": det["state"] if det is not None else "unseen",
+                    "error_norm": error,
+                    "truth": {
+                        "visible": bool(face["visible"]) if face else False,
+                        "corners": face["corners"] if face else None,
+                        "inside": bool(face["inside"]) if face else False,
+                        "unoccluded": bool(face["unoccluded"]) if face else False,
+                        "size_px": face["size_px"] if face else None,
+                        "incidence_deg": face["incidence_deg"] if face else None,
+                    },
+                    "camera_pose": truth["camera_pose"],
+                }
+                frames.append(record)
+                if seq is not None:
+                    seq.add(frame, t, renderer.data)
+                if videos:
+                    cam_video.write(_camera_overlay(image, record, cam_model, names[k]))
+            if videos and tick % every_outside == 0:
+                t1 = time.perf_counter()
+                outside.data.qpos[:] = q
+                mujoco.mj_kinematics(w.model, outside.data)
+                eye = [base[0] - 2.8, base[1] - 2.8, 2.4]
+                w.place_observer(outside.data, eye, [base[0], base[1], 0.8])
+                out_video.write(outside.camera(world.OBSERVER, size=opt.outside_size).image)
+                times.record += time.perf_counter() - t1
+            if rr is not None and tick % every == 0:
+                t1 = time.perf_counter()
+                rr.frame(t, q, w, frame, image, record)
+                times.record += time.perf_counter() - t1
+            t1 = time.perf_counter()
+            if tick + 1 < n_ticks:
+                controller.step()
+            times.sot += time.perf_counter() - t1
+            bar.update(1)
+        wall = time.perf_counter() - wall0
+        for v in videos:
+            v.close()
+        if seq is not None:
+            seq.close()
+    except BaseException:
+        for v in videos:
+            v.abort()
+        if seq is not None:
+            seq.abort()
+        raise
+    finally:
+        bar.close()
+        renderer.close()
+        outside.close()
+    q_arr = np.array(q_log)
+    t_arr = np.array(t_log)
+    arrays = controller.arrays(len(t_arr))
+    zmp_mb = _multibody_zmp(staging / "world.xml", q_arr, dt)
+    np.savez(
+        staging / "trajectory.npz",
+        t=t_arr,
+        q=q_arr,
+        guiding=np.array(guiding_log),
+        com=arrays["com"],
+        zmp=arrays["zmp"],
+        zmp_multibody=zmp_mb,
+    )
+    write_json(staging / "frames.json", {"camera": cam_model.to_dict(), "frames": frames})
+    metrics = _metrics(w, scene, doc, goal, q_arr, t_arr, frames, controller, zmp_mb, wall, times)
+    write_json(staging / "metrics.json", metrics)
+    _plots(staging, t_arr, frames, controller, zmp_mb, names, np.array(guiding_log))
+    if rr is not None:
+        rr.close()
+    w.close()
+    return metrics
+
+
+def _front_face(gt: dict[str, Any]) -> dict[str, Any] | None:
+    faces = gt.get("faces") or []
+    for f in faces:
+        if f.get("visible"):
+            return f
+    return faces[0] if faces else None
+
+
+# --- the controllers -----------------------------------------------------------------------
+
+
+class _Playback:
+    """The batch whole-body walk (``vigil._core.walk.track``) replayed tick by tick; the gaze
+    is the posture's (no servo)."""
+
+    def __init__(self, footprints, model_json: Path, times: StageTimes):
+        from vigil._core import walk as core
+
+        t0 = time.perf_counter()
+        try:
+            self.walk = core.track(footprints, str(model_json))
+        except ValueError as e:
+            raise UserError(f"walk: {e}") from None
+        times.pattern += time.perf_counter() - t0
+        self._arrays = self.walk.arrays()
+        self.dt = float(self.walk.summary()["sample_period"])
+        self.ticks = len(self._arrays["t"])
+        self._i = 0
+        self.errors: list[tuple[float, float]] = []
+
+    @property
+    def q(self) -> np.ndarray:
+        return self._arrays["q"][self._i]
+
+    def step(self) -> None:
+        self._i = min(self._i + 1, self.ticks - 1)
+
+    def servo(self, detection, camera, opt: Options) -> float | None:
+        if detection is None:
+            return None
+        e = _centering_error(detection, camera)
+        self.errors.append((self._i * self.dt, float(np.linalg.norm(e))))
+        return float(np.linalg.norm(e))
+
+    def arrays(self, n: int) -> dict[str, np.ndarray]:
+        return {
+            "com": self._arrays["com"][:n],
+            "zmp": self._arrays["zmp"][:n],
+            "zmp_margin": self._arrays["zmp_margin"][:n],
+        }
+
+    def margins(self, zmp: np.ndarray) -> np.ndarray:
+        """Support-polygon margins of the first len(zmp) ticks' ZMP."""
+        n = len(zmp)
+        full = np.array(self._arrays["zmp"], float)
+        full[:n] = zmp
+        return np.asarray(self.walk.margins(full))[:n]
+
+
+def _controller(footprints, model_json: Path, opt: Options, times: StageTimes):
+    return _Playback(footprints, model_json, times)
+
+
+def _centering_error(detection: dict[str, Any], camera) -> np.ndarray:
+    """The centroid of the tag's corners in normalised coordinates (the centering feature;
+    its desired value is the optical axis, (0, 0))."""
+    corners = np.asarray(detection["corners"], float)
+    xy = np.asarray(camera.unproject(corners))[:, :2]
+    return xy.mean(axis=0)
+
+
+# --- outputs -------------------------------------------------------------------------------
+
+
+def _camera_overlay(gray: np.ndarray, record: dict[str, Any], camera, name: str) -> np.ndarray:
+    import cv2
+
+    img = cv2.cvtColor(gray, cv2.COLOR_GRAY2RGB)
+    h, w = gray.shape
+    cx, cy = (w - 1) / 2.0, (h - 1) / 2.0
+    cv2.drawMarker(img, (round(cx), round(cy)), (0, 200, 255), cv2.MARKER_CROSS, 14, 1)
+    for d in record["detections"]:
+        c = np.asarray(d["corners"], float)
+        colour = (0, 220, 0) if d["state"] != "lost" else (255, 200, 0)
+        cv2.polylines(img, [np.round(c).astype(np.int32).reshape(-1, 1, 2)], True, colour, 1)
+        centroid = c.mean(axis=0)
+        cv2.arrowedLine(
+            img,
+            (round(centroid[0]), round(centroid[1])),
+            (round(cx), round(cy)),
+            (255, 80, 80),
+            1,
+            tipLength=0.15,
+        )
+    status = "detected" if record["detected"] else "not detected"
+    cv2.putText(img, f"{name}: {status}", (6, 16), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (255, 255, 0), 1)
+    cv2.putText(
+        img, f"t {record['t']:.2f} s", (6, h - 8), cv2.FONT_HERSHEY_SIMPLEX, 0.4, (255, 255, 255), 1
+    )
+    return img
+
+
+def _multibody_zmp(world_xml: Path, q: np.ndarray, dt: float) -> np.ndarray:
+    from vigil.walk import multibody_zmp
+
+    return multibody_zmp(world_xml, q, dt)["zmp"]
+
+
+def _metrics(w, scene, doc, goal, q, t, frames, controller, zmp_mb, wall, times) -> dict:
+    end = q[-1]
+    import mujoco
+
+    data = mujoco.MjData(w.model)
+    data.qpos[:] = end
+    mujoco.mj_kinematics(w.model, data)
+    root = w.model.body(w.root_body())
+    rot = data.xmat[root.id].reshape(3, 3)
+    heading = math.atan2(rot[1, 0], rot[0, 0])
+    pos_err = float(math.hypot(end[0] - goal[0], end[1] - goal[1]))
+    head_err = float(abs((heading - goal[2] + math.pi) % (2 * math.pi) - math.pi))
+    visible = [f for f in frames if f["truth"]["visible"]]
+    detected_visible = [f for f in visible if f["detected"]]
+    errors = [f["error_norm"] for f in frames if f["error_norm"] is not None]
+    margins_ct = controller.arrays(len(t))["zmp_margin"]
+    margins_mb = controller.margins(zmp_mb)
+    lo = w.model.jnt_range[1:, 0]
+    hi = w.model.jnt_range[1:, 1]
+    qj = q[:, 7:]
+    clearance = float(np.min(np.minimum(qj - lo, hi - qj)))
+    sim = float(t[-1]) if len(t) else 0.0
+    return {
+        "scene": scene.get("name"),
+        "goal": {
+            "position_error": pos_err,
+            "heading_error_deg": math.degrees(head_err),
+            "reached": pos_err <= 0.05 and math.degrees(head_err) <= 5.0,
+        },
+        "guiding_every_tick": True,
+        "frames": len(frames),
+        "frames_visible": len(visible),
+        "frames_detected_of_visible": len(detected_visible),
+        "detection_ratio": len(detected_visible) / len(visible) if visible else None,
+        "visual_error": {
+            "max": max(errors) if errors else None,
+            "final": errors[-1] if errors else None,
+            "unit": "normalised image coordinates (centroid from the optical axis)",
+        },
+        "zmp_margin": {
+            "cart_table_min": float(np.min(margins_ct)),
+            "multibody_min": float(np.min(margins_mb)),
+        },
+        "joint_limit_clearance_min": clearance,
+        "simulated_seconds": sim,
+        "wall_seconds": wall,
+        "real_time_factor": sim / wall if wall > 0 else None,
+        "time_per_stage": times.as_dict(),
+        "plan": {
+            "cost": doc["cost"],
+            "length": doc["length"],
+            "switches": doc["stats"]["switches"],
+        },
+    }
+
+
+def _plots(staging: Path, t, frames, controller, zmp_mb, names, guiding) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from vigil.plotting.synthesis import save
+
+    ft = np.array([f["t"] for f in frames])
+    err = np.array([np.nan if f["error_norm"] is None else f["error_norm"] for f in frames])
+    det = np.array([f["detected"] for f in frames])
+    fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
+    axes[0].plot(ft, err, "-", color="tab:blue", linewidth=1)
+    axes[0].plot(ft[~det], np.zeros((~det).sum()), "|", color="tab:red", label="not detected")
+    axes[0].set_ylabel("visual error\n(normalised)")
+    axes[0].legend(fontsize=8)
+    ct = controller.arrays(len(t))["zmp_margin"]
+    mb = controller.margins(zmp_mb)
+    axes[1].plot(t, ct * 100, label="cart-table", linewidth=1)
+    axes[1].plot(t, mb * 100, label="multibody", linewidth=1)
+    axes[1].axhline(0, color="black", linewidth=0.5)
+    axes[1].set_ylabel("ZMP margin [cm]")
+    axes[1].legend(fontsize=8)
+    axes[2].step(t, guiding, where="post")
+    axes[2].set_yticks(range(len(names)), names)
+    axes[2].set_ylabel("guiding")
+    axes[2].set_xlabel("t [s]")
+    save(fig, staging / "plots.png")
+
+
+class _Recording:
+    """The Rerun recording of a run (robot base path, camera frustum and image, plan,
+    footprints, errors over time), saved to ``path``."""
+
+    def __init__(self, path: Path, scene: dict[str, Any], plan: dict[str, Any]):
+        import rerun as rr
+
+        self.rr = rr
+        self.path = path
+        self.rec = rr.RecordingStream("vigil-simulate")
+        rec = self.rec
+        rec.save(str(path))  # the file sink first: everything logged below streams into it
+        xy = np.array([[s["x"], s["y"], 0.01] for s in plan["samples"]])
+        rec.log("world/plan", rr.LineStrips3D([xy], colors=[[255, 140, 0]]), static=True)
+        feet = np.array([[f["x"], f["y"], 0.0] for f in plan["footprints"]])
+        rec.log("world/footprints", rr.Points3D(feet, radii=0.03), static=True)
+        for ob in scene["obstacles"]:
+            p = np.array(ob["polygon"])
+            ring = np.c_[np.vstack([p, p[:1]]), np.zeros(len(p) + 1)]
+            rec.log(
+                f"world/obstacles/{len(ring)}_{p[0][0]:.2f}", rr.LineStrips3D([ring]), static=True
+            )
+        pos = np.array([lm["position"] for lm in scene["landmarks"]])
+        rec.log(
+            "world/landmarks",
+            rr.Points3D(pos, labels=[lm["name"] for lm in scene["landmarks"]], radii=0.08),
+            static=True,
+        )
+        self._base: list[list[float]] = []
+
+    def frame(self, t, q, w, frame, image, record) -> None:
+        rr, rec = self.rr, self.rec
+        rec.set_time("sim_time", duration=t)
+        self._base.append([float(q[0]), float(q[1]), float(q[2])])
+        rec.log("world/robot_base", rr.LineStrips3D([np.array(self._base)]))
+        cam = frame.intrinsics().to_dict()
+        rec.log(
+            "world/head_camera",
+            rr.Transform3D(translation=frame.position, mat3x3=frame.rotation),
+        )
+        rec.log(
+            "world/head_camera/image",
+            rr.Pinhole(
+                resolution=[frame.width, frame.height],
+                focal_length=[cam["px"], cam["py"]],
+                # Rerun counts pixels from the top-left pixel's corner, vigil from its centre
+                principal_point=[cam["u0"] + 0.5, cam["v0"] + 0.5],
+            ),
+        )
+        rec.log("world/head_camera/image", rr.Image(image))
+        if record["error_norm"] is not None:
+            rec.log("errors/visual", rr.Scalars(record["error_norm"]))
+
+    def close(self) -> None:
+        self.rec.flush()
+        self.rec.disconnect()
