@@ -14,13 +14,11 @@ Everything is written into a folder beside ``DIR`` and moved in when complete.
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import shutil
 import tempfile
 import time
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -203,9 +201,9 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
     dt = controller.dt
     n_ticks = controller.ticks
     if opt.seconds is not None:
-        n_ticks = min(n_ticks, int(round(opt.seconds / dt)) + 1)
-    every = max(1, int(round(1.0 / (opt.camera_hz * dt))))
-    every_outside = max(1, int(round(1.0 / (opt.outside_hz * dt))))
+        n_ticks = min(n_ticks, round(opt.seconds / dt) + 1)
+    every = max(1, round(1.0 / (opt.camera_hz * dt)))
+    every_outside = max(1, round(1.0 / (opt.outside_hz * dt)))
 
     guide = Guide.from_plan(doc, names)
     width, height = opt.size
