@@ -170,6 +170,20 @@ pub struct Planner {
     build: PlanStats,
 }
 
+/// Spacing of the grid of off-roadmap connector candidates (metres).
+const GRID_STEP: f64 = 0.1;
+/// Most off-roadmap connectors per ordered pair of landmarks.
+const GRID_CONNECTORS: usize = 24;
+
+/// The bounding box of the overlap of two free spaces' bounding boxes, if any.
+fn bounding_box_of_intersection(a: &FreeSpace, b: &FreeSpace) -> Option<(P, P)> {
+    use geo::BoundingRect;
+    let (ra, rb) = (a.region.bounding_rect()?, b.region.bounding_rect()?);
+    let lo = [ra.min().x.max(rb.min().x), ra.min().y.max(rb.min().y)];
+    let hi = [ra.max().x.min(rb.max().x), ra.max().y.min(rb.max().y)];
+    (lo[0] < hi[0] && lo[1] < hi[1]).then_some((lo, hi))
+}
+
 fn ms(t: Instant) -> f64 {
     t.elapsed().as_secs_f64() * 1e3
 }
@@ -332,9 +346,63 @@ impl Planner {
                     self.graph.link(self.offsets[k] + i, s, 0.0, f64::INFINITY);
                     count[l] += 1;
                 }
+                count[l] += self.connect_off_roadmap(k, l);
             }
         }
         count
+    }
+
+    /// Connectors off the roadmap: a switching region S_kl may hold no node of roadmap k (it
+    /// can be a thin sliver beside the GVG). Points of a grid over F_k ∩ F_l inside S_kl are
+    /// tied to both roadmaps like a goal of k and a start of l, with a zero-cost switch between
+    /// the two; at most [`GRID_CONNECTORS`] per ordered pair, spread over the region.
+    fn connect_off_roadmap(&mut self, k: usize, l: usize) -> usize {
+        let Some((lo, hi)) = bounding_box_of_intersection(&self.spaces[k], &self.spaces[l]) else {
+            return 0;
+        };
+        let step = GRID_STEP;
+        let mut candidates = Vec::new();
+        let (nx, ny) = (
+            ((hi[0] - lo[0]) / step).floor() as usize,
+            ((hi[1] - lo[1]) / step).floor() as usize,
+        );
+        for ix in 0..=nx {
+            for iy in 0..=ny {
+                let p = [
+                    lo[0] + step * (ix as f64 + 0.5),
+                    lo[1] + step * (iy as f64 + 0.5),
+                ];
+                if self.spaces[k].contains(p)
+                    && self.spaces[l].contains(p)
+                    && self.switchable(p, k, l)
+                {
+                    candidates.push(p);
+                }
+            }
+        }
+        if candidates.is_empty() {
+            return 0;
+        }
+        let stride = candidates.len().div_ceil(GRID_CONNECTORS);
+        let mut added = 0;
+        for p in candidates.into_iter().step_by(stride) {
+            let into_k = self.attach(k, convert::centred_pose(&self.scene, k, p), false);
+            let out_of_l = self.attach(l, convert::centred_pose(&self.scene, l, p), true);
+            if into_k.is_empty() || out_of_l.is_empty() {
+                continue;
+            }
+            let sk = self.graph.add_state(State { landmark: k, p });
+            for (t, w, c) in into_k {
+                self.graph.link(sk, t, w, c);
+            }
+            let sl = self.graph.add_state(State { landmark: l, p });
+            for (t, w, c) in out_of_l {
+                self.graph.link(sl, t, w, c);
+            }
+            self.graph.link(sk, sl, 0.0, f64::INFINITY);
+            added += 1;
+        }
+        added
     }
 
     /// Ties `pose` to up to [`ATTACH_NODES`] nodes of landmark k's roadmap reachable in a
