@@ -94,8 +94,13 @@ demo: setup
 	$(VENV)/bin/vigil track $(VISP_DATA)/mbt/cube/image%04d.pgm --camera $(VISP_DATA)/mbt/cube.xml \
 	  --model $(VISP_DATA)/mbt/cube.cao --init $(VISP_DATA)/mbt/cube.0.pos \
 	  -o out/demo/cube-track.json --video out/demo/cube-track.mp4
+	$(VENV)/bin/vigil plan datasets/scenes/two_landmarks.toml -o out/demo/plan.json --png out/demo/plan.png
+	rm -rf out/demo/simulate
+	$(VENV)/bin/vigil simulate datasets/scenes/two_landmarks.toml -o out/demo/simulate
 	@echo "demo: the path, the whole-body walk (trajectory.npz, zmp.png, replay.mp4), figures,"
-	@echo "      the cube's track.json and its overlay video are in out/demo/"
+	@echo "      the cube's track.json and its overlay video are in out/demo/;"
+	@echo "      the two-landmark closed loop (plan, walk, render, detect, servo) is in out/demo/simulate/:"
+	@echo "      out/demo/simulate/camera.mp4 (head camera) and out/demo/simulate/outside.mp4"
 
 test: setup lint rust-test py-test
 

@@ -222,8 +222,9 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
     if opt.videos:
         from vigil.video import VideoWriter
 
-        cam_video = VideoWriter(staging / "camera.mp4", fps=opt.camera_hz)
-        out_video = VideoWriter(staging / "outside.mp4", fps=opt.outside_hz)
+        # ultrafast: x264 at a third of veryfast's time per frame, the files a little larger
+        cam_video = VideoWriter(staging / "camera.mp4", fps=opt.camera_hz, preset="ultrafast")
+        out_video = VideoWriter(staging / "outside.mp4", fps=opt.outside_hz, preset="ultrafast")
         videos = [cam_video, out_video]
     rr = _Recording(staging / "run.rrd", scene, doc) if opt.rerun else None
     bar = progress.bar(n_ticks, "simulate", quiet=opt.quiet, unit="tick")
