@@ -34,15 +34,20 @@ def register(sub) -> None:
     )
     r.set_defaults(func=run_regions)
     q = figs.add_parser(
-        "q-effect", help="one query at Q = 1 and Q > 1, with footprints (paper Fig. 3)"
+        "q-effect",
+        help="one query at Q = 1 and Q > 1, with footprints, and its backward part against Q "
+        "(paper Fig. 3)",
     )
-    q.add_argument("--fov", default="45", metavar="DEG[,DEG]")
+    q.add_argument("--fov", default="60", metavar="DEG[,DEG]")
     q.add_argument("--q", type=float, default=2.3, help="the second backward penalty")
     q.add_argument("--start", default="3,0,180", metavar="X,Y,THETA_DEG")
     q.add_argument("--goal", default="-1.5,2.598,-60", metavar="X,Y,THETA_DEG")
     q.add_argument("--landmark", default="0,0", metavar="X,Y")
     q.add_argument("--step-length", type=float, default=0.2, help="metres")
     q.add_argument("--step-width", type=float, default=0.19, help="metres")
+    q.add_argument(
+        "--sweep", default="1,4", metavar="QMIN,QMAX", help="range of Q for the lower panel"
+    )
     q.add_argument(
         "-o", "--output", required=True, type=Path, help="file (.png/.svg) or stem (both)"
     )
@@ -81,8 +86,14 @@ def run_regions(args) -> int:
 
 
 def run_q_effect(args) -> int:
+    from vigil.commands.synth import numbers
     from vigil.plotting import synthesis as plots
 
+    q_lo, q_hi = numbers(args.sweep, "sweep", (2,))
+    if not (1 <= q_lo < q_hi and math.isfinite(q_hi)):
+        raise UserError(f"--sweep: expected 1 <= QMIN < QMAX, got {args.sweep}")
+    if args.q < 1 or not math.isfinite(args.q):
+        raise UserError(f"--q: the backward penalty must be at least 1, got {args.q}")
     try:
         fig = plots.q_effect_figure(
             _fov(args.fov),
@@ -92,6 +103,7 @@ def run_q_effect(args) -> int:
             _pose(args.landmark, "landmark", 2),
             args.step_length,
             args.step_width,
+            (q_lo, q_hi),
         )
     except ValueError as err:
         raise UserError(str(err)) from None

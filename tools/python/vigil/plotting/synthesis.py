@@ -193,28 +193,91 @@ def draw_path(ax, path, step_length: float, step_width: float, colour: str, labe
     ax.plot([], [], "--", color=colour, label=f"{label}: backward")
 
 
-def q_effect_figure(fov, q: float, start, goal, landmark, step_length: float, step_width: float):
-    """The same query at Q = 1 and Q = ``q``, one panel each, with footprints."""
-    fig, axes = plt.subplots(
-        2, 1, figsize=(6.5, 7.6), sharex=True, sharey=True, layout="constrained"
+def backward_parts(path) -> tuple[float, float]:
+    """Lengths (m) of the backward spirals and of the backward lines of a synthesis path."""
+    spiral = sum(
+        s["length"] for s in path.segments if s["direction"] == "backward" and s["kind"] == "spiral"
     )
+    line = sum(
+        s["length"] for s in path.segments if s["direction"] == "backward" and s["kind"] == "line"
+    )
+    return spiral, line
+
+
+def q_sweep(fov, start, goal, landmark, qs) -> dict[str, list]:
+    """The optimal path of one query for each backward penalty in ``qs``: its word, cost and
+    the lengths of its backward spirals and backward lines."""
+    out: dict[str, list] = {"q": [], "word": [], "cost": [], "spiral": [], "line": []}
+    for q in qs:
+        path = synthesis.shortest(start, goal, landmark, fov, q=float(q))
+        spiral, line = backward_parts(path)
+        out["q"].append(float(q))
+        out["word"].append(path.word)
+        out["cost"].append(path.cost)
+        out["spiral"].append(spiral)
+        out["line"].append(line)
+    return out
+
+
+def spiral_free_threshold(fov) -> float | None:
+    """The Q from which the backward leg of a V has no spiral, −1/cos 2Φ (``docs/synthesis.md``
+    §4, "Large Q"), for a symmetric field of view of half-angle Φ > 45°; None otherwise."""
+    lo, hi = synthesis.fov_bounds(fov)
+    if not math.isclose(-lo, hi) or hi <= math.pi / 4:
+        return None
+    return -1.0 / math.cos(2 * hi)
+
+
+def q_effect_figure(
+    fov,
+    q: float,
+    start,
+    goal,
+    landmark,
+    step_length: float,
+    step_width: float,
+    sweep: tuple[float, float] = (1.0, 4.0),
+):
+    """The same query at Q = 1 and Q = ``q``, one panel each, with footprints, and below them
+    the lengths of the backward spirals and lines of its optimal path against Q over ``sweep``."""
+    fig = plt.figure(figsize=(6.5, 10.2), layout="constrained")
+    grid = fig.add_gridspec(3, 1, height_ratios=(1.0, 1.0, 0.62))
+    axes = [fig.add_subplot(grid[0])]
+    axes.append(fig.add_subplot(grid[1], sharex=axes[0], sharey=axes[0]))
     for ax, qq, colour in zip(axes, (1.0, q), ("crimson", "darkorange"), strict=True):
         path = synthesis.shortest(start, goal, landmark, fov, q=qq)
         draw_path(ax, path, step_length, step_width, colour, f"Q = {qq:g}")
-        backward = sum(s["length"] for s in path.segments if s["direction"] == "backward")
+        spiral, line = backward_parts(path)
         ax.plot(*landmark, marker="*", color="k", markerfacecolor="gold", markersize=14)
         for pose, name in ((start, "start"), (goal, "goal")):
             ax.plot(pose[0], pose[1], "o", color="k", markerfacecolor="white")
             ax.annotate(name, pose[:2], xytext=(6, 6), textcoords="offset points", fontsize=8)
         ax.set_title(
-            f"Q = {qq:g}: {path.word.strip('R ').strip()} — cost {path.cost:.2f} m, backward {backward:.2f} m",
-            fontsize=9,
+            f"Q = {qq:g}: {path.word.strip('R ').strip()} — cost {path.cost:.2f} m, "
+            f"backward spiral {spiral:.2f} m, backward line {line:.2f} m",
+            fontsize=8.5,
         )
         ax.set_aspect("equal")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, loc="lower left")
         ax.set_ylabel("y (m)")
     axes[-1].set_xlabel("x (m)")
+    qs = np.linspace(sweep[0], sweep[1], 61)
+    data = q_sweep(fov, start, goal, landmark, qs)
+    ax = fig.add_subplot(grid[2])
+    ax.plot(data["q"], data["spiral"], "-", color="tab:purple", label="backward spiral")
+    ax.plot(data["q"], data["line"], "-", color="tab:green", label="backward line")
+    ax.axvline(q, color="darkorange", linewidth=1, label=f"Q = {q:g} (panel above)")
+    threshold = spiral_free_threshold(fov)
+    if threshold is not None and sweep[0] <= threshold <= sweep[1]:
+        ax.axvline(
+            threshold, color="k", linestyle=":", linewidth=1, label=f"−1/cos 2Φ = {threshold:.2f}"
+        )
+    ax.set_xlabel("backward penalty Q")
+    ax.set_ylabel("length (m)")
+    ax.set_title("Backward part of the optimal path against Q", fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
     lo, hi = synthesis.fov_bounds(fov)
     fig.suptitle(
         f"Effect of the backward penalty (FOV [{math.degrees(lo):.0f}°, {math.degrees(hi):.0f}°]); "
