@@ -1,0 +1,57 @@
+"""The paper's scenario files (``datasets/scenes/paper_*.toml``, ``docs/results.md``): each one
+passes ``vigil check-scene``, and ``vigil plan`` solves its ``[query]`` (exit 0) with a path that
+the independent NumPy sample checker of ``test_plan_cli`` accepts and the gaze hand-overs the
+scene is built for."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from test_plan_cli import check_samples
+
+from vigil.planner import Planner
+
+REPO = Path(__file__).resolve().parent.parent
+SCENES = REPO / "datasets/scenes"
+
+# Per scene: the guiding landmarks a path must use, in the order it first uses them. With one
+# landmark no switch is possible; the three-landmark scene needs at least two (west → north →
+# east: the west and east tags never fit in one field of view, see the scene's comment).
+DESIGN = {
+    "paper_fig7_free.toml": ["post"],
+    "paper_fig7_obstacles.toml": ["post"],
+    "paper_fig7_hard.toml": ["wall-tag"],
+    "paper_fig6_three_landmarks.toml": ["west", "north", "east"],
+}
+
+
+def test_every_paper_scene_has_a_design():
+    assert sorted(p.name for p in SCENES.glob("paper_*.toml")) == sorted(DESIGN)
+
+
+@pytest.mark.parametrize("name", sorted(DESIGN))
+def test_paper_scene_checks_and_plans(vigil, tmp_path, name):
+    scene = f"datasets/scenes/{name}"
+    res = vigil("check-scene", scene)
+    assert res.returncode == 0 and res.stdout.strip() == "ok", res.stdout + res.stderr
+    out = tmp_path / "plan.json"
+    res = vigil("plan", scene, "-o", str(out))
+    assert res.returncode == 0, res.stderr
+    doc = json.loads(out.read_text())
+    assert doc["status"] == "ok"
+    planner = Planner(SCENES / name)
+    check_samples(planner.scene, doc)
+    landmarks = [g["landmark"] for g in doc["gaze"]]
+    first_use = list(dict.fromkeys(landmarks))
+    assert first_use == DESIGN[name]
+    switches = doc["stats"]["switches"]
+    assert switches == len(landmarks) - 1
+    if len(DESIGN[name]) == 1:
+        assert switches == 0
+    else:
+        # at least the designed hand-overs; the search may switch back and forth where two
+        # landmarks' free spaces overlap (switches cost nothing), which only adds switches
+        assert switches >= len(DESIGN[name]) - 1
+        assert landmarks[0] == DESIGN[name][0] and landmarks[-1] == DESIGN[name][-1]
