@@ -40,6 +40,7 @@ FIG5 = [
     "paper_fig7_hard.toml",
     "paper_fig6_three_landmarks.toml",
 ]
+FIG5_EXAMPLE = "paper_fig6_three_landmarks.toml"
 MU_OFF = 1e-9
 
 
@@ -140,6 +141,29 @@ def fig5(png: Path, queries: int, seed: int) -> None:
                 if a.ok and b.ok:
                     pairs.append((s, g))
             res = [(with_f.plan(s, g), without_f.plan(s, g)) for s, g in pairs]
+            gains = [b.backward_fraction - a.backward_fraction for a, b in res]
+            best = max(range(len(res)), key=gains.__getitem__)
+            if name == FIG5_EXAMPLE:
+                # the query whose backward share drops most with f(E), drawn both ways
+                s, g = pairs[best]
+                poses = [f"{s[0]:.2f},{s[1]:.2f},{math.degrees(s[2]):.1f}"]
+                poses.append(f"{g[0]:.2f},{g[1]:.2f},{math.degrees(g[2]):.1f}")
+                for tag, path in (
+                    ("with-f", scene),
+                    ("without-f", with_mu(scene, MU_OFF, Path(tmp))),
+                ):
+                    target = png.with_name(f"{png.stem}-{tag}.png")
+                    cmd = [sys.executable, "-m", "vigil", "plan", str(path)]
+                    cmd += ["-o", str(Path(tmp) / "p.json"), "--png", str(target)]
+                    cmd += ["--start", poses[0], "--goal", poses[1]]
+                    subprocess.run(cmd, cwd=REPO, check=True, capture_output=True)
+                    print(target)
+                a, b = res[best]
+                print(
+                    f"{name}, query {poses[0]} -> {poses[1]}: backward "
+                    f"{100 * a.backward_fraction:.1f} % with f(E), "
+                    f"{100 * b.backward_fraction:.1f} % without; cost {a.cost:.3f} / {b.cost:.3f} m"
+                )
             changed = [(a, b) for a, b in res if abs(a.cost - b.cost) > 1e-9]
             rows.append(
                 {
