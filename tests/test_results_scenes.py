@@ -51,13 +51,9 @@ def test_paper_scene_checks_and_plans(vigil, tmp_path, name):
     assert first_use == DESIGN[name]
     switches = doc["stats"]["switches"]
     assert switches == len(landmarks) - 1
-    if len(DESIGN[name]) == 1:
-        assert switches == 0
-    else:
-        # at least the designed hand-overs; the search may switch back and forth where two
-        # landmarks' free spaces overlap (switches cost nothing), which only adds switches
-        assert switches >= len(DESIGN[name]) - 1
-        assert landmarks[0] == DESIGN[name][0] and landmarks[-1] == DESIGN[name][-1]
+    # exactly the designed hand-overs: the search weighs a switch like 0.5 m of roadmap, so it
+    # does not alternate between landmarks where their free spaces overlap
+    assert landmarks == DESIGN[name]
 
 
 def test_the_q_effect_query_loses_its_backward_spiral_beyond_the_threshold():

@@ -25,6 +25,10 @@ fn main() {
         "obstacles.toml",
         "two_landmarks.toml",
         "four_landmarks.toml",
+        "paper_fig7_free.toml",
+        "paper_fig7_obstacles.toml",
+        "paper_fig7_hard.toml",
+        "paper_fig6_three_landmarks.toml",
     ] {
         let mut scene = Scene::from_file(root.join(name)).unwrap_or_else(|e| panic!("{e}"));
         if let Some(h) = fov {

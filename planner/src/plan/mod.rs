@@ -170,6 +170,12 @@ pub struct Planner {
     build: PlanStats,
 }
 
+/// Search weight of a gaze switch. A switch costs no length, but a zero weight lets the search
+/// alternate between landmarks whose roadmap weights differ by rounding (six switches where two
+/// suffice on the three-landmark scene); this weight, that of 0.5 m of free roadmap, prefers
+/// the route with fewer switches among near-equal ones.
+const SWITCH_WEIGHT: f64 = 0.5;
+
 /// Spacing of the grid of off-roadmap connector candidates (metres).
 const GRID_STEP: f64 = 0.1;
 /// Most off-roadmap connectors per ordered pair of landmarks.
@@ -343,7 +349,8 @@ impl Planner {
                     for (t, w, c) in ties {
                         self.graph.link(s, t, w, c);
                     }
-                    self.graph.link(self.offsets[k] + i, s, 0.0, f64::INFINITY);
+                    self.graph
+                        .link(self.offsets[k] + i, s, SWITCH_WEIGHT, f64::INFINITY);
                     count[l] += 1;
                 }
                 count[l] += self.connect_off_roadmap(k, l);
@@ -399,7 +406,7 @@ impl Planner {
             for (t, w, c) in out_of_l {
                 self.graph.link(sl, t, w, c);
             }
-            self.graph.link(sk, sl, 0.0, f64::INFINITY);
+            self.graph.link(sk, sl, SWITCH_WEIGHT, f64::INFINITY);
             added += 1;
         }
         added
