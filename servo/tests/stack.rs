@@ -129,13 +129,9 @@ fn run(steps: usize, placement: Centering, switch_at: Option<usize>) -> Run {
         1.0,
         1e-2,
     ));
+    // The stack's default (fast) path in every placement: centering below the visual task is
+    // a level in the span of the one above, which the stack skips (docs/sot.md).
     let mut stack = Stack::new(&model, levels).unwrap();
-    if placement != Centering::Above {
-        // With the rank-deficient visual task (8 active rows of rank 6 among 16) right below
-        // feet + CoM, the stack's fast path gives a huge q̇ at the first step (the error jumps
-        // from 0.24 to 13.7); the reference path does not. Reported; the reference path here.
-        stack.set_mode(vigil_wholebody::sot::SolveMode::Reference);
-    }
     let mut alone = Stack::new(&model, vec![feet_and_com(&model, &data)]).unwrap();
     let mut feed =
         GazeFeed::new(MAX_POINTS, InteractionChoice::Current, DepthChoice::Current).unwrap();
@@ -306,4 +302,7 @@ fn centering_above_the_visual_task_does_not_disturb_it() {
         absent.errors[0]
     );
     assert!(diff(&above) < 1e-4, "{:e}", diff(&above));
+    // Below, its rows lie in the visual task's row space: the level is skipped, the motion is
+    // the one without it to the last bit.
+    assert_eq!(diff(&below), 0.0);
 }

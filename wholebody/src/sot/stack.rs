@@ -26,6 +26,14 @@ const TAU: f64 = RANK_TOLERANCE * RANK_TOLERANCE;
 /// of rank 6): the rank-r model then matches the truncated SVD to this order.
 const MODEL_TOLERANCE: f64 = 1e-10;
 
+/// A level whose projected rows are all this small relative to its own rows (`σ_max(J̃) ≤
+/// SPAN_TOLERANCE · max_k ‖J_k‖`) lies in the span of the levels above it, to rounding: its
+/// projected Jacobian is the rounding of the projection (≈ 1e-16 ‖J‖), which relative rank
+/// thresholds would read as a full-rank level. It is skipped (rank 0, no step, nothing added to
+/// the projector). At 1e-8 the rounding noise stays below `RANK_TOLERANCE` relative to any level
+/// that is kept.
+const SPAN_TOLERANCE: f64 = 1e-8;
+
 /// How [`Stack::solve`] factors each level's `J̃J̃ᵀ` (both give eq. (7) with the same rank
 /// decisions; see the module documentation).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -79,6 +87,9 @@ struct Workspace {
     selected_columns: Vec<usize>,
     /// Indices of the active rows of `jac`.
     active: Vec<usize>,
+    /// `max_k ‖J_k‖²` over the active rows (1 for a selection level): the scale the projected
+    /// rows are compared with ([`SPAN_TOLERANCE`]).
+    scale: f64,
     residual: Vec<f64>,
     /// Jᵀ of the active rows (n×a).
     jac_t: Vec<f64>,
@@ -114,6 +125,7 @@ impl Workspace {
             selected: false,
             selected_columns: Vec::with_capacity(m),
             active: Vec::with_capacity(m),
+            scale: 0.0,
             residual: vec![0.0; m],
             jac_t: vec![0.0; n * m],
             projected_t: vec![0.0; n * m],
@@ -333,6 +345,11 @@ impl Stack {
                 self.projector.add_applied(step, qdot.as_mut_slice());
                 break;
             }
+            // Rows in the span of the levels above: nothing left to act on (see SPAN_TOLERANCE).
+            let largest = (0..a).fold(0.0_f64, |m, d| m.max(w.gram[d + d * a]));
+            if largest <= SPAN_TOLERANCE * SPAN_TOLERANCE * w.scale {
+                continue;
+            }
             let pivoted = match self.mode {
                 SolveMode::Fast => {
                     pivoted(w, n, a, k2).map_err(|()| SotError::Decomposition { level: i })?
@@ -403,6 +420,10 @@ fn gather_dense(
             .any(|x| x.to_bits() << 1 != 0)
     }));
     let a = w.active.len();
+    w.scale = w.active.iter().fold(0.0, |s, &r| {
+        let row = &w.jac_t[r * n..(r + 1) * n];
+        s.max(dot(row, row))
+    });
     if a < m {
         for (k, &r) in w.active.iter().enumerate() {
             w.jac_t.copy_within(r * n..(r + 1) * n, k * n);
@@ -428,6 +449,7 @@ fn gather_selection(w: &mut Workspace, qdot: &DVector<f64>, gain: f64) -> usize 
     w.active
         .extend((0..w.columns.len()).filter(|&r| w.columns[r].is_some()));
     w.selected_columns.clear();
+    w.scale = 1.0;
     for (k, &r) in w.active.iter().enumerate() {
         let j = w.columns[r].unwrap_or_default();
         w.selected_columns.push(j);
