@@ -35,59 +35,58 @@ fn forward_walk(steps: usize, length: f64, turn: f64) -> Vec<Footstep> {
     out
 }
 
+/// FNV-1a over 64-bit words.
+struct Fnv(u64);
+
+impl Fnv {
+    fn word(&mut self, x: u64) {
+        for b in x.to_le_bytes() {
+            self.0 ^= b as u64;
+            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+
+    fn all<'a>(&mut self, xs: impl IntoIterator<Item = &'a f64>) {
+        for x in xs {
+            self.word(x.to_bits());
+        }
+    }
+
+    fn text(&mut self, s: &str) {
+        for b in s.bytes() {
+            self.word(b as u64);
+        }
+    }
+}
+
 /// FNV-1a over the bits of every number of the motion (q, feet, CoM, errors, violations,
 /// joint-limit report, speeds, settling steps), in a fixed order.
 fn digest(m: &WholeBodyMotion) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    let mut eat = |x: u64| {
-        for b in x.to_le_bytes() {
-            h ^= b as u64;
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
-        }
-    };
-    let mut f = |x: f64, eat: &mut dyn FnMut(u64)| eat(x.to_bits());
-    for &x in m.t.iter().chain(&m.q) {
-        f(x, &mut eat);
-    }
-    for p in m.left_foot.iter().chain(&m.right_foot) {
-        for &x in p {
-            f(x, &mut eat);
-        }
-    }
-    for c in &m.com {
-        for &x in c {
-            f(x, &mut eat);
-        }
-    }
-    for &x in m
-        .foot_position_error
-        .iter()
-        .chain(&m.foot_rotation_error)
-        .chain(&m.com_error)
-    {
-        f(x, &mut eat);
-    }
+    let mut h = Fnv(0xcbf2_9ce4_8422_2325);
+    h.all(m.t.iter().chain(&m.q));
+    h.all(m.left_foot.iter().chain(&m.right_foot).flatten());
+    h.all(m.com.iter().flatten());
+    h.all(
+        m.foot_position_error
+            .iter()
+            .chain(&m.foot_rotation_error)
+            .chain(&m.com_error),
+    );
     for v in &m.violations {
-        eat(v.sample as u64);
-        f(v.time, &mut eat);
-        f(v.position, &mut eat);
-        f(v.rotation, &mut eat);
-        for b in v.task.bytes() {
-            eat(b as u64);
-        }
+        h.word(v.sample as u64);
+        h.all([v.time, v.position, v.rotation].iter());
+        h.text(v.task);
     }
     let j = &m.joint_limits;
-    f(j.min_clearance, &mut eat);
-    eat(j.sample as u64);
-    eat(j.clamped_samples as u64);
-    f(j.max_excess, &mut eat);
-    for b in j.joint.bytes() {
-        eat(b as u64);
-    }
-    f(m.max_joint_speed, &mut eat);
-    eat(m.speed_limited_samples as u64);
-    eat(m.settle_iterations as u64);
-    h
+    h.all([j.min_clearance].iter());
+    h.word(j.sample as u64);
+    h.word(j.clamped_samples as u64);
+    h.all([j.max_excess].iter());
+    h.text(&j.joint);
+    h.all([m.max_joint_speed].iter());
+    h.word(m.speed_limited_samples as u64);
+    h.word(m.settle_iterations as u64);
+    h.0
 }
 
 /// The batch walks of the digests: (name, footprints, planar CoM, widened reach, digest of the
