@@ -12,6 +12,9 @@ use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use std::time::Instant;
+use vigil_servo::feature::{DepthChoice, PointFeatures};
+use vigil_servo::gaze::GazeFeed;
+use vigil_servo::law::InteractionChoice;
 use vigil_wholebody::kinematics::forward_kinematics;
 use vigil_wholebody::nalgebra::{
     DVector, Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3,
@@ -19,11 +22,12 @@ use vigil_wholebody::nalgebra::{
 use vigil_wholebody::pattern::{
     Foot, Footstep, Pattern, PatternGenerator, SoleRectangle, signed_distance, support_polygon,
 };
+use vigil_wholebody::sot::GazeTask;
 use vigil_wholebody::sot::{
     ComTask, FramePoseTask, JointLimitTask, Level, PostureTask, Stack, Task,
 };
 use vigil_wholebody::walk::{
-    ImagePointsTask, TrackingParams, WholeBodyMotion, pattern_params_for, track as track_walk,
+    TrackingParams, WholeBodyMotion, pattern_params_for, track as track_walk,
 };
 use vigil_wholebody::{Data, Frame, Model, ModelError};
 
@@ -293,11 +297,29 @@ struct SotBenchmark {
     data: Data,
     stack: Stack,
     qdot: DVector<f64>,
+    camera: usize,
+    points: Vec<Point3<f64>>,
+    current: PointFeatures,
+    desired: PointFeatures,
+    feed: GazeFeed,
 }
 
 impl SotBenchmark {
+    /// Forward kinematics, the servo's point features of the world points at the camera pose
+    /// and their feed into the gaze task, then the solve.
     fn step(&mut self, q: &[f64]) -> PyResult<()> {
         forward_kinematics(&self.model, &mut self.data, q).map_err(value_error)?;
+        let pose = self.data.camera_optical_pose(self.camera).inverse();
+        self.current
+            .set_from_pose(&pose, &self.points)
+            .map_err(value_error)?;
+        let gaze = self
+            .stack
+            .task_mut::<GazeTask>(1, 0)
+            .ok_or_else(|| value_error("the gaze task is level 1, task 0"))?;
+        self.feed
+            .feed_visual(gaze, self.current.points(), self.desired.points())
+            .map_err(value_error)?;
         self.stack
             .solve(&self.model, &self.data, &mut self.qdot)
             .map_err(value_error)
@@ -307,7 +329,8 @@ impl SotBenchmark {
 #[pymethods]
 impl SotBenchmark {
     /// `feet`: 2×7 target poses (left, right; position + quaternion w, x, y, z), `com`: target
-    /// (3), `points`: 5×3 world points, `desired`: 5×2 normalised image coordinates.
+    /// (3), `points`: n×3 world points, `desired`: n×2 normalised image coordinates (the
+    /// servo's point features, fed into a `GazeTask` each step).
     #[new]
     fn new(
         model_path: &str,
@@ -350,17 +373,27 @@ impl SotBenchmark {
             )),
         ];
         let camera = model.camera_id("head_camera").map_err(value_error)?;
-        let gaze = ImagePointsTask::new(
-            &model,
-            camera,
-            points
-                .rows()
-                .into_iter()
-                .map(|r| Point3::new(r[0], r[1], r[2]))
-                .collect(),
-            desired.rows().into_iter().map(|r| [r[0], r[1]]).collect(),
-        )
-        .map_err(value_error)?;
+        let n = points.nrows();
+        if n == 0 || desired.nrows() != n {
+            return Err(value_error(format!(
+                "points ({n}) and desired ({}) must have the same number of rows, at least 1",
+                desired.nrows()
+            )));
+        }
+        let points: Vec<Point3<f64>> = points
+            .rows()
+            .into_iter()
+            .map(|r| Point3::new(r[0], r[1], r[2]))
+            .collect();
+        let xy: Vec<[f64; 2]> = desired.rows().into_iter().map(|r| [r[0], r[1]]).collect();
+        // The current interaction matrix: the desired depths do not enter the task.
+        let mut desired = PointFeatures::new("desired", n);
+        desired
+            .set_from_image(&xy, &vec![1.0; n])
+            .map_err(value_error)?;
+        let gaze = GazeTask::new(&model, "gaze", camera, 2 * n).map_err(value_error)?;
+        let feed = GazeFeed::new(n, InteractionChoice::Current, DepthChoice::Current)
+            .map_err(value_error)?;
         let home = model.keyframe("home").map_err(value_error)?.clone();
         let levels = vec![
             Level::new(top, 10.0, 1e-3),
@@ -378,6 +411,11 @@ impl SotBenchmark {
             qdot: DVector::zeros(model.nv),
             model,
             stack,
+            camera,
+            points,
+            current: PointFeatures::new("current", n),
+            desired,
+            feed,
         })
     }
 

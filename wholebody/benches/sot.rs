@@ -7,8 +7,11 @@
 //! kind of stack in C++ with Pinocchio and Eigen) is `bench/sot_vs_pinocchio.py`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use nalgebra::{DMatrixView, DVector, Isometry3, Point3, Translation3, Vector3};
+use nalgebra::{DVector, Isometry3, Point3, Translation3, Vector3};
 use std::hint::black_box;
+use vigil_servo::feature::{DepthChoice, PointFeatures};
+use vigil_servo::gaze::GazeFeed;
+use vigil_servo::law::InteractionChoice;
 use vigil_wholebody::kinematics::{com, forward_kinematics};
 use vigil_wholebody::sot::{
     ComTask, FramePoseTask, GazeTask, JointLimitTask, Level, PostureTask, SolveMode, Stack, Task,
@@ -21,14 +24,14 @@ const MODEL: &str = concat!(
 );
 
 /// Five world points in front of the head camera with their desired normalised image
-/// coordinates, and the buffers the per-step feature update writes.
+/// coordinates, and the servo's features and feed the per-step update refills (the servo owns
+/// image features and their interaction matrices).
 struct Features {
     camera: usize,
     points: [Point3<f64>; 5],
-    desired: [f64; 10],
-    /// L_s, 10×6 column-major.
-    interaction: [f64; 60],
-    error: [f64; 10],
+    current: PointFeatures,
+    desired: PointFeatures,
+    feed: GazeFeed,
 }
 
 impl Features {
@@ -43,44 +46,32 @@ impl Features {
             [-0.3, -0.2, 2.1],
         ];
         let points = local.map(|[x, y, z]| pose.transform_point(&Point3::new(x, y, z)));
-        let mut desired = [0.0; 10];
-        for (i, [x, y, z]) in local.iter().enumerate() {
-            desired[2 * i] = x / z + 0.05;
-            desired[2 * i + 1] = y / z - 0.03;
-        }
+        let xy = local.map(|[x, y, z]| [x / z + 0.05, y / z - 0.03]);
+        let mut desired = PointFeatures::new("desired", 5);
+        desired
+            .set_from_image(&xy, &local.map(|[_, _, z]| z))
+            .unwrap();
         Features {
             camera,
             points,
+            current: PointFeatures::new("current", 5),
             desired,
-            interaction: [0.0; 60],
-            error: [0.0; 10],
+            feed: GazeFeed::new(5, InteractionChoice::Current, DepthChoice::Current).unwrap(),
         }
     }
 
-    /// Point features `(X/Z, Y/Z)` in the optical frame, their error and interaction matrix.
+    /// The current point features `(X/Z, Y/Z)` in the optical frame at `data`.
     fn update(&mut self, data: &Data) {
-        let pose = data.camera_optical_pose(self.camera);
-        for (i, p) in self.points.iter().enumerate() {
-            let c = pose.inverse_transform_point(p);
-            let (x, y, z) = (c.x / c.z, c.y / c.z, c.z);
-            self.error[2 * i] = x - self.desired[2 * i];
-            self.error[2 * i + 1] = y - self.desired[2 * i + 1];
-            let rows = [
-                [-1.0 / z, 0.0, x / z, x * y, -(1.0 + x * x), y],
-                [0.0, -1.0 / z, y / z, 1.0 + y * y, -x * y, -x],
-            ];
-            for (k, row) in rows.iter().enumerate() {
-                for (col, &v) in row.iter().enumerate() {
-                    self.interaction[2 * i + k + 10 * col] = v;
-                }
-            }
-        }
+        let pose = data.camera_optical_pose(self.camera).inverse();
+        self.current.set_from_pose(&pose, &self.points).unwrap();
     }
 
-    fn feed(&self, stack: &mut Stack) {
+    /// Their error and interaction matrix into the gaze task.
+    fn feed(&mut self, stack: &mut Stack) {
         let gaze = stack.task_mut::<GazeTask>(1, 0).unwrap();
-        let l = DMatrixView::from_slice(&self.interaction, 10, 6);
-        gaze.set_features(l, &self.error).unwrap();
+        self.feed
+            .feed_visual(gaze, self.current.points(), self.desired.points())
+            .unwrap();
     }
 }
 

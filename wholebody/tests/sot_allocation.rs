@@ -1,11 +1,11 @@
 //! The four-level step (feet + CoM / 10-D gaze / joint limits / posture), with its
-//! per-step feature update, allocates nothing — on both solver paths.
+//! per-step feature update (the servo's features and feed), allocates nothing — on both solver paths.
 
 mod counting_alloc;
 mod sot_common;
 
 use nalgebra::DVector;
-use sot_common::{MODEL, feed_gaze_from, four_levels, scene};
+use sot_common::{GazeFeeder, MODEL, four_levels, scene};
 use vigil_wholebody::kinematics::forward_kinematics;
 use vigil_wholebody::sot::SolveMode;
 use vigil_wholebody::{Data, Model};
@@ -20,15 +20,16 @@ fn the_four_level_step_does_not_allocate() {
     let home = model.keyframe("home").unwrap().clone();
     forward_kinematics(&model, &mut data, home.as_slice()).unwrap();
     let points = scene(&model, &data);
-    let desired = [0.05; 10];
+    let desired = [[0.05; 2]; 5];
+    let mut feeder = GazeFeeder::new(5);
     let mut stack = four_levels(&model, &data, 0.3);
-    let (mut qdot, mut l, mut e) = (DVector::zeros(model.nv), [0.0; 60], [0.0; 10]);
+    let mut qdot = DVector::zeros(model.nv);
     for mode in [SolveMode::Fast, SolveMode::Reference] {
         stack.set_mode(mode);
         let before = counting_alloc::allocations();
         for _ in 0..10 {
             forward_kinematics(&model, &mut data, home.as_slice()).unwrap();
-            feed_gaze_from(&mut stack, &data, &points, &desired, &mut l, &mut e);
+            feeder.feed(&mut stack, &data, &points, &desired);
             stack.solve(&model, &data, &mut qdot).unwrap();
         }
         let allocations = counting_alloc::allocations() - before;

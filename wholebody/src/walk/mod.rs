@@ -25,11 +25,9 @@
 //! model's (MuJoCo's) qpos order, poses as position + quaternion (w, x, y, z).
 
 mod error;
-mod image_points;
 mod tracker;
 
 pub use error::WalkError;
-pub use image_points::ImagePointsTask;
 pub use tracker::{
     JointLimitReport, TrackingParams, TrackingViolation, WholeBodyMotion, mean_yaw,
     pattern_params_for, track,

@@ -4,6 +4,9 @@
 #![allow(dead_code)]
 
 use nalgebra::{DMatrix, DVector, Isometry3, Point3, Translation3, Vector3};
+use vigil_servo::feature::{DepthChoice, PointFeatures};
+use vigil_servo::gaze::GazeFeed;
+use vigil_servo::law::{InteractionChoice, form};
 use vigil_wholebody::kinematics::com;
 use vigil_wholebody::sot::{
     ComTask, FramePoseTask, GazeTask, JointLimitTask, Level, PostureTask, Stack, Task,
@@ -42,24 +45,30 @@ pub fn project(data: &Data, camera: usize, points: &[Point3<f64>]) -> DVector<f6
     s
 }
 
-/// The classic interaction matrix of point features (Chaumette & Hutchinson 2006), 2 rows per
-/// point, for the optical-frame screw `(v, ω)`.
+/// The servo's point features of world `points` seen through `camera` at `data` (the world is
+/// the landmark frame; its pose in the optical frame is the camera pose's inverse).
+pub fn features(data: &Data, camera: usize, points: &[Point3<f64>]) -> PointFeatures {
+    let mut f = PointFeatures::new("current", points.len());
+    f.set_from_pose(&data.camera_optical_pose(camera).inverse(), points)
+        .unwrap();
+    f
+}
+
+/// The point interaction matrix (2 rows per point, optical-frame screw `(v, ω)`) of `points`
+/// at `data`, as `vigil_servo` forms it.
 pub fn point_interaction(data: &Data, camera: usize, points: &[Point3<f64>]) -> DMatrix<f64> {
-    let pose = data.camera_optical_pose(camera);
+    let f = features(data, camera, points);
     let mut l = DMatrix::zeros(2 * points.len(), 6);
-    for (i, p) in points.iter().enumerate() {
-        let c = pose.inverse_transform_point(p);
-        let (x, y, z) = (c.x / c.z, c.y / c.z, c.z);
-        let rows = [
-            [-1.0 / z, 0.0, x / z, x * y, -(1.0 + x * x), y],
-            [0.0, -1.0 / z, y / z, 1.0 + y * y, -x * y, -x],
-        ];
-        for (k, row) in rows.iter().enumerate() {
-            for (col, &v) in row.iter().enumerate() {
-                l[(2 * i + k, col)] = v;
-            }
-        }
-    }
+    let mut e = vec![0.0; 2 * points.len()];
+    form(
+        InteractionChoice::Current,
+        DepthChoice::Current,
+        f.points(),
+        f.points(),
+        &mut l,
+        &mut e,
+    )
+    .unwrap();
     l
 }
 
@@ -101,42 +110,54 @@ pub fn four_levels(model: &Model, data: &Data, margin: f64) -> Stack {
 
 /// Sets the gaze task (level 1, task 0) to drive `points` to `desired` at `data`.
 pub fn feed_gaze(stack: &mut Stack, data: &Data, points: &[Point3<f64>], desired: &DVector<f64>) {
-    let gaze = stack.task_mut::<GazeTask>(1, 0).unwrap();
-    let camera = gaze.camera();
-    let l = point_interaction(data, camera, points);
-    let e = project(data, camera, points) - desired;
-    gaze.set_features(l.as_view(), e.as_slice()).unwrap();
+    let xy: Vec<[f64; 2]> = desired
+        .as_slice()
+        .chunks_exact(2)
+        .map(|c| [c[0], c[1]])
+        .collect();
+    let mut feeder = GazeFeeder::new(points.len());
+    feeder.feed(stack, data, points, &xy);
 }
 
-/// [`feed_gaze`] without allocating: `interaction` (10×6 column-major) and `error` are the
-/// caller's buffers, `desired` the desired normalised coordinates of five points.
-pub fn feed_gaze_from(
-    stack: &mut Stack,
-    data: &Data,
-    points: &[Point3<f64>],
-    desired: &[f64; 10],
-    interaction: &mut [f64; 60],
-    error: &mut [f64; 10],
-) {
-    let gaze = stack.task_mut::<GazeTask>(1, 0).unwrap();
-    let pose = data.camera_optical_pose(gaze.camera());
-    for (i, p) in points.iter().enumerate() {
-        let c = pose.inverse_transform_point(p);
-        let (x, y, z) = (c.x / c.z, c.y / c.z, c.z);
-        error[2 * i] = x - desired[2 * i];
-        error[2 * i + 1] = y - desired[2 * i + 1];
-        let rows = [
-            [-1.0 / z, 0.0, x / z, x * y, -(1.0 + x * x), y],
-            [0.0, -1.0 / z, y / z, 1.0 + y * y, -x * y, -x],
-        ];
-        for (k, row) in rows.iter().enumerate() {
-            for (col, &v) in row.iter().enumerate() {
-                interaction[2 * i + k + 10 * col] = v;
-            }
+/// The servo's features and feed of the gaze task (level 1, task 0), sized once so that
+/// [`GazeFeeder::feed`] does not allocate.
+pub struct GazeFeeder {
+    current: PointFeatures,
+    desired: PointFeatures,
+    depths: Vec<f64>,
+    feed: GazeFeed,
+}
+
+impl GazeFeeder {
+    /// Room for `n` points.
+    pub fn new(n: usize) -> GazeFeeder {
+        GazeFeeder {
+            current: PointFeatures::new("current", n),
+            desired: PointFeatures::new("desired", n),
+            depths: vec![1.0; n],
+            feed: GazeFeed::new(n, InteractionChoice::Current, DepthChoice::Current).unwrap(),
         }
     }
-    let l = nalgebra::DMatrixView::from_slice(interaction, 10, 6);
-    gaze.set_features(l, error).unwrap();
+
+    /// Feeds the gaze task with `points` (world) towards the normalised image coordinates
+    /// `desired` (the current interaction matrix: the desired depths do not enter).
+    pub fn feed(
+        &mut self,
+        stack: &mut Stack,
+        data: &Data,
+        points: &[Point3<f64>],
+        desired: &[[f64; 2]],
+    ) {
+        let gaze = stack.task_mut::<GazeTask>(1, 0).unwrap();
+        let pose = data.camera_optical_pose(gaze.camera()).inverse();
+        self.current.set_from_pose(&pose, points).unwrap();
+        self.desired
+            .set_from_image(desired, &self.depths[..desired.len()])
+            .unwrap();
+        self.feed
+            .feed_visual(gaze, self.current.points(), self.desired.points())
+            .unwrap();
+    }
 }
 
 /// Relative singular-value threshold of the stack's rank decisions.
