@@ -1,10 +1,14 @@
 //! The stepping whole-body API against the batch walk it replaced: `track` is a loop over
-//! [`Stepper`], and its numbers are the ones the batch code gave before the refactor, to the
-//! last bit (digests of every f64 recorded from the pre-refactor `track` at commit 70da295).
+//! `Stepper`, and its numbers are the ones the batch code gave before the refactor, to the
+//! last bit (digests of every f64 recorded from the pre-refactor `track` at commit 70da295);
+//! stepping by hand gives the same samples; bad gaze calls are errors naming the field.
 
+use nalgebra::DMatrix;
 use vigil_wholebody::Model;
 use vigil_wholebody::pattern::{Foot, Footstep, PatternGenerator};
-use vigil_wholebody::walk::{TrackingParams, WholeBodyMotion, pattern_params_for, track};
+use vigil_wholebody::walk::{
+    GazeSlot, Stepper, TrackingParams, WalkError, WholeBodyMotion, pattern_params_for, track,
+};
 
 const MODEL: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
@@ -150,4 +154,118 @@ fn the_batch_walk_gives_the_numbers_it_gave_before_the_stepper() {
             "{name}: digest {got:#x}, expected {expected:#x}"
         );
     }
+}
+
+#[test]
+fn stepping_by_hand_with_an_unfed_gaze_slot_is_the_batch_walk() {
+    // A gaze slot whose tasks were never fed has zero rows, which the stack drops exactly: the
+    // walk is the batch one, sample by sample, to the last bit.
+    let model = Model::from_json_file(MODEL).unwrap();
+    let steps = forward_walk(4, 0.15, -0.1);
+    let params = pattern_params_for(&model).unwrap();
+    let pattern = PatternGenerator::new(params)
+        .unwrap()
+        .generate(&steps)
+        .unwrap();
+    let batch = track(&model, &pattern, &TrackingParams::default()).unwrap();
+    let camera = model.camera_id("head_camera").unwrap();
+    let mut stepper = Stepper::new(
+        model.clone(),
+        pattern.clone(),
+        TrackingParams::default(),
+        Some(GazeSlot::new(camera)),
+    )
+    .unwrap();
+    assert_eq!(stepper.dt(), pattern.sample_period);
+    assert_eq!(stepper.settle_iterations(), batch.settle_iterations);
+    let mut k = 0;
+    loop {
+        assert_eq!(stepper.sample(), k);
+        assert_eq!(stepper.time(), pattern.t[k]);
+        assert_eq!(stepper.q().as_slice(), batch.configuration(k), "sample {k}");
+        assert_eq!(<[f64; 3]>::from(stepper.com()), batch.com[k]);
+        assert_eq!(stepper.zmp(), pattern.zmp[k]);
+        if stepper.done() {
+            break;
+        }
+        let tick = stepper.step().unwrap();
+        k += 1;
+        assert_eq!(tick.sample, k);
+    }
+    assert_eq!(k + 1, pattern.len());
+    assert!(matches!(
+        stepper.step(),
+        Err(WalkError::Finished { samples }) if samples == pattern.len()
+    ));
+}
+
+#[test]
+fn gaze_calls_are_checked() {
+    let model = Model::from_json_file(MODEL).unwrap();
+    let params = pattern_params_for(&model).unwrap();
+    let pattern = PatternGenerator::new(params)
+        .unwrap()
+        .generate(&forward_walk(2, 0.1, 0.0))
+        .unwrap();
+    let mut plain = Stepper::new(
+        model.clone(),
+        pattern.clone(),
+        TrackingParams::default(),
+        None,
+    )
+    .unwrap();
+    let l = DMatrix::from_element(8, 6, 0.1);
+    let message = plain
+        .set_visual(l.as_view(), &[0.0; 8])
+        .unwrap_err()
+        .to_string();
+    assert!(message.contains("no gaze slot"), "{message}");
+    assert!(plain.visual_task().is_none());
+
+    let camera = model.camera_id("head_camera").unwrap();
+    let mut slot = GazeSlot::new(camera);
+    slot.gain = f64::NAN;
+    let message = Stepper::new(
+        model.clone(),
+        pattern.clone(),
+        TrackingParams::default(),
+        Some(slot),
+    )
+    .err()
+    .unwrap()
+    .to_string();
+    assert!(message.contains("gaze gain"), "{message}");
+
+    let mut gazing = Stepper::new(
+        model,
+        pattern,
+        TrackingParams::default(),
+        Some(GazeSlot::new(camera)),
+    )
+    .unwrap();
+    let too_many = DMatrix::from_element(18, 6, 0.1);
+    let message = gazing
+        .set_visual(too_many.as_view(), &[0.0; 18])
+        .unwrap_err()
+        .to_string();
+    assert!(message.contains("at most 16×6"), "{message}");
+    let mut bad = DMatrix::from_element(8, 6, 0.1);
+    bad[(3, 2)] = f64::NAN;
+    let message = gazing
+        .set_visual(bad.as_view(), &[0.0; 8])
+        .unwrap_err()
+        .to_string();
+    assert!(message.contains("entry (3, 2) is NaN"), "{message}");
+    let message = gazing
+        .set_centering(l.rows(0, 2), &[0.0, f64::INFINITY])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        message.contains("centering") && message.contains("inf"),
+        "{message}"
+    );
+    gazing.set_visual(l.as_view(), &[0.01; 8]).unwrap();
+    assert_eq!(gazing.visual_task().unwrap().interaction().rows(0, 8), l);
+    gazing.clear_gaze().unwrap();
+    assert_eq!(gazing.visual_task().unwrap().interaction().amax(), 0.0);
 }

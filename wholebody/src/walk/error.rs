@@ -48,4 +48,21 @@ pub enum WalkError {
         /// Its time, seconds.
         time: f64,
     },
+    /// [`Stepper::step`](super::Stepper::step) past the pattern's last sample.
+    #[error("the pattern is done: all {samples} samples were stepped")]
+    Finished {
+        /// Samples of the pattern.
+        samples: usize,
+    },
+    /// A gaze call on a stepper built without a gaze slot.
+    #[error("the stepper has no gaze slot (build it with a GazeSlot)")]
+    NoGazeSlot,
+    /// Gaze features of the wrong shape.
+    #[error("gaze task {task:?}: {reason}")]
+    Gaze {
+        /// `visual` or `centering`.
+        task: String,
+        /// What is wrong.
+        reason: String,
+    },
 }

@@ -21,13 +21,19 @@
 //! achieved errors are measured and every sample where a level-1 error exceeds its tolerance
 //! is listed in [`WholeBodyMotion::violations`] with its value.
 //!
+//! [`Stepper`] is the same walk one control tick at a time, with an optional [`GazeSlot`]
+//! (centering and visual [`GazeTask`](crate::sot::GazeTask)s after level 1, fed from outside
+//! each tick); [`track`] is a loop over it without a gaze slot.
+//!
 //! Frames and units: world frame (z up, ground at z = 0), metres, radians, seconds; `q` in the
 //! model's (MuJoCo's) qpos order, poses as position + quaternion (w, x, y, z).
 
 mod error;
+mod stepper;
 mod tracker;
 
 pub use error::WalkError;
+pub use stepper::{GazeSlot, Stepper, Tick, TickErrors};
 pub use tracker::{
     JointLimitReport, TrackingParams, TrackingViolation, WholeBodyMotion, mean_yaw,
     pattern_params_for, track,
