@@ -11,6 +11,7 @@ use pyo3::prelude::*;
 mod camera;
 mod scene;
 mod sequence;
+mod servo;
 mod synthesis;
 mod track;
 mod vision;
@@ -43,6 +44,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     add_submodule(m, "camera", camera::register)?;
     add_submodule(m, "scene", scene::register)?;
     add_submodule(m, "sequence", sequence::register)?;
+    add_submodule(m, "servo", servo::register)?;
     add_submodule(m, "synthesis", synthesis::register)?;
     add_submodule(m, "track", track::register)?;
     add_submodule(m, "vision", vision::register)?;

@@ -7,7 +7,9 @@
 //! limits / posture), solvable and timeable from Python.
 
 use numpy::ndarray::{Array1, Array2};
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{
+    IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArrayDyn,
+};
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -20,14 +22,15 @@ use vigil_wholebody::nalgebra::{
     DVector, Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3,
 };
 use vigil_wholebody::pattern::{
-    Foot, Footstep, Pattern, PatternGenerator, SoleRectangle, signed_distance, support_polygon,
+    Foot, Footstep, Pattern, PatternGenerator, PatternParams, SoleRectangle, signed_distance,
+    support_polygon,
 };
 use vigil_wholebody::sot::GazeTask;
 use vigil_wholebody::sot::{
     ComTask, FramePoseTask, JointLimitTask, Level, PostureTask, Stack, Task,
 };
 use vigil_wholebody::walk::{
-    TrackingParams, WholeBodyMotion, pattern_params_for, track as track_walk,
+    GazeSlot, Stepper, TrackingParams, WholeBodyMotion, pattern_params_for, track as track_walk,
 };
 use vigil_wholebody::{Data, Frame, Model, ModelError};
 
@@ -218,6 +221,43 @@ impl PyWalk {
     }
 }
 
+/// The pattern of `footprints` (`(foot, x, y, theta)`) for `model`, with the parameters it
+/// was generated with; ValueError naming a bad footprint or parameter.
+fn pattern_for(
+    model: &Model,
+    footprints: Vec<(String, f64, f64, f64)>,
+    step_period: Option<f64>,
+    double_support_ratio: Option<f64>,
+    step_height: Option<f64>,
+) -> PyResult<(Pattern, PatternParams)> {
+    let mut steps = Vec::with_capacity(footprints.len());
+    for (i, (foot, x, y, theta)) in footprints.into_iter().enumerate() {
+        let foot = match foot.as_str() {
+            "left" => Foot::Left,
+            "right" => Foot::Right,
+            other => {
+                return Err(value_error(format!(
+                    "footprint {i}: field `foot` is {other:?}, expected \"left\" or \"right\""
+                )));
+            }
+        };
+        steps.push(Footstep::new(foot, x, y, theta));
+    }
+    let mut params = pattern_params_for(model).map_err(value_error)?;
+    if let Some(v) = step_period {
+        params.timing.step_period = v;
+    }
+    if let Some(v) = double_support_ratio {
+        params.timing.double_support_ratio = v;
+    }
+    if let Some(v) = step_height {
+        params.step_height = v;
+    }
+    let generator = PatternGenerator::new(params).map_err(value_error)?;
+    let pattern = generator.generate(&steps).map_err(value_error)?;
+    Ok((pattern, params))
+}
+
 /// Generates the pattern for `footprints` (`(foot, x, y, theta)` with foot `"left"` or
 /// `"right"`; world frame, metres, radians) with the model at `model_path` (its `home`
 /// CoM height and sole) and tracks it with the whole body. Raises ValueError naming the
@@ -239,31 +279,13 @@ fn track(
     com_tolerance: f64,
 ) -> PyResult<PyWalk> {
     let model = load_model(model_path)?;
-    let mut steps = Vec::with_capacity(footprints.len());
-    for (i, (foot, x, y, theta)) in footprints.into_iter().enumerate() {
-        let foot = match foot.as_str() {
-            "left" => Foot::Left,
-            "right" => Foot::Right,
-            other => {
-                return Err(value_error(format!(
-                    "footprint {i}: field `foot` is {other:?}, expected \"left\" or \"right\""
-                )));
-            }
-        };
-        steps.push(Footstep::new(foot, x, y, theta));
-    }
-    let mut params = pattern_params_for(&model).map_err(value_error)?;
-    if let Some(v) = step_period {
-        params.timing.step_period = v;
-    }
-    if let Some(v) = double_support_ratio {
-        params.timing.double_support_ratio = v;
-    }
-    if let Some(v) = step_height {
-        params.step_height = v;
-    }
-    let generator = PatternGenerator::new(params).map_err(value_error)?;
-    let pattern = generator.generate(&steps).map_err(value_error)?;
+    let (pattern, params) = pattern_for(
+        &model,
+        footprints,
+        step_period,
+        double_support_ratio,
+        step_height,
+    )?;
     let tracking = TrackingParams {
         position_tolerance,
         rotation_tolerance,
@@ -451,8 +473,232 @@ impl SotBenchmark {
     }
 }
 
+/// The whole-body walk one control tick at a time (`vigil_wholebody::walk::Stepper`), with an
+/// optional gaze slot (a 2-row centering and a `gaze_rows`-row visual task on camera
+/// `gaze_camera`, between feet + CoM and joint limits) whose L and e are set before each tick.
+#[pyclass(module = "vigil._core.walk", name = "WalkStepper", unsendable)]
+struct WalkStepper {
+    stepper: Stepper,
+}
+
+/// A (k, 6) interaction matrix and a (k,) error from NumPy, checked; `what` names the call.
+fn gaze_arrays(
+    what: &str,
+    l: &PyReadonlyArrayDyn<'_, f64>,
+    e: &PyReadonlyArrayDyn<'_, f64>,
+) -> PyResult<(nalgebra::DMatrix<f64>, Vec<f64>)> {
+    let (l, e) = (l.as_array(), e.as_array());
+    if l.ndim() != 2 || l.shape()[1] != 6 {
+        return Err(value_error(format!(
+            "{what}: L must have shape (k, 6), got {:?}",
+            l.shape()
+        )));
+    }
+    let k = l.shape()[0];
+    if e.ndim() != 1 || e.len() != k {
+        return Err(value_error(format!(
+            "{what}: e must have shape ({k},) (one entry per row of L), got {:?}",
+            e.shape()
+        )));
+    }
+    if let Some((i, x)) = l.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+        return Err(value_error(format!(
+            "{what}: L[{}, {}] is {x}, not finite",
+            i / 6,
+            i % 6
+        )));
+    }
+    if let Some((i, x)) = e.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+        return Err(value_error(format!("{what}: e[{i}] is {x}, not finite")));
+    }
+    let m = nalgebra::DMatrix::from_fn(k, 6, |r, c| l[[r, c]]);
+    Ok((m, e.iter().copied().collect()))
+}
+
+#[pymethods]
+impl WalkStepper {
+    /// Generates the pattern of `footprints` (as `track`) and settles the robot on its first
+    /// stance (sample 0). `gaze_camera` (a camera name, e.g. "head_camera") adds the gaze slot.
+    #[new]
+    #[pyo3(signature = (footprints, model_path, *, step_period=None, double_support_ratio=None,
+        step_height=None, planar_com=false, gaze_camera=None, gaze_rows=16, centering=true,
+        gaze_gain=2.0, gaze_damping=1e-3))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        footprints: Vec<(String, f64, f64, f64)>,
+        model_path: &str,
+        step_period: Option<f64>,
+        double_support_ratio: Option<f64>,
+        step_height: Option<f64>,
+        planar_com: bool,
+        gaze_camera: Option<&str>,
+        gaze_rows: usize,
+        centering: bool,
+        gaze_gain: f64,
+        gaze_damping: f64,
+    ) -> PyResult<Self> {
+        let model = load_model(model_path)?;
+        let (pattern, _) = pattern_for(
+            &model,
+            footprints,
+            step_period,
+            double_support_ratio,
+            step_height,
+        )?;
+        let gaze = match gaze_camera {
+            None => None,
+            Some(name) => {
+                if gaze_rows == 0 {
+                    return Err(value_error("gaze_rows must be at least 1"));
+                }
+                Some(GazeSlot {
+                    camera: model.camera_id(name).map_err(value_error)?,
+                    visual_rows: gaze_rows,
+                    centering,
+                    gain: gaze_gain,
+                    damping: gaze_damping,
+                })
+            }
+        };
+        let tracking = TrackingParams {
+            planar_com,
+            ..TrackingParams::default()
+        };
+        let stepper = Stepper::new(model, pattern, tracking, gaze).map_err(value_error)?;
+        Ok(WalkStepper { stepper })
+    }
+
+    /// One control tick (dt seconds); returns what it did: `sample`, `t`, `foot_position_error`,
+    /// `foot_rotation_error`, `com_error`, `speed` (largest joint speed asked for),
+    /// `speed_limited`, `clamp_excess`. ValueError once `done`.
+    fn step<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let tick = self.stepper.step().map_err(value_error)?;
+        let d = PyDict::new(py);
+        d.set_item("sample", tick.sample)?;
+        d.set_item("t", tick.time)?;
+        let e = tick.errors;
+        d.set_item("foot_position_error", e.feet[0].0.max(e.feet[1].0))?;
+        d.set_item("foot_rotation_error", e.feet[0].1.max(e.feet[1].1))?;
+        d.set_item("com_error", e.com)?;
+        d.set_item("speed", tick.speed)?;
+        d.set_item("speed_limited", tick.speed_limited)?;
+        d.set_item("clamp_excess", tick.clamp_excess)?;
+        Ok(d)
+    }
+
+    /// The configuration (nq, MuJoCo qpos order).
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        column(py, self.stepper.q().as_slice())
+    }
+
+    /// The joint velocity of the last tick (nv; zero at sample 0).
+    #[getter]
+    fn qdot<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        column(py, self.stepper.qdot().as_slice())
+    }
+
+    /// The achieved CoM (3, metres).
+    #[getter]
+    fn com<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        column(py, self.stepper.com().as_slice())
+    }
+
+    /// The pattern's cart-table ZMP at the current sample (2, metres).
+    #[getter]
+    fn zmp<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        column(py, &self.stepper.zmp())
+    }
+
+    /// The current time, seconds.
+    #[getter]
+    fn t(&self) -> f64 {
+        self.stepper.time()
+    }
+
+    /// The control period, seconds.
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.stepper.dt()
+    }
+
+    /// The current pattern sample index.
+    #[getter]
+    fn sample(&self) -> usize {
+        self.stepper.sample()
+    }
+
+    /// Number of pattern samples.
+    fn __len__(&self) -> usize {
+        self.stepper.pattern().len()
+    }
+
+    /// Whether the last sample is reached.
+    #[getter]
+    fn done(&self) -> bool {
+        self.stepper.done()
+    }
+
+    /// Whether the stepper has a gaze slot.
+    #[getter]
+    fn has_gaze(&self) -> bool {
+        self.stepper.has_gaze()
+    }
+
+    /// The optical-frame pose of the gaze camera (or `camera`) in the world, 4×4 (x right,
+    /// y down, z forward), at the current configuration.
+    #[pyo3(signature = (camera="head_camera"))]
+    fn camera_pose<'py>(
+        &self,
+        py: Python<'py>,
+        camera: &str,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let id = self
+            .stepper
+            .model()
+            .camera_id(camera)
+            .map_err(value_error)?;
+        let m = self.stepper.data().camera_optical_pose(id).to_homogeneous();
+        let out = Array2::from_shape_fn((4, 4), |(r, c)| m[(r, c)]);
+        Ok(out.into_pyarray(py))
+    }
+
+    /// Sets the visual task's interaction matrix `L` (k×6, k ≤ gaze_rows; optical-frame screw
+    /// (v, ω)) and error `e` (k) for the next ticks; rows beyond k are inactive.
+    #[allow(non_snake_case)]
+    fn set_gaze(
+        &mut self,
+        L: PyReadonlyArrayDyn<'_, f64>,
+        e: PyReadonlyArrayDyn<'_, f64>,
+    ) -> PyResult<()> {
+        let (l, e) = gaze_arrays("set_gaze", &L, &e)?;
+        self.stepper
+            .set_visual(l.as_view(), &e)
+            .map_err(value_error)
+    }
+
+    /// The same for the centering task (k ≤ 2).
+    #[allow(non_snake_case)]
+    fn set_centering(
+        &mut self,
+        L: PyReadonlyArrayDyn<'_, f64>,
+        e: PyReadonlyArrayDyn<'_, f64>,
+    ) -> PyResult<()> {
+        let (l, e) = gaze_arrays("set_centering", &L, &e)?;
+        self.stepper
+            .set_centering(l.as_view(), &e)
+            .map_err(value_error)
+    }
+
+    /// Makes the visual and centering tasks inactive.
+    fn clear_gaze(&mut self) -> PyResult<()> {
+        self.stepper.clear_gaze().map_err(value_error)
+    }
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyWalk>()?;
+    m.add_class::<WalkStepper>()?;
     m.add_class::<SotBenchmark>()?;
     m.add_function(wrap_pyfunction!(track, m)?)?;
     Ok(())

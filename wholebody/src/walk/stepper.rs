@@ -591,6 +591,11 @@ impl Stepper {
         &self.stack
     }
 
+    /// Whether the stepper has a gaze slot.
+    pub fn has_gaze(&self) -> bool {
+        self.visual_level.is_some()
+    }
+
     /// The visual task of the gaze slot (to feed with the servo's `GazeFeed::feed_visual`), or
     /// `None` without a gaze slot.
     pub fn visual_task(&mut self) -> Option<&mut GazeTask> {
