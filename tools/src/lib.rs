@@ -12,6 +12,7 @@ mod camera;
 mod planner;
 mod scene;
 mod sequence;
+mod servo;
 mod synthesis;
 mod track;
 mod vision;
@@ -45,6 +46,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     add_submodule(m, "planner", planner::register)?;
     add_submodule(m, "scene", scene::register)?;
     add_submodule(m, "sequence", sequence::register)?;
+    add_submodule(m, "servo", servo::register)?;
     add_submodule(m, "synthesis", synthesis::register)?;
     add_submodule(m, "track", track::register)?;
     add_submodule(m, "vision", vision::register)?;
