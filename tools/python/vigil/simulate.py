@@ -269,7 +269,7 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
                 seen = det is not None and det["verdict"] == "detected"
                 times.detect += time.perf_counter() - t1
                 t1 = time.perf_counter()
-                error = controller.servo(det if seen else None, cam_model, opt)
+                error = controller.servo(det if seen else None, cam_model, opt, k)
                 times.servo += time.perf_counter() - t1
                 t1 = time.perf_counter()
                 truth = w.truth(frame, renderer.data)
@@ -399,7 +399,7 @@ class _Playback:
     def step(self) -> None:
         self._i = min(self._i + 1, self.ticks - 1)
 
-    def servo(self, detection, camera, opt: Options) -> float | None:
+    def servo(self, detection, camera, opt: Options, landmark: int | None = None) -> float | None:
         if detection is None:
             return None
         e = _centering_error(detection, camera)
@@ -421,7 +421,84 @@ class _Playback:
         return np.asarray(self.walk.margins(full))[:n]
 
 
+class _Servo(_Playback):
+    """The whole body stepped tick by tick (``vigil.stepper.WalkStepper``) with the gaze slot
+    fed by the servo: the centering task on the guiding tag's centroid, below feet + CoM.
+
+    While walking, the distance and the orientation to the landmark are the walk's; what the
+    head can do is keep the landmark centred, so the servo drives the centroid of the tag's
+    corners (normalised coordinates, depth of the tag's centre from its pose estimate) to the
+    optical axis. Between camera frames the last features are held; a landmark not detected
+    for ``HOLD`` seconds releases the gaze to the posture. At a change of guiding landmark the
+    commanded error is made continuous: ``e − exp(−μ (t − t_s)) · (e(t_s) − e_prev(t_s))``, the
+    continuity term of ViSP's ``computeControlLaw(t)`` applied to the error."""
+
+    HOLD = 0.5
+    MU = 4.0
+
+    def __init__(self, footprints, model_json: Path, opt: Options, times: StageTimes):
+        super().__init__(footprints, model_json, times)  # the pattern-level arrays and margins
+        from vigil.stepper import WalkStepper
+
+        t0 = time.perf_counter()
+        self.walker = WalkStepper(
+            footprints, model_json, gaze_camera=HEAD_CAMERA, gaze_gain=opt.gain, centering=True
+        )
+        times.pattern += time.perf_counter() - t0
+        if abs(self.walker.dt - self.dt) > 1e-12 or len(self.walker) != self.ticks:
+            raise RuntimeError("the stepper and the batch walk disagree on the pattern")
+        self._com = [np.array(self.walker.com)]
+        self._last_seen = -math.inf
+        self._landmark = None
+        self._last_cmd = None
+        self._jump = np.zeros(2)
+        self._t_switch = 0.0
+
+    @property
+    def q(self) -> np.ndarray:
+        return np.asarray(self.walker.q)
+
+    def step(self) -> None:
+        self.walker.step()
+        self._i += 1
+        self._com.append(np.array(self.walker.com))
+
+    def servo(self, detection, camera, opt: Options, landmark: int | None = None) -> float | None:
+        t = self.walker.t
+        if detection is None:
+            if t - self._last_seen > self.HOLD:
+                self.walker.clear_gaze()
+            return None
+        from vigil import servo
+
+        corners = np.asarray(detection["corners"], float)
+        xy = np.asarray(camera.unproject(corners))[:, :2]
+        centroid = xy.mean(axis=0)
+        c_m_o = np.asarray(detection["cMo"], float) if detection.get("cMo") is not None else None
+        depth = float(c_m_o[2, 3]) if c_m_o is not None and c_m_o[2, 3] > 0 else 3.0
+        L = servo.interaction_matrix(centroid[None, :], np.array([depth]))
+        e = centroid.copy()
+        if landmark != self._landmark:
+            if self._landmark is not None and self._last_cmd is not None:
+                self._jump = e - self._last_cmd
+                self._t_switch = t
+            self._landmark = landmark
+        cmd = e - math.exp(-self.MU * (t - self._t_switch)) * self._jump
+        self.walker.set_centering(L, cmd)
+        self._last_cmd = cmd
+        self._last_seen = t
+        self.errors.append((t, float(np.linalg.norm(e))))
+        return float(np.linalg.norm(e))
+
+    def arrays(self, n: int) -> dict[str, np.ndarray]:
+        out = super().arrays(n)
+        out["com"] = np.array(self._com[:n])
+        return out
+
+
 def _controller(footprints, model_json: Path, opt: Options, times: StageTimes):
+    if opt.servo:
+        return _Servo(footprints, model_json, opt, times)
     return _Playback(footprints, model_json, times)
 
 
