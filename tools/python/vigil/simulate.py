@@ -76,10 +76,13 @@ class StageTimes:
 @dataclass
 class Guide:
     """Which landmark guides at each point of the walk: the plan's samples, followed by the
-    robot's planar position (the nearest sample ahead of the last one, so the schedule only
-    moves forward)."""
+    robot's planar pose (the nearest sample ahead of the last one matched, so the schedule only
+    moves forward). Poses are compared in (x, y, θ) with ``HEADING_WEIGHT`` metres per radian:
+    at a switch the plan turns in place, and only the heading tells the turn's samples apart."""
 
+    HEADING_WEIGHT = 0.5
     xy: np.ndarray
+    theta: np.ndarray
     landmark: np.ndarray
     _cursor: int = 0
     window: int = field(default=400)
@@ -88,14 +91,22 @@ class Guide:
     def from_plan(cls, plan: dict[str, Any], names: list[str]) -> Guide:
         index = {n: i for i, n in enumerate(names)}
         xy = np.array([[s["x"], s["y"]] for s in plan["samples"]], float)
+        theta = np.array([s["theta"] for s in plan["samples"]], float)
         lm = np.array([index[s["landmark"]] for s in plan["samples"]], int)
-        return cls(xy=xy, landmark=lm)
+        return cls(xy=xy, theta=theta, landmark=lm)
 
-    def at(self, p: np.ndarray) -> int:
+    def at(self, p: np.ndarray, heading: float) -> int:
         lo, hi = self._cursor, min(len(self.xy), self._cursor + self.window)
         d = np.hypot(*(self.xy[lo:hi] - p[:2]).T)
-        self._cursor = lo + int(np.argmin(d))
+        turn = np.abs((self.theta[lo:hi] - heading + np.pi) % (2 * np.pi) - np.pi)
+        self._cursor = lo + int(np.argmin(d + self.HEADING_WEIGHT * turn))
         return int(self.landmark[self._cursor])
+
+
+def _yaw(q: np.ndarray) -> float:
+    """Heading of the floating base from its quaternion (w, x, y, z) in qpos[3:7]."""
+    w, x, y, z = q[3:7]
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
 def _tag_of(scene: dict[str, Any], k: int) -> tuple[str, int, float]:
@@ -234,7 +245,7 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
             t = tick * dt
             q = controller.q
             base = q[:3]
-            k = guide.at(base)
+            k = guide.at(base, _yaw(q))
             q_log.append(q.copy())
             guiding_log.append(k)
             t_log.append(t)

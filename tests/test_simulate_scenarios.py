@@ -1,0 +1,51 @@
+"""End to end on the paper's scenarios (one, two and four landmarks): the plan walked by the
+whole body while the gaze is servoed on the rendered head-camera frames. Each run must reach the
+goal within 5 cm and 5°, detect the guiding landmark in at least 99 % of the frames where the
+ground truth says it is visible, keep the visual error bounded, keep the multibody ZMP inside
+the support polygon and cross no joint limit. Videos and the Rerun recording are skipped here
+(``tests/test_simulate.py`` checks them)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parent.parent
+SCENES = ["obstacles.toml", "two_landmarks.toml", "four_landmarks.toml"]
+# Largest centroid error, in normalised image coordinates (0.3 ≈ 62 px at 320×240): it is
+# reached right after a change of guiding landmark, when the new one enters the view off-centre.
+ERROR_BOUND = 0.3
+
+
+@pytest.mark.parametrize("name", SCENES)
+def test_closed_loop_on_the_paper_scenario(tmp_path, name):
+    out = tmp_path / "run"
+    res = subprocess.run(
+        [sys.executable, "-m", "vigil", "simulate", f"datasets/scenes/{name}", "-o", str(out)]
+        + ["--no-video", "--no-rerun", "--quiet"],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        timeout=1800,
+        check=False,
+    )
+    assert res.returncode == 0, res.stderr
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["goal"]["position_error"] <= 0.05, m["goal"]
+    assert m["goal"]["heading_error_deg"] <= 5.0, m["goal"]
+    assert m["frames_visible"] >= 0.5 * m["frames"], "the guiding landmark is mostly visible"
+    assert m["detection_ratio"] >= 0.99, (m["frames_detected_of_visible"], m["frames_visible"])
+    assert m["visual_error"]["max"] <= ERROR_BOUND, m["visual_error"]
+    assert m["zmp_margin"]["multibody_min"] > 0.0, m["zmp_margin"]
+    assert m["joint_limit_clearance_min"] > 0.0
+    tr = np.load(out / "trajectory.npz")
+    assert np.all(tr["guiding"] >= 0), "a guiding landmark at every tick"
+    plan = json.loads((out / "plan.json").read_text())
+    used = list(dict.fromkeys(tr["guiding"].tolist()))
+    names = [g["landmark"] for g in plan["gaze"]]
+    assert len(used) == len(dict.fromkeys(names)), "the walk uses the plan's landmarks"
