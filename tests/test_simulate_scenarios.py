@@ -17,9 +17,13 @@ import pytest
 
 REPO = Path(__file__).resolve().parent.parent
 SCENES = ["obstacles.toml", "two_landmarks.toml", "four_landmarks.toml"]
-# Largest centroid error, in normalised image coordinates (0.3 ≈ 62 px at 320×240): it is
-# reached right after a change of guiding landmark, when the new one enters the view off-centre.
-ERROR_BOUND = 0.3
+# The centroid error, in normalised image coordinates (x = X/Z, y = Y/Z; the image's half-width
+# at 320×240 and 60° vertical field of view is 0.77). Right after a change of guiding landmark
+# the new one enters the view at its edge, so the bound there is the image itself; settled
+# (3 s after the start and after each change) the error stays below SETTLED_BOUND (≈ 10 px).
+IMAGE_BOUND = 0.8
+SETTLE = 3.0
+SETTLED_BOUND = 0.05
 
 
 @pytest.mark.parametrize("name", SCENES)
@@ -40,7 +44,16 @@ def test_closed_loop_on_the_paper_scenario(tmp_path, name):
     assert m["goal"]["heading_error_deg"] <= 5.0, m["goal"]
     assert m["frames_visible"] >= 0.5 * m["frames"], "the guiding landmark is mostly visible"
     assert m["detection_ratio"] >= 0.99, (m["frames_detected_of_visible"], m["frames_visible"])
-    assert m["visual_error"]["max"] <= ERROR_BOUND, m["visual_error"]
+    assert m["visual_error"]["max"] <= IMAGE_BOUND, m["visual_error"]
+    frames = json.loads((out / "frames.json").read_text())["frames"]
+    last_change, previous, settled = 0.0, frames[0]["guiding"], []
+    for f in frames:
+        if f["guiding"] != previous:
+            last_change, previous = f["t"], f["guiding"]
+        if f["error_norm"] is not None and f["t"] - last_change > SETTLE:
+            settled.append(f["error_norm"])
+    assert len(settled) > 0.5 * len(frames)
+    assert max(settled) <= SETTLED_BOUND, max(settled)
     assert m["zmp_margin"]["multibody_min"] > 0.0, m["zmp_margin"]
     assert m["joint_limit_clearance_min"] > 0.0
     tr = np.load(out / "trajectory.npz")
