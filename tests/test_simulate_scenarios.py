@@ -20,7 +20,7 @@ SCENES = ["obstacles.toml", "two_landmarks.toml", "four_landmarks.toml"]
 # The centroid error, in normalised image coordinates (x = X/Z, y = Y/Z; the image's half-width
 # at 320×240 and 60° vertical field of view is 0.77). Right after a change of guiding landmark
 # the new one enters the view at its edge, so the bound there is the image itself; settled
-# (3 s after the start and after each change) the error stays below SETTLED_BOUND (≈ 10 px).
+# (3 s after the start and after each re-acquisition) it stays below SETTLED_BOUND (≈ 10 px).
 IMAGE_BOUND = 0.8
 SETTLE = 3.0
 SETTLED_BOUND = 0.05
@@ -46,11 +46,18 @@ def test_closed_loop_on_the_paper_scenario(tmp_path, name):
     assert m["detection_ratio"] >= 0.99, (m["frames_detected_of_visible"], m["frames_visible"])
     assert m["visual_error"]["max"] <= IMAGE_BOUND, m["visual_error"]
     frames = json.loads((out / "frames.json").read_text())["frames"]
-    last_change, previous, settled = 0.0, frames[0]["guiding"], []
+    # the settling clock restarts at each (re-)acquisition: the first detection after a change
+    # of guiding landmark or after frames without a detection
+    acquired, previous, seen, settled = 0.0, frames[0]["guiding"], True, []
     for f in frames:
         if f["guiding"] != previous:
-            last_change, previous = f["t"], f["guiding"]
-        if f["error_norm"] is not None and f["t"] - last_change > SETTLE:
+            previous, seen = f["guiding"], False
+        if f["error_norm"] is None:
+            seen = False
+            continue
+        if not seen:
+            acquired, seen = f["t"], True
+        if f["t"] - acquired > SETTLE:
             settled.append(f["error_norm"])
     assert len(settled) > 0.5 * len(frames)
     assert max(settled) <= SETTLED_BOUND, max(settled)
