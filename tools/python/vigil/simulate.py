@@ -318,6 +318,7 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
                     seq.add(frame, t, renderer.data)
                 if videos:
                     cam_video.write(_camera_overlay(image, record, cam_model, names[k]))
+                times.record += time.perf_counter() - t1
             if videos and tick % every_outside == 0:
                 t1 = time.perf_counter()
                 outside.data.qpos[:] = q
