@@ -522,7 +522,7 @@ impl WalkStepper {
     #[new]
     #[pyo3(signature = (footprints, model_path, *, step_period=None, double_support_ratio=None,
         step_height=None, planar_com=false, gaze_camera=None, gaze_rows=16, centering=true,
-        gaze_gain=2.0, gaze_damping=1e-3))]
+        gaze_gain=2.0, gaze_damping=1e-2))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         footprints: Vec<(String, f64, f64, f64)>,

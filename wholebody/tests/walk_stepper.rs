@@ -157,9 +157,7 @@ fn the_batch_walk_gives_the_numbers_it_gave_before_the_stepper() {
 }
 
 #[test]
-fn stepping_by_hand_with_an_unfed_gaze_slot_is_the_batch_walk() {
-    // A gaze slot whose tasks were never fed has zero rows, which the stack drops exactly: the
-    // walk is the batch one, sample by sample, to the last bit.
+fn stepping_by_hand_is_the_batch_walk_and_an_unfed_gaze_slot_walks_within_tolerance() {
     let model = Model::from_json_file(MODEL).unwrap();
     let steps = forward_walk(4, 0.15, -0.1);
     let params = pattern_params_for(&model).unwrap();
@@ -168,14 +166,14 @@ fn stepping_by_hand_with_an_unfed_gaze_slot_is_the_batch_walk() {
         .generate(&steps)
         .unwrap();
     let batch = track(&model, &pattern, &TrackingParams::default()).unwrap();
-    let camera = model.camera_id("head_camera").unwrap();
     let mut stepper = Stepper::new(
         model.clone(),
         pattern.clone(),
         TrackingParams::default(),
-        Some(GazeSlot::new(camera)),
+        None,
     )
     .unwrap();
+    assert!(!stepper.has_gaze());
     assert_eq!(stepper.dt(), pattern.sample_period);
     assert_eq!(stepper.settle_iterations(), batch.settle_iterations);
     let mut k = 0;
@@ -197,6 +195,30 @@ fn stepping_by_hand_with_an_unfed_gaze_slot_is_the_batch_walk() {
         stepper.step(),
         Err(WalkError::Finished { samples }) if samples == pattern.len()
     ));
+
+    // With a gaze slot the stack differs (the pelvis attitude above the gaze, no chest
+    // attitude): unfed, the walk still keeps the feet and the CoM within tolerance.
+    let camera = model.camera_id("head_camera").unwrap();
+    let mut gazing = Stepper::new(
+        model,
+        pattern,
+        TrackingParams::default(),
+        Some(GazeSlot::new(camera)),
+    )
+    .unwrap();
+    assert!(gazing.has_gaze());
+    let (mut feet, mut com) = (0.0_f64, 0.0_f64);
+    while !gazing.done() {
+        let e = gazing.step().unwrap().errors;
+        feet = feet.max(e.feet[0].0).max(e.feet[1].0);
+        com = com.max(e.com);
+    }
+    println!(
+        "unfed gaze slot: feet {feet:.2e} m, CoM {com:.2e} m (batch {:.2e} / {:.2e})",
+        batch.max_foot_position_error(),
+        batch.max_com_error()
+    );
+    assert!(feet < 1e-3 && com < 1e-3);
 }
 
 #[test]

@@ -7,8 +7,8 @@ use crate::kinematics::{com, forward_kinematics, integrate};
 use crate::model::{Data, Frame, JointKind, Model};
 use crate::pattern::{FootState, Pattern, wrap_angle};
 use crate::sot::{
-    ComTask, FramePoseTask, GazeTask, JointLimitTask, Level, PoseComponents, PostureTask, Stack,
-    Task,
+    ComTask, FramePoseTask, GazeTask, JointLimitTask, Level, PoseComponents, PostureTask,
+    SolveMode, Stack, Task,
 };
 use nalgebra::{
     DMatrixView, DVector, Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3,
@@ -35,14 +35,15 @@ pub struct GazeSlot {
 }
 
 impl GazeSlot {
-    /// A slot on `camera` with a 16-row visual task, centering, λ = 2 /s and damping 1e-3.
+    /// A slot on `camera` with a 16-row visual task, centering, λ = 2 /s and damping 1e-2 (with
+    /// 1e-3 the walking loop limit-cycles in single support: docs/walk.md).
     pub fn new(camera: usize) -> GazeSlot {
         GazeSlot {
             camera,
             visual_rows: 16,
             centering: true,
             gain: 2.0,
-            damping: 1e-3,
+            damping: 1e-2,
         }
     }
 }
@@ -284,15 +285,30 @@ impl Stepper {
                 PoseComponents::orientation(),
             ))
         };
-        let attitude = vec![
-            upright("pelvis attitude", model.root_body),
-            upright("chest attitude", model.body_id("chest")?),
-        ];
         let posture: Vec<Box<dyn Task>> = vec![Box::new(PostureTask::new(&model, home))];
         let period = pattern.sample_period;
         let mut levels = vec![Level::new(feet, 1.0 / period, params.damping)];
+        let limits = Level::new(
+            vec![Box::new(JointLimitTask::new(
+                &model,
+                params.joint_limit_margin,
+            ))],
+            params.joint_limit_gain,
+            1e-3,
+        );
         let (mut centering_level, mut visual_level) = (None, None);
+        let attitude_level;
         if let Some(slot) = &gaze {
+            // With a gaze slot the pelvis attitude goes above the gaze (the legs are the
+            // walk's: a gaze allowed to turn the pelvis drives the hips into their limits) and
+            // the chest is left to the gaze (a chest attitude below it chases the remnant of
+            // what the gaze fixed). docs/walk.md has the measurements.
+            attitude_level = levels.len();
+            levels.push(Level::new(
+                vec![upright("pelvis attitude", model.root_body)],
+                params.attitude_gain,
+                1e-2,
+            ));
             if slot.centering {
                 centering_level = Some(levels.len());
                 let task = GazeTask::new(&model, "centering", slot.camera, 2)?;
@@ -301,17 +317,16 @@ impl Stepper {
             visual_level = Some(levels.len());
             let task = GazeTask::new(&model, "visual", slot.camera, slot.visual_rows)?;
             levels.push(Level::new(vec![Box::new(task)], slot.gain, slot.damping));
+            levels.push(limits);
+        } else {
+            let attitude = vec![
+                upright("pelvis attitude", model.root_body),
+                upright("chest attitude", model.body_id("chest")?),
+            ];
+            levels.push(limits);
+            attitude_level = levels.len();
+            levels.push(Level::new(attitude, params.attitude_gain, 1e-2));
         }
-        levels.push(Level::new(
-            vec![Box::new(JointLimitTask::new(
-                &model,
-                params.joint_limit_margin,
-            ))],
-            params.joint_limit_gain,
-            1e-3,
-        ));
-        let attitude_level = levels.len();
-        levels.push(Level::new(attitude, params.attitude_gain, 1e-2));
         levels.push(Level::new(posture, params.posture_gain, 1e-2));
         let stack = Stack::new(&model, levels)?;
         let (nq, nv) = (model.nq, model.nv);
@@ -589,6 +604,11 @@ impl Stepper {
     /// The stack of tasks.
     pub fn stack(&self) -> &Stack {
         &self.stack
+    }
+
+    /// Chooses how the stack factors its levels (default [`SolveMode::Fast`]).
+    pub fn set_solve_mode(&mut self, mode: SolveMode) {
+        self.stack.set_mode(mode);
     }
 
     /// Whether the stepper has a gaze slot.
