@@ -110,3 +110,33 @@ def test_a_non_empty_output_folder_is_refused(vigil, tmp_path):
     assert res.returncode == 2
     assert "exists and is not empty" in res.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == ["keep.txt"]
+
+
+def test_an_occluder_crossing_the_view_is_bridged_by_prediction(vigil, tmp_path):
+    out = tmp_path / "run"
+    res = vigil(
+        "simulate",
+        "datasets/scenes/two_landmarks.toml",
+        "-o",
+        str(out),
+        "--seconds",
+        "6",
+        "--occluder",
+        "3,4",
+        "--no-video",
+        "--no-rerun",
+        "--quiet",
+    )
+    assert res.returncode == 0, res.stderr
+    m = json.loads((out / "metrics.json").read_text())
+    frames = json.loads((out / "frames.json").read_text())["frames"]
+    lost = [f for f in frames if 3.0 <= f["t"] <= 4.0 and not f["detected"]]
+    assert len(lost) >= 5, "the panel hides the tag"
+    assert all(f["predicted"] for f in lost), "every lost frame is servoed on the prediction"
+    assert all(not f["truth"]["visible"] for f in lost), "the ground truth agrees it is hidden"
+    p = m["prediction"]
+    assert p["recoveries"] >= 1
+    # re-detection does not jump: no larger than the error's own frame-to-frame change
+    assert p["max_error_jump_at_recovery"] <= p["max_error_change_detected"]
+    assert m["detection_ratio"] >= 0.99
+    assert all(f["detected"] for f in frames if f["t"] > 4.2)

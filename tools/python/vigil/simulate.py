@@ -14,6 +14,7 @@ Everything is written into a folder beside ``DIR`` and moved in when complete.
 
 from __future__ import annotations
 
+import itertools
 import math
 import os
 import shutil
@@ -44,6 +45,8 @@ class Options:
     noise: float = 0.0
     """Gaussian pixel noise (grey levels, standard deviation) added to the rendered frames."""
     seed: int = 0
+    occluder: tuple[float, float] | None = None
+    """From T0 to T1 (seconds) a panel crosses the line of sight to the guiding landmark."""
     servo: bool = True
     """Servo the gaze on the detections (False: walk with the posture's gaze, for comparison)."""
     gain: float = 2.0
@@ -200,7 +203,7 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
 
     t0 = time.perf_counter()
     try:
-        w = world.build(scene_path, start=start)
+        w = world.build(scene_path, start=start, occluder=opt.occluder is not None)
     except ValueError as e:
         raise UserError(str(e)) from None
     w.save(staging)
@@ -252,6 +255,8 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
             if tick % every == 0:
                 t1 = time.perf_counter()
                 renderer.set_configuration(q)
+                if opt.occluder is not None:
+                    _move_occluder(w, renderer.data, opt.occluder, t, scene["landmarks"][k])
                 frame = renderer.camera(HEAD_CAMERA, size=(width, height), gray=True)
                 image = frame.image
                 if opt.noise > 0:
@@ -302,6 +307,7 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
                         if d["verdict"] == "detected"
                     ],
                     "tracker_state": det["state"] if det is not None else "unseen",
+                    "predicted": bool(controller.predicted),
                     "error_norm": error,
                     "truth": {
                         "visible": bool(face["visible"]) if face else False,
@@ -374,6 +380,26 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
     return metrics
 
 
+def _move_occluder(w, data, window: tuple[float, float], t: float, landmark: dict) -> None:
+    """Between ``window`` = (t0, t1) the occluder panel crosses the sightline from the head
+    camera to ``landmark`` a third of the way along it, sweeping 1.8 m sideways at constant
+    speed; outside the window it is parked out of sight."""
+    import mujoco
+
+    t0, t1 = window
+    if not (t0 <= t <= t1):
+        w.place_occluder(data, None, 0.0)
+    else:
+        cam = data.cam_xpos[w.model.camera(HEAD_CAMERA).id][:2]
+        d = np.asarray(landmark["position"][:2], float) - cam
+        n = np.array([-d[1], d[0]]) / np.linalg.norm(d)
+        u = (t - t0) / (t1 - t0)
+        xy = cam + d / 3.0 + (-0.9 + 1.8 * u) * n
+        w.place_occluder(data, xy, math.atan2(d[1], d[0]) + math.pi / 2)
+    mujoco.mj_kinematics(w.model, data)
+    mujoco.mj_camlight(w.model, data)
+
+
 def _front_face(gt: dict[str, Any]) -> dict[str, Any] | None:
     faces = gt.get("faces") or []
     for f in faces:
@@ -403,6 +429,7 @@ class _Playback:
         self.ticks = len(self._arrays["t"])
         self._i = 0
         self.errors: list[tuple[float, float]] = []
+        self.predicted = False
 
     @property
     def q(self) -> np.ndarray:
@@ -440,12 +467,16 @@ class _Servo(_Playback):
     While walking, the distance and the orientation to the landmark are the walk's; what the
     head can do is keep the landmark centred, so the servo drives the centroid of the tag's
     corners (normalised coordinates, depth of the tag's centre from its pose estimate) to the
-    optical axis. Between camera frames the last features are held; a landmark not detected
-    for ``HOLD`` seconds releases the gaze to the posture. At a change of guiding landmark the
+    optical axis. Between camera frames the last features are held. A frame without the tag
+    (occluded, out of view) is servoed on the predicted centre: the tag's last pose estimate,
+    fixed in the world, seen from the camera pose the kinematics give now (the paper's answer
+    to an obstacle crossing the view), for up to ``PREDICT`` seconds; past that, or without an
+    estimate of this landmark, the gaze is released to the posture after ``HOLD`` seconds. At a change of guiding landmark the
     commanded error is made continuous: ``e − exp(−μ (t − t_s)) · (e(t_s) − e_prev(t_s))``, the
     continuity term of ViSP's ``computeControlLaw(t)`` applied to the error."""
 
     HOLD = 0.5
+    PREDICT = 3.0
     MU = 4.0
 
     def __init__(self, footprints, model_json: Path, opt: Options, times: StageTimes):
@@ -465,6 +496,9 @@ class _Servo(_Playback):
         self._last_cmd = None
         self._jump = np.zeros(2)
         self._t_switch = 0.0
+        self._tag_world = None
+        self._last_depth = 3.0
+        self.predicted = False
 
     @property
     def q(self) -> np.ndarray:
@@ -476,18 +510,38 @@ class _Servo(_Playback):
         self._com.append(np.array(self.walker.com))
 
     def servo(self, detection, camera, opt: Options, landmark: int | None = None) -> float | None:
-        t = self.walker.t
-        if detection is None:
-            if t - self._last_seen > self.HOLD:
-                self.walker.clear_gaze()
-            return None
         from vigil import servo
 
-        corners = np.asarray(detection["corners"], float)
-        xy = np.asarray(camera.unproject(corners))[:, :2]
-        centroid = xy.mean(axis=0)
-        c_m_o = np.asarray(detection["cMo"], float) if detection.get("cMo") is not None else None
-        depth = float(c_m_o[2, 3]) if c_m_o is not None and c_m_o[2, 3] > 0 else 3.0
+        t = self.walker.t
+        w_t_c = np.asarray(self.walker.camera_pose(HEAD_CAMERA), float)
+        self.predicted = False
+        if detection is not None:
+            corners = np.asarray(detection["corners"], float)
+            centroid = np.asarray(camera.unproject(corners))[:, :2].mean(axis=0)
+            c_m_o = detection.get("cMo")
+            if c_m_o is not None and np.asarray(c_m_o)[2, 3] > 0:
+                c_m_o = np.asarray(c_m_o, float)
+                depth = float(c_m_o[2, 3])
+                # the tag's pose in the world, from this frame's camera pose (kinematics)
+                self._tag_world = (landmark, w_t_c @ c_m_o)
+            else:
+                depth = self._last_depth
+            self._last_seen = t
+        else:
+            # Lost: the last estimate of the tag's pose, seen from where the robot's own
+            # kinematics put the camera now (the landmark does not move).
+            known = self._tag_world
+            if known is None or known[0] != landmark or t - self._last_seen > self.PREDICT:
+                if t - self._last_seen > self.HOLD:
+                    self.walker.clear_gaze()
+                return None
+            centre = np.linalg.solve(w_t_c, known[1][:, 3])[:3]
+            if centre[2] <= 0:
+                self.walker.clear_gaze()
+                return None
+            centroid, depth = centre[:2] / centre[2], float(centre[2])
+            self.predicted = True
+        self._last_depth = depth
         L = servo.interaction_matrix(centroid[None, :], np.array([depth]))
         e = centroid.copy()
         if landmark != self._landmark:
@@ -498,7 +552,6 @@ class _Servo(_Playback):
         cmd = e - math.exp(-self.MU * (t - self._t_switch)) * self._jump
         self.walker.set_centering(L, cmd)
         self._last_cmd = cmd
-        self._last_seen = t
         self.errors.append((t, float(np.linalg.norm(e))))
         return float(np.linalg.norm(e))
 
@@ -545,7 +598,11 @@ def _camera_overlay(gray: np.ndarray, record: dict[str, Any], camera, name: str)
             1,
             tipLength=0.15,
         )
-    status = "detected" if record["detected"] else "not detected"
+    status = (
+        "detected"
+        if record["detected"]
+        else ("lost: servoing on the prediction" if record["predicted"] else "not detected")
+    )
     cv2.putText(img, f"{name}: {status}", (6, 16), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (255, 255, 0), 1)
     cv2.putText(
         img, f"t {record['t']:.2f} s", (6, h - 8), cv2.FONT_HERSHEY_SIMPLEX, 0.4, (255, 255, 255), 1
@@ -603,6 +660,7 @@ def _metrics(w, scene, doc, goal, q, t, frames, controller, zmp_mb, wall, times)
             "multibody_min": float(np.min(margins_mb)),
         },
         "joint_limit_clearance_min": clearance,
+        "prediction": _prediction_summary(frames),
         "simulated_seconds": sim,
         "wall_seconds": wall,
         "real_time_factor": sim / wall if wall > 0 else None,
@@ -612,6 +670,28 @@ def _metrics(w, scene, doc, goal, q, t, frames, controller, zmp_mb, wall, times)
             "length": doc["length"],
             "switches": doc["stats"]["switches"],
         },
+    }
+
+
+def _prediction_summary(frames: list[dict[str, Any]]) -> dict[str, Any]:
+    """Frames servoed on predicted features, and the error's change at each re-detection (the
+    first detected frame after predicted ones) against the largest frame-to-frame change of
+    the detected frames before it."""
+    predicted = [f for f in frames if f["predicted"]]
+    jumps, steady = [], []
+    for a, b in itertools.pairwise(frames):
+        if a["error_norm"] is None or b["error_norm"] is None or a["guiding"] != b["guiding"]:
+            continue
+        change = abs(b["error_norm"] - a["error_norm"])
+        if a["predicted"] and b["detected"]:
+            jumps.append(change)
+        elif a["detected"] and b["detected"]:
+            steady.append(change)
+    return {
+        "frames": len(predicted),
+        "recoveries": len(jumps),
+        "max_error_jump_at_recovery": max(jumps) if jumps else None,
+        "max_error_change_detected": max(steady) if steady else None,
     }
 
 

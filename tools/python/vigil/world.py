@@ -39,6 +39,10 @@ ROBOT_ROOT = "pelvis"
 """Fallback name of the robot's root body when its MJCF names none (custom text
 ``root_body``)."""
 OBSERVER = "observer"
+OCCLUDER = "occluder"
+"""A mocap panel (0.5 m wide, 1.9 m tall) that a run can move across the camera's view; it is
+parked below the floor until placed."""
+OCCLUDER_PARK = (0.0, 0.0, -50.0)
 """Name of the mocap body and of its camera that look at the world from outside."""
 BOARD_THICKNESS = 0.01
 """Thickness of the white board a tag is printed on (metres)."""
@@ -393,6 +397,17 @@ class World:
         mujoco.mj_kinematics(self.model, data)
         mujoco.mj_camlight(self.model, data)
 
+    def place_occluder(self, data, xy, heading: float) -> None:
+        """Stands the ``occluder`` panel (built with ``occluder=True``) at ``xy`` (world,
+        metres) with its face across ``heading`` (radians); ``xy=None`` parks it out of sight.
+        The caller runs MuJoCo's position stage afterwards."""
+        mocap = int(self.model.body_mocapid[self.model.body(OCCLUDER).id])
+        if xy is None:
+            data.mocap_pos[mocap] = OCCLUDER_PARK
+            return
+        data.mocap_pos[mocap] = [float(xy[0]), float(xy[1]), 0.0]
+        data.mocap_quat[mocap] = _yaw_quat(heading)
+
     def outside_view(self, size: tuple[int, int] = (800, 600), data=None) -> np.ndarray:
         """An RGB picture of the world from the ``observer`` camera above the corner of the
         bounds at their minimum, looking at their centre, with the robot at home at its start
@@ -685,6 +700,7 @@ def build(
     start: tuple[float, float, float] | None = None,
     shadows: bool = False,
     observer: bool = True,
+    occluder: bool = False,
 ) -> World:
     """Builds the world of ``scene`` (a scene file, or the dict :func:`vigil.scene.load`
     returns) with the robot MJCF ``robot`` (default hrp2c) attached at ``start`` = (x, y,
@@ -740,6 +756,17 @@ def build(
         if observer:
             body = spec.worldbody.add_body(name=OBSERVER, mocap=True, pos=[lo[0], lo[1], 3.0])
             body.add_camera(name=OBSERVER, fovy=60.0, resolution=[320, 240])
+        if occluder:
+            body = spec.worldbody.add_body(name=OCCLUDER, mocap=True, pos=list(OCCLUDER_PARK))
+            body.add_geom(
+                name=OCCLUDER,
+                type=mujoco.mjtGeom.mjGEOM_BOX,
+                size=[0.25, 0.03, 0.95],
+                pos=[0.0, 0.0, 0.95],
+                rgba=[0.35, 0.30, 0.28, 1.0],
+                contype=0,
+                conaffinity=0,
+            )
         # The attached keyframes get their values at the first compile; move them, compile again.
         _without_prefix_warning(spec.compile)
         home_key = _place_keyframes(spec, start)

@@ -37,6 +37,11 @@ def register(sub) -> None:
     p.add_argument(
         "--noise", type=float, default=0.0, metavar="SIGMA", help="pixel noise (grey levels)"
     )
+    p.add_argument(
+        "--occluder",
+        metavar="T0,T1",
+        help="a panel crosses the line of sight to the guiding landmark from T0 to T1 seconds",
+    )
     p.add_argument("--camera-hz", type=float, default=30.0, metavar="HZ", help="camera rate (30)")
     p.add_argument(
         "--size", default="320,240", metavar="W,H", help="head camera image size (320,240)"
@@ -65,7 +70,14 @@ def run(args) -> int:
         raise UserError(f"--noise: must be a non-negative number, got {args.noise}")
     if not (math.isfinite(args.camera_hz) and 0 < args.camera_hz <= 200):
         raise UserError(f"--camera-hz: must lie in (0, 200], got {args.camera_hz}")
+    occluder = None
+    if args.occluder is not None:
+        t0, t1 = numbers(args.occluder, "occluder", (2,))
+        if not (0 <= t0 < t1):
+            raise UserError(f"--occluder: expected 0 ≤ T0 < T1 seconds, got {args.occluder}")
+        occluder = (t0, t1)
     opt = Options(
+        occluder=occluder,
         camera_hz=args.camera_hz,
         size=(int(w), int(h)),
         seconds=args.seconds,
