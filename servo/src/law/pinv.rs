@@ -1,5 +1,6 @@
-//! `L⁺e` for an m×6 matrix without allocating: Householder QR of L in place, then the SVD of the
-//! 6×6 triangular factor (stack-allocated).
+//! `L⁺e` for an m×6 matrix without allocating: Householder QR of L in place, then, when the 6×6
+//! triangular factor R is certified well-conditioned, a triangular solve; otherwise the SVD of
+//! R (stack-allocated).
 
 use nalgebra::{Matrix6, Vector6};
 
@@ -45,6 +46,11 @@ pub fn pinv_apply(l: &mut [f64], e: &mut [f64]) -> Vector6<f64> {
         }
         y[i] = e[i];
     }
+    if steps == 6
+        && let Some(x) = certified_solve(&r, &y)
+    {
+        return x;
+    }
     let svd = r.svd(true, true);
     let (u, vt) = (svd.u.unwrap(), svd.v_t.unwrap());
     let smax = svd.singular_values.max();
@@ -56,6 +62,36 @@ pub fn pinv_apply(l: &mut [f64], e: &mut [f64]) -> Vector6<f64> {
         }
     }
     x
+}
+
+/// `R⁻¹y` for the upper-triangular R when no singular value of R can fall below the threshold:
+/// `σ_min ≥ 1/‖R⁻¹‖_F` and `σ_max ≤ ‖R‖_F`, so `1/(‖R⁻¹‖_F ‖R‖_F) > SINGULAR_THRESHOLD` proves
+/// that the SVD path would keep all six and compute the same `R⁻¹y` (to rounding). `None`
+/// otherwise (the caller takes the SVD).
+fn certified_solve(r: &Matrix6<f64>, y: &Vector6<f64>) -> Option<Vector6<f64>> {
+    // X = R⁻¹ column by column (upper triangular), by back substitution.
+    let mut inv = Matrix6::zeros();
+    for j in 0..6 {
+        for i in (0..=j).rev() {
+            let rhs = if i == j { 1.0 } else { 0.0 };
+            let s: f64 = (i + 1..=j).map(|k| r[(i, k)] * inv[(k, j)]).sum();
+            let d = r[(i, i)];
+            if d == 0.0 || !d.is_finite() {
+                return None;
+            }
+            inv[(i, j)] = (rhs - s) / d;
+        }
+    }
+    let (ni, nr) = (inv.norm(), r.norm());
+    if !(ni.is_finite() && ni * nr * SINGULAR_THRESHOLD < 1.0) {
+        return None;
+    }
+    let mut x = Vector6::zeros();
+    for i in (0..6).rev() {
+        let s: f64 = (i + 1..6).map(|k| r[(i, k)] * x[k]).sum();
+        x[i] = (y[i] - s) / r[(i, i)];
+    }
+    Some(x)
 }
 
 #[cfg(test)]
@@ -87,6 +123,7 @@ mod tests {
             }
         }
         println!("pinv_apply vs nalgebra SVD pseudo-inverse: {worst:e}");
+        // Both branches were taken: full-rank sets by the triangular solve, the others by the SVD.
         assert!(worst < 1e-11, "{worst:e}");
     }
 }
