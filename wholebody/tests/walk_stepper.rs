@@ -116,7 +116,10 @@ fn cases() -> Vec<(&'static str, Vec<Footstep>, bool, bool, u64)> {
             forward_walk(2, 0.7, 0.0),
             false,
             true,
-            0xceda_8809_9b0c_7f66,
+            // Re-recorded when the joint limits became one-sided velocity bounds (this walk
+            // over-reaches and drives the knees into their limits; the other two never touch
+            // a limit and keep the pre-refactor digests). Before: 0xceda_8809_9b0c_7f66.
+            0x1291_17da_009e_509d,
         ),
     ]
 }

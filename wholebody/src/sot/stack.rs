@@ -270,6 +270,11 @@ impl Stack {
     /// Writes into `qdot` (length nv, the model's velocity layout) the joint velocity of eq. (7)
     /// at the kinematics in `data` (call
     /// [`forward_kinematics`](crate::kinematics::forward_kinematics) first).
+    ///
+    /// Tasks of one-sided bounds (joint limits, [`Task::enforce_bounds`]) start each call with
+    /// every row inactive; after a pass, the rows whose bound the velocity violates are
+    /// activated and the stack is solved again, until no row is added (an active set that only
+    /// grows: at most one pass more than the number of bound rows, in practice one or two).
     pub fn solve(
         &mut self,
         model: &Model,
@@ -283,6 +288,32 @@ impl Stack {
                 got: qdot.len(),
             });
         }
+        for task in self.levels.iter_mut().flat_map(|l| l.tasks.iter_mut()) {
+            task.reset_bounds();
+        }
+        loop {
+            self.solve_pass(model, data, qdot)?;
+            let mut added = 0;
+            for level in &mut self.levels {
+                let gain = level.gain;
+                for task in &mut level.tasks {
+                    added += task.enforce_bounds(model, data, qdot, gain);
+                }
+            }
+            if added == 0 {
+                return Ok(());
+            }
+        }
+    }
+
+    /// One pass of eq. (7) over the levels with the bound rows active now.
+    fn solve_pass(
+        &mut self,
+        model: &Model,
+        data: &Data,
+        qdot: &mut DVector<f64>,
+    ) -> Result<(), SotError> {
+        let n = model.nv;
         qdot.fill(0.0);
         self.projector.reset();
         let last = self.levels.len().saturating_sub(1);

@@ -3,7 +3,7 @@
 
 use super::SotError;
 use crate::model::{Data, Model};
-use nalgebra::{DMatrixViewMut, DVectorViewMut};
+use nalgebra::{DMatrixViewMut, DVector, DVectorViewMut};
 
 /// A task `e(q) = s(q) − s*` whose error the stack drives to zero at the rate `ė* = −λ e`.
 /// Implementations read the kinematics of the last
@@ -42,5 +42,28 @@ pub trait Task: std::any::Any {
     /// Jacobians, returns `false`.
     fn selection(&self, _model: &Model, _data: &Data, _columns: &mut [Option<usize>]) -> bool {
         false
+    }
+
+    /// For a task of one-sided bounds on the velocity (joint limits): deactivates every row.
+    /// [`Stack::solve`](super::Stack::solve) calls it before its first pass, so that a bound
+    /// row is active only where the solution of the same call needs it. The default, for an
+    /// equality task, does nothing.
+    fn reset_bounds(&mut self) {}
+
+    /// For a task of one-sided bounds: given the velocity `qdot` the stack found with the rows
+    /// active so far and the rate `gain` of the task's level, activates the inactive rows whose
+    /// bound `qdot` violates (an active row asks for the bound itself: its error is set so that
+    /// `−gain · e` is the bound) and returns how many it activated.
+    /// [`Stack::solve`](super::Stack::solve) solves again while rows get activated (never
+    /// deactivating one within a call, so it ends after at most as many passes as there are
+    /// bound rows). The default, for an equality task, activates nothing.
+    fn enforce_bounds(
+        &mut self,
+        _model: &Model,
+        _data: &Data,
+        _qdot: &DVector<f64>,
+        _gain: f64,
+    ) -> usize {
+        0
     }
 }

@@ -272,29 +272,55 @@ impl Task for PostureTask {
     }
 }
 
-/// Keeps every limited hinge and slide joint inside its range, as an equality task that is
-/// active only near the limits: for a joint with range `[lo, hi]` and buffer `margin`, the
-/// row's error is `q − (hi − margin)` above `hi − margin`, `q − (lo + margin)` below
-/// `lo + margin`, and the row (error and Jacobian) is zero in between. Put at the top of the
-/// stack, it pushes joints back out of the buffer zone at the level's rate, and lower levels
-/// can only move them inside it.
+/// Keeps every limited hinge and slide joint at least `margin` inside its range, as one-sided
+/// velocity bounds (a velocity damper): with `lo' = lo + margin`, `hi' = hi − margin` and the
+/// level's rate λ, each joint's velocity must satisfy
+///
+/// ```text
+/// −λ (q − lo') ≤ q̇ ≤ λ (hi' − q)
+/// ```
+///
+/// so that a joint approaches `lo'` or `hi'` no faster than exponentially at rate λ and never
+/// crosses it (a joint already beyond it is pushed back at that rate). A row is active — it
+/// asks for the bound's velocity, error `q − lo'` or `q − hi'` — only when the stack's
+/// solution without it violates its bound ([`Task::enforce_bounds`]); otherwise it is a zero
+/// row. The velocity is then continuous: a bound takes over exactly where the unconstrained
+/// velocity reaches it, and lets go when the motion turns away from the limit.
+///
+/// An equality task active in a buffer zone, the earlier design, held a joint on the buffer's
+/// edge even when every lower level pulled it away from the limit, and released it with a
+/// velocity jump when the levels above moved it out (a 0.25 rad/s step of the chest pitch in
+/// one 5 ms tick while walking with a gaze task: a 17 cm spike of the multibody ZMP).
 ///
 /// Why this and not ViSP's gradient projection (`vpServo::secondaryTaskJointLimitAvoidance`,
 /// a gradient applied in the null space of the main task): there the limits have the lowest
 /// priority, so a main task that drives a joint into its limit wins; here the limits can rank
-/// above the feet and CoM, at the price of a velocity that switches on when a joint enters the
-/// buffer (no smooth activation).
+/// above the feet and CoM.
 pub struct JointLimitTask {
-    /// Per limited joint: its qpos and dof addresses and the range inside its buffers,
+    /// Per limited joint: its qpos and dof addresses and the range inside its margins,
     /// `[lo + margin, hi − margin]`.
     joints: Vec<(usize, usize, [f64; 2])>,
+    /// Per row: which bound is active (`Bound::Free` when none).
+    active: Vec<Bound>,
 }
 
+/// Which side of a joint-limit row is active.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Bound {
+    Free,
+    Lower,
+    Upper,
+}
+
+/// A velocity beyond its bound by no more than this (rad/s or m/s) counts as on it: the
+/// solution of a pass with the row active meets the bound to rounding.
+const BOUND_TOLERANCE: f64 = 1e-9;
+
 impl JointLimitTask {
-    /// Joint-limit avoidance for every limited non-free joint of `model`, with a buffer of
-    /// `margin` (rad or m) inside each limit (clamped to half the range).
+    /// Joint-limit avoidance for every limited non-free joint of `model`, keeping `margin`
+    /// (rad or m) from each limit (clamped to half the range).
     pub fn new(model: &Model, margin: f64) -> Self {
-        let joints = model
+        let joints: Vec<_> = model
             .joints
             .iter()
             .filter(|j| j.kind != JointKind::Free)
@@ -305,20 +331,40 @@ impl JointLimitTask {
                 })
             })
             .collect();
-        JointLimitTask { joints }
+        let active = vec![Bound::Free; joints.len()];
+        JointLimitTask { joints, active }
     }
 
-    /// The signed distance into the buffer zone of joint row `row` at configuration `q`
-    /// (0 when outside the buffers).
-    fn excess(&self, q: &[f64], row: usize) -> f64 {
+    /// The error of row `row` at configuration `q`: `q − lo'` or `q − hi'` for an active
+    /// bound, 0 for a free row.
+    fn row_error(&self, q: &[f64], row: usize) -> f64 {
         let (a, _, [low, high]) = self.joints[row];
-        if q[a] > high {
-            q[a] - high
-        } else if q[a] < low {
-            q[a] - low
-        } else {
-            0.0
+        match self.active[row] {
+            Bound::Free => 0.0,
+            Bound::Lower => q[a] - low,
+            Bound::Upper => q[a] - high,
         }
+    }
+
+    /// Activates row `row` if `qdot` violates one of its bounds at rate `gain`.
+    fn activate(&mut self, q: &[f64], qdot: &[f64], gain: f64, row: usize) -> bool {
+        let (a, d, [low, high]) = self.joints[row];
+        if self.active[row] != Bound::Free {
+            return false;
+        }
+        if qdot[d] < -gain * (q[a] - low) - BOUND_TOLERANCE {
+            self.active[row] = Bound::Lower;
+        } else if qdot[d] > gain * (high - q[a]) + BOUND_TOLERANCE {
+            self.active[row] = Bound::Upper;
+        } else {
+            return false;
+        }
+        true
+    }
+
+    /// Number of active rows (bounds that held at the last solve).
+    pub fn active_rows(&self) -> usize {
+        self.active.iter().filter(|b| **b != Bound::Free).count()
     }
 }
 
@@ -338,7 +384,7 @@ impl Task for JointLimitTask {
         mut e: DVectorViewMut<'_, f64>,
     ) -> Result<(), SotError> {
         for row in 0..self.joints.len() {
-            e[row] = self.excess(data.configuration(), row);
+            e[row] = self.row_error(data.configuration(), row);
         }
         Ok(())
     }
@@ -346,24 +392,34 @@ impl Task for JointLimitTask {
     fn jacobian(
         &mut self,
         _: &Model,
-        data: &Data,
+        _: &Data,
         mut jac: DMatrixViewMut<'_, f64>,
     ) -> Result<(), SotError> {
         zero(&mut jac);
         for row in 0..self.joints.len() {
-            if self.excess(data.configuration(), row) != 0.0 {
+            if self.active[row] != Bound::Free {
                 jac[(row, self.joints[row].1)] = 1.0;
             }
         }
         Ok(())
     }
 
-    fn selection(&self, _: &Model, data: &Data, columns: &mut [Option<usize>]) -> bool {
+    fn selection(&self, _: &Model, _: &Data, columns: &mut [Option<usize>]) -> bool {
         for (row, c) in columns.iter_mut().enumerate() {
-            let active = self.excess(data.configuration(), row) != 0.0;
-            *c = active.then_some(self.joints[row].1);
+            *c = (self.active[row] != Bound::Free).then_some(self.joints[row].1);
         }
         true
+    }
+
+    fn reset_bounds(&mut self) {
+        self.active.fill(Bound::Free);
+    }
+
+    fn enforce_bounds(&mut self, _: &Model, data: &Data, qdot: &DVector<f64>, gain: f64) -> usize {
+        let q = data.configuration();
+        (0..self.joints.len())
+            .filter(|&row| self.activate(q, qdot.as_slice(), gain, row))
+            .count()
     }
 }
 

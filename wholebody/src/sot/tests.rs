@@ -266,16 +266,93 @@ fn joint_limits_above_a_posture_beyond_them_keep_every_joint_in_range() {
         worst < 0.0,
         "a joint exceeded its upper limit by {worst:e} rad"
     );
-    // The posture pulled every joint into the buffer zone, where the limits hold it.
+    // The posture pulled every joint to the edge of its margin, which it approaches without
+    // crossing.
     for joint in model.joints.iter().filter(|j| j.kind != JointKind::Free) {
         let [lo, hi] = joint.range.unwrap();
         let depth = q[joint.qpos_adr] - (hi - margin.min(0.5 * (hi - lo)));
         assert!(
-            depth > 0.0 && depth < 0.01,
-            "{}: {depth:e} into the buffer",
+            depth <= 1e-12 && depth > -0.01,
+            "{}: {depth:e} from the margin's edge",
             joint.name
         );
     }
+}
+
+/// The bounds are one-sided: a joint held at its bound follows a lower level that pulls it
+/// away at once (an equality task in a buffer zone pinned it on the buffer's edge), and the
+/// velocity has no jump when a bound takes over or lets go.
+#[test]
+fn joint_limits_let_go_of_a_joint_pulled_away_and_keep_the_velocity_continuous() {
+    let model = Model::from_json_file(MODEL).unwrap();
+    let mut data = Data::new(&model);
+    let home = model.keyframe("home").unwrap().clone();
+    let mut beyond = home.clone();
+    for joint in model.joints.iter().filter(|j| j.kind != JointKind::Free) {
+        beyond[joint.qpos_adr] = joint.range.unwrap()[1] + 0.3;
+    }
+    let limits = Level::new(vec![Box::new(JointLimitTask::new(&model, 0.05))], 20.0, 0.0);
+    let posture = Level::new(vec![Box::new(PostureTask::new(&model, beyond))], 2.0, 1e-2);
+    let mut stack = Stack::new(&model, vec![limits, posture]).unwrap();
+    let (mut q, mut next) = (home.clone(), home.clone());
+    let (mut qdot, mut previous) = (DVector::zeros(model.nv), DVector::zeros(model.nv));
+    let (ticks, dt) = (1200, 0.005);
+    let (mut largest_jump, mut fastest) = (0.0_f64, 0.0_f64);
+    let mut active_before_release = 0;
+    for k in 0..ticks {
+        if k == ticks / 2 {
+            // The posture's target goes back home: every joint must leave its bound.
+            active_before_release = stack
+                .task_mut::<JointLimitTask>(0, 0)
+                .unwrap()
+                .active_rows();
+            stack
+                .task_mut::<PostureTask>(1, 0)
+                .unwrap()
+                .target
+                .copy_from(&home);
+        }
+        forward_kinematics(&model, &mut data, q.as_slice()).unwrap();
+        stack.solve(&model, &data, &mut qdot).unwrap();
+        if k > 0 && k != ticks / 2 {
+            largest_jump = largest_jump.max((&qdot - &previous).amax());
+        }
+        fastest = fastest.max(qdot.amax());
+        previous.copy_from(&qdot);
+        integrate(
+            &model,
+            q.as_slice(),
+            qdot.as_slice(),
+            dt,
+            next.as_mut_slice(),
+        )
+        .unwrap();
+        std::mem::swap(&mut q, &mut next);
+    }
+    let joints = || model.joints.iter().filter(|j| j.kind != JointKind::Free);
+    let worst_return = joints()
+        .map(|j| (q[j.qpos_adr] - home[j.qpos_adr]).abs())
+        .fold(0.0_f64, f64::max);
+    let travel = joints()
+        .map(|j| (j.range.unwrap()[1] - 0.05 - home[j.qpos_adr]).abs())
+        .fold(0.0_f64, f64::max);
+    println!(
+        "{active_before_release} bounds active before the release; largest velocity change per \
+         tick {largest_jump:e} rad/s (fastest joint {fastest:e} rad/s); farthest joint from home after the release {worst_return:e} rad"
+    );
+    assert!(active_before_release > 20, "{active_before_release}");
+    // Back home at the posture's rate (2/s for 3 s: e⁻⁶ of the travel left), not held at the
+    // bound's edge.
+    assert!(
+        worst_return < 2.0 * (-6.0_f64).exp() * travel,
+        "{worst_return:e} rad from home after a travel of {travel} rad"
+    );
+    // Under a bound the velocity decays by λ·dt = 10 % per tick; a bound switching on without
+    // continuity replaces the joint's whole velocity at once.
+    assert!(
+        largest_jump < 0.15 * fastest,
+        "{largest_jump:e} rad/s in one tick (fastest {fastest:e} rad/s)"
+    );
 }
 
 /// Eq. (7) written out densely with nalgebra (an independent oracle: explicit inverse of
@@ -352,6 +429,12 @@ fn selection_tasks_report_the_rows_their_jacobian_writes() {
     for _ in 0..50 {
         let q = perturbed_home(&model, &mut noise, 1.0);
         forward_kinematics(&model, &mut data, q.as_slice()).unwrap();
+        // A velocity that violates many bounds activates their rows.
+        let qdot = DVector::from_fn(model.nv, |_, _| noise.uniform(-20.0, 20.0));
+        for task in &mut tasks {
+            task.reset_bounds();
+            task.enforce_bounds(&model, &data, &qdot, 20.0);
+        }
         for task in &mut tasks {
             let m = task.dim();
             let mut columns = vec![Some(usize::MAX); m];

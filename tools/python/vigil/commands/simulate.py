@@ -97,5 +97,6 @@ def run(args) -> int:
         + (f" ({ratio * 100:.1f} %)" if ratio is not None else "")
         + f" -> {args.output}"
     )
-    print(f"videos: {args.output}/camera.mp4, {args.output}/outside.mp4")
+    if not args.no_video:
+        print(f"videos: {args.output}/camera.mp4, {args.output}/outside.mp4")
     return 0
