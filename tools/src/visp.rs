@@ -50,7 +50,10 @@ fn with_gray<T>(
     f(gray).map_err(to_py)
 }
 
-fn transform_from_array(array: &PyReadonlyArray2<'_, f64>, name: &str) -> PyResult<Isometry3<f64>> {
+pub(crate) fn transform_from_array(
+    array: &PyReadonlyArray2<'_, f64>,
+    name: &str,
+) -> PyResult<Isometry3<f64>> {
     if array.shape() != [4, 4] {
         return Err(PyValueError::new_err(format!(
             "{name} must be a 4x4 array, got shape {:?}",

@@ -17,7 +17,7 @@ GREEN, RED, BLUE, YELLOW = (60, 200, 60), (40, 40, 230), (230, 120, 30), (0, 220
 SHIFT = 4
 
 
-def _fixed(uv: np.ndarray) -> np.ndarray:
+def fixed_point(uv: np.ndarray) -> np.ndarray:
     """``uv`` (…, 2) pixels as OpenCV's fixed-point drawing coordinates (see :data:`SHIFT`)."""
     return np.round(np.asarray(uv, float) * (1 << SHIFT)).astype(np.int32)
 
@@ -47,7 +47,7 @@ def draw_model(img: np.ndarray, camera, c_m_o, lines: np.ndarray, colour) -> Non
     uv = project_object(camera, c_m_o, np.asarray(lines, float).reshape(-1, 3))
     if uv is None:
         return
-    for a, b in _fixed(uv).reshape(-1, 2, 2):
+    for a, b in fixed_point(uv).reshape(-1, 2, 2):
         cv2.line(img, tuple(a), tuple(b), colour, 2, cv2.LINE_AA, SHIFT)
 
 
@@ -56,7 +56,7 @@ def draw_axes(img: np.ndarray, camera, c_m_o, length: float) -> None:
     uv = project_object(camera, c_m_o, pts)
     if uv is None:
         return
-    px = _fixed(uv)
+    px = fixed_point(uv)
     for k, colour in zip((1, 2, 3), (RED, GREEN, BLUE), strict=True):
         cv2.line(img, tuple(px[0]), tuple(px[k]), colour, 2, cv2.LINE_AA, SHIFT)
 
@@ -76,7 +76,7 @@ def draw_frame(
     are, at 1/16 px; ``model_lines`` are the model's segments (:func:`load_model_lines`)."""
     img = cv2.cvtColor(gray, cv2.COLOR_GRAY2BGR)
     for det in record["detections"]:
-        corners = _fixed(det["corners"])
+        corners = fixed_point(det["corners"])
         ok = det["cMo"] is not None
         colour = GREEN if ok else YELLOW
         cv2.polylines(img, [corners.reshape(-1, 1, 2)], True, colour, 2, cv2.LINE_AA, SHIFT)
