@@ -66,10 +66,10 @@ fn every_law_choice_without_a_task_switch_gives_vpservo_s_velocity() {
     compare(&[Variant::Constant, Variant::Adaptive]);
 }
 
-/// Open: one set in 6 000 (set 963: continuity term, mean L̂, mean depth) differs from vpServo
-/// by 0.09 m/s in vz; the other 5 999 agree to 1e-9 (docs/servo.md, "Open").
+/// With the continuity term (`computeControlLaw(t)`). Once, on the day the test was written, set
+/// 963 (mean L̂, mean depth) differed from vpServo by 0.09 m/s in vz; it has not been seen again
+/// (docs/servo.md).
 #[test]
-#[ignore = "open: continuity × mean L̂ × mean depth, set 963 differs from vpServo (docs/servo.md)"]
 fn the_continuity_term_gives_vpservo_s_velocity() {
     compare(&[Variant::Continuity]);
 }

@@ -97,7 +97,7 @@ impl FreeSpace {
         }
         let mut removed = Vec::new();
         if r_min > 0.0 {
-            removed.push(shapes::disc_outer(c, r_min, CORNER_SIDES));
+            removed.push(shapes::disc_outer(c, r_min, RANGE_SIDES));
         }
         for o in &scene.obstacles {
             let v = &o.polygon;

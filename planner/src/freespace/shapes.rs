@@ -12,8 +12,9 @@ use crate::scene::{Bounds, Obstacle};
 /// Sides of the polygon that stands for the disc swept at an obstacle corner: the circumscribed
 /// 24-gon exceeds the disc by at most r (1/cos(π/24) − 1) = 0.86 % of the radius.
 pub const CORNER_SIDES: usize = 24;
-/// Sides of the inscribed polygon of the sensor's maximum-range circle: it loses at most
-/// r (1 − cos(π/96)) = 0.054 % of the range.
+/// Sides of the polygons of the sensor's range circles: the inscribed polygon of the maximum
+/// range loses at most r (1 − cos(π/96)) = 0.054 % of it, the circumscribed polygon of the
+/// minimum range removes at most r (1/cos(π/96) − 1) = 0.054 % more than the disc.
 pub const RANGE_SIDES: usize = 96;
 
 /// The simple polygon through `points`, made counter-clockwise (the boolean operations expect

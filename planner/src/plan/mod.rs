@@ -178,7 +178,8 @@ const SWITCH_WEIGHT: f64 = 0.5;
 
 /// Spacing of the grid of off-roadmap connector candidates (metres).
 const GRID_STEP: f64 = 0.1;
-/// Most off-roadmap connectors per ordered pair of landmarks.
+/// Off-roadmap connectors per ordered pair of landmarks, about (each cluster of the grid gets at
+/// least one).
 const GRID_CONNECTORS: usize = 24;
 
 /// The bounding box of the overlap of two free spaces' bounding boxes, if any.
@@ -362,52 +363,105 @@ impl Planner {
     /// Connectors off the roadmap: a switching region S_kl may hold no node of roadmap k (it
     /// can be a thin sliver beside the GVG). Points of a grid over F_k ∩ F_l inside S_kl are
     /// tied to both roadmaps like a goal of k and a start of l, with a zero-cost switch between
-    /// the two; at most [`GRID_CONNECTORS`] per ordered pair, spread over the region.
+    /// the two. The grid's points fall into clusters (4-connected on the grid, in the same
+    /// pieces of F_k and F_l); every cluster gets connectors, in proportion to its size and at
+    /// least one, about [`GRID_CONNECTORS`] per ordered pair in all. A cluster's candidates are
+    /// tried in a spread order until its share is tied to both roadmaps.
     fn connect_off_roadmap(&mut self, k: usize, l: usize) -> usize {
         let Some((lo, hi)) = bounding_box_of_intersection(&self.spaces[k], &self.spaces[l]) else {
             return 0;
         };
         let step = GRID_STEP;
-        let mut candidates = Vec::new();
         let (nx, ny) = (
-            ((hi[0] - lo[0]) / step).floor() as usize,
-            ((hi[1] - lo[1]) / step).floor() as usize,
+            ((hi[0] - lo[0]) / step).floor() as usize + 1,
+            ((hi[1] - lo[1]) / step).floor() as usize + 1,
         );
-        for ix in 0..=nx {
-            for iy in 0..=ny {
-                let p = [
-                    lo[0] + step * (ix as f64 + 0.5),
-                    lo[1] + step * (iy as f64 + 0.5),
-                ];
-                if self.spaces[k].contains(p)
-                    && self.spaces[l].contains(p)
-                    && self.switchable(p, k, l)
+        let at = |ix: usize, iy: usize| {
+            [
+                lo[0] + step * (ix as f64 + 0.5),
+                lo[1] + step * (iy as f64 + 0.5),
+            ]
+        };
+        // Per grid cell: the pieces of F_k and F_l holding it, when it is a candidate.
+        let mut cell: Vec<Option<(usize, usize)>> = vec![None; nx * ny];
+        let mut total = 0;
+        for ix in 0..nx {
+            for iy in 0..ny {
+                let p = at(ix, iy);
+                if !self.switchable(p, k, l) {
+                    continue;
+                }
+                if let (Some(a), Some(b)) =
+                    (self.spaces[k].component(p), self.spaces[l].component(p))
                 {
-                    candidates.push(p);
+                    cell[ix * ny + iy] = Some((a, b));
+                    total += 1;
                 }
             }
         }
-        if candidates.is_empty() {
+        if total == 0 {
             return 0;
         }
-        let stride = candidates.len().div_ceil(GRID_CONNECTORS);
-        let mut added = 0;
-        for p in candidates.into_iter().step_by(stride) {
-            let into_k = self.attach(k, convert::centred_pose(&self.scene, k, p), false);
-            let out_of_l = self.attach(l, convert::centred_pose(&self.scene, l, p), true);
-            if into_k.is_empty() || out_of_l.is_empty() {
+        let mut cluster = vec![usize::MAX; nx * ny];
+        let mut clusters: Vec<Vec<P>> = Vec::new();
+        for start in 0..nx * ny {
+            if cell[start].is_none() || cluster[start] != usize::MAX {
                 continue;
             }
-            let sk = self.graph.add_state(State { landmark: k, p });
-            for (t, w, c) in into_k {
-                self.graph.link(sk, t, w, c);
+            let id = clusters.len();
+            let mut members = Vec::new();
+            let mut stack = vec![start];
+            cluster[start] = id;
+            while let Some(c) = stack.pop() {
+                let (ix, iy) = (c / ny, c % ny);
+                members.push(at(ix, iy));
+                let neighbours = [
+                    (ix.wrapping_sub(1), iy),
+                    (ix + 1, iy),
+                    (ix, iy.wrapping_sub(1)),
+                    (ix, iy + 1),
+                ];
+                for (jx, jy) in neighbours {
+                    if jx >= nx || jy >= ny {
+                        continue;
+                    }
+                    let d = jx * ny + jy;
+                    if cluster[d] == usize::MAX && cell[d] == cell[c] {
+                        cluster[d] = id;
+                        stack.push(d);
+                    }
+                }
             }
-            let sl = self.graph.add_state(State { landmark: l, p });
-            for (t, w, c) in out_of_l {
-                self.graph.link(sl, t, w, c);
+            clusters.push(members);
+        }
+        let mut added = 0;
+        for members in clusters {
+            let share = (GRID_CONNECTORS * members.len()).div_ceil(total).max(1);
+            let stride = members.len().div_ceil(share).max(1);
+            // Spread order: every stride-th point first, then the ones in between.
+            let order = (0..stride).flat_map(|r| members.iter().skip(r).step_by(stride));
+            let mut placed = 0;
+            for (tried, &p) in order.enumerate() {
+                if placed >= share || tried >= 4 * share {
+                    break;
+                }
+                let into_k = self.attach(k, convert::centred_pose(&self.scene, k, p), false);
+                let out_of_l = self.attach(l, convert::centred_pose(&self.scene, l, p), true);
+                if into_k.is_empty() || out_of_l.is_empty() {
+                    continue;
+                }
+                let sk = self.graph.add_state(State { landmark: k, p });
+                for (t, w, c) in into_k {
+                    self.graph.link(sk, t, w, c);
+                }
+                let sl = self.graph.add_state(State { landmark: l, p });
+                for (t, w, c) in out_of_l {
+                    self.graph.link(sl, t, w, c);
+                }
+                self.graph.link(sk, sl, SWITCH_WEIGHT, f64::INFINITY);
+                placed += 1;
             }
-            self.graph.link(sk, sl, SWITCH_WEIGHT, f64::INFINITY);
-            added += 1;
+            added += placed;
         }
         added
     }

@@ -7,6 +7,7 @@
 
 use vigil_planner::plan::{PlanOptions, Planner};
 use vigil_planner::synthesis::Pose;
+use vigil_planner_verify::lattice::{GridParams, Lattice};
 use vigil_planner_verify::plan_check::{Sampling, World, check_plan};
 use vigil_planner_verify::random_scene::random_scene;
 
@@ -56,5 +57,31 @@ fn main() {
     println!("checker: {} violations", report.violations.len());
     for v in report.violations.iter().take(20) {
         println!("  {v:?}");
+    }
+    // The lattice's answer, with its gaze schedule: where it switches landmarks.
+    let world = World::from_scene(&rs.scene);
+    match Lattice::new(&world, GridParams::default()).solve(rs.start, rs.goal) {
+        Ok(Some(path)) => {
+            println!(
+                "lattice: cost {:.6}, {} pieces, {} nodes settled",
+                path.cost,
+                path.pieces.len(),
+                path.settled
+            );
+            let mut guiding = usize::MAX;
+            for (s, landmark) in &path.pieces {
+                if *landmark != guiding {
+                    println!(
+                        "  landmark {landmark} from ({:.3}, {:.3}, {:.1}°)",
+                        s.start.x,
+                        s.start.y,
+                        s.start.theta.to_degrees()
+                    );
+                    guiding = *landmark;
+                }
+            }
+        }
+        Ok(None) => println!("lattice: no path"),
+        Err(e) => println!("lattice: {e:?}"),
     }
 }

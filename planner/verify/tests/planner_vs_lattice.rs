@@ -6,11 +6,15 @@
 //! - completeness (`LATTICE_SCENES`, default 100; the full run uses 2000): the planner finds a
 //!   path whenever the lattice does, and says "no path" only where the lattice finds none;
 //!   the confusion table and the planner / lattice cost ratio (median, max) are printed with
-//!   `--nocapture`.
+//!   `--nocapture`. The lattice plans on the scene's rules tightened by the planner's polygonal
+//!   approximation margins (`approximation_margins`): the planner's free space is
+//!   conservative by at most those margins, so it is complete for paths that keep them; the
+//!   scenes the exact lattice solves only inside the margins are counted apart.
 //!
 //! `cargo test -p vigil-planner-verify --test planner_vs_lattice -- --nocapture`.
 
 use vigil_planner::footprints::Sole;
+use vigil_planner::freespace::{CORNER_SIDES, RANGE_SIDES};
 use vigil_planner::plan::{Plan, PlanOptions, Planner, Status};
 use vigil_planner::synthesis::Pose;
 use vigil_planner_verify::lattice::{GridParams, Lattice};
@@ -26,6 +30,29 @@ fn count(var: &str, default: u64) -> u64 {
 
 fn pose(p: [f64; 3]) -> Pose {
     Pose::new(p[0], p[1], p[2])
+}
+
+/// `world` with its rules tightened by the most the planner's polygons give away: the
+/// dilation's corner polygons (circumscribed `CORNER_SIDES`-gons) by `r (1/cos(π/n) − 1)` on
+/// the radius, the minimum-range disc (circumscribed) and the maximum-range circle (inscribed,
+/// `RANGE_SIDES`-gons) by `r (1/cos(π/n) − 1)` and `r (1 − cos(π/n))`.
+fn approximation_margins(world: &World) -> World {
+    use std::f64::consts::PI;
+    let outer = |r: f64, n: usize| r * (1.0 / (PI / n as f64).cos() - 1.0);
+    let inner = |r: f64, n: usize| r * (1.0 - (PI / n as f64).cos());
+    let mut strict = world.clone();
+    strict.radius += outer(world.radius, CORNER_SIDES);
+    let (lo, hi) = world.range;
+    let lo = lo.max(world.radius);
+    strict.range = (
+        lo + outer(lo, RANGE_SIDES),
+        if hi.is_finite() {
+            hi - inner(hi, RANGE_SIDES)
+        } else {
+            hi
+        },
+    );
+    strict
 }
 
 /// The plan of a random scene's query (panics on bad input: random scenes are well formed).
@@ -107,6 +134,7 @@ fn the_planner_finds_a_path_whenever_the_lattice_does() {
     let mut confusion = [[0usize; 2]; 2];
     let mut ratios = Vec::new();
     let mut failures = Vec::new();
+    let mut within_margins = Vec::new();
     for seed in 0..n {
         let rs = random_scene(seed);
         let world = World::from_scene(&rs.scene);
@@ -115,9 +143,19 @@ fn the_planner_finds_a_path_whenever_the_lattice_does() {
         if found {
             failures.extend(soundness_failures(&rs, &world, &plan));
         }
-        let lattice = Lattice::new(&world, GridParams::default())
+        let strict = approximation_margins(&world);
+        let lattice = Lattice::new(&strict, GridParams::default())
             .solve(rs.start, rs.goal)
             .expect("random scenes put start and goal on the lattice");
+        if lattice.is_none()
+            && !found
+            && Lattice::new(&world, GridParams::default())
+                .solve(rs.start, rs.goal)
+                .expect("random scenes put start and goal on the lattice")
+                .is_some()
+        {
+            within_margins.push(seed);
+        }
         match (&plan.status, &lattice) {
             (Status::Ok, Some(path)) if path.cost > 0.0 => ratios.push(plan.cost / path.cost),
             (Status::NoPath { reason }, Some(_)) => failures.push(format!(
@@ -142,6 +180,11 @@ fn the_planner_finds_a_path_whenever_the_lattice_does() {
         confusion[0][1], confusion[0][0]
     );
     println!(
+        "{} scenes the planner misses have lattice paths only inside the approximation \
+         margins (seeds {within_margins:?})",
+        within_margins.len()
+    );
+    println!(
         "cost planner / lattice over {} scenes: median {median:.4}, max {max:.4}; {} failures",
         ratios.len(),
         failures.len()
@@ -152,4 +195,24 @@ fn the_planner_finds_a_path_whenever_the_lattice_does() {
         failures.len(),
         failures.join("\n")
     );
+}
+
+/// Scenes the 2000-scene run found the planner missing, each fixed: a switching region whose
+/// grid points all fell between the 24 strided connectors (seed 855: three switches), and a
+/// goal 0.28 mm beyond the minimum range that the circumscribed 24-gon of r_min removed
+/// (seed 1612; the minimum-range disc is now a 96-gon).
+#[test]
+fn the_scenes_the_planner_once_missed_are_solved_and_pass_the_checker() {
+    for seed in [855, 1612] {
+        let rs = random_scene(seed);
+        let world = World::from_scene(&rs.scene);
+        let plan = plan(&rs);
+        assert!(
+            matches!(plan.status, Status::Ok),
+            "seed {seed}: {:?}",
+            plan.status
+        );
+        let failures = soundness_failures(&rs, &world, &plan);
+        assert!(failures.is_empty(), "{failures:?}");
+    }
 }
