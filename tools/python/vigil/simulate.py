@@ -4,8 +4,9 @@ images and the gaze servoed on what was detected.
 
 Per control tick (``control_hz``, 200 Hz by default) the controller advances the whole body one
 step; per camera frame (``camera_hz``, 30 Hz) the head camera is rendered at the current
-configuration, the guiding landmark's tag is detected and tracked, and the servo's features are
-handed to the controller. The image is the only way the servo learns where the landmark is;
+configuration, degraded (``vigil.degrade``: motion blur, exposure, noise), the guiding landmark
+is detected (a tag) or tracked (a model, with ViSP's model-based tracker; ``vigil.sight``), and
+the servo's features are handed to the controller. The image is the only way the servo learns where the landmark is;
 the ground truth (camera pose, projected corners, visibility) is computed from the simulated
 world and only recorded.
 
@@ -44,6 +45,10 @@ class Options:
     """Also write the rendered frames as a recorded sequence (``sequence/``)."""
     noise: float = 0.0
     """Gaussian pixel noise (grey levels, standard deviation) added to the rendered frames."""
+    blur: float = 0.0
+    """Motion blur of this many pixels along the image motion of each frame (``vigil.degrade``)."""
+    exposure: float = 1.0
+    """Exposure gain applied to each frame, clipped to 0…255 (1: none)."""
     seed: int = 0
     occluder: tuple[float, float] | None = None
     """From T0 to T1 (seconds) a panel crosses the line of sight to the guiding landmark."""
@@ -112,14 +117,12 @@ def _yaw(q: np.ndarray) -> float:
     return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
-def _tag_of(scene: dict[str, Any], k: int) -> tuple[str, int, float]:
-    lm = scene["landmarks"][k]
-    kind = lm["kind"]
-    if kind.get("type", "apriltag") != "apriltag" and "family" not in kind:
-        raise UserError(
-            f"landmark[{k}] {lm['name']!r}: only AprilTag landmarks are simulated so far "
-            "(model landmarks are built and tracked offline: vigil world, vigil track --model)"
-        )
+def _tag_of(scene: dict[str, Any], k: int) -> tuple[str, int, float] | None:
+    """(family, id, size) of an AprilTag landmark; None for a model landmark (tracked by
+    :class:`vigil.sight.ModelEye`)."""
+    kind = scene["landmarks"][k]["kind"]
+    if "family" not in kind:
+        return None
     return kind["family"], int(kind["id"]), float(kind["size"])
 
 
@@ -144,11 +147,15 @@ def run(scene_path: str | Path, out_dir: str | Path, options: Options | None = N
 
     Raises :class:`UserError`: exit 1 when the plan fails (nothing simulated or written),
     exit 2 for a bad scene or a landmark the renderer cannot draw."""
-    from vigil import render
+    from vigil import degrade, render
 
     opt = options or Options()
     if not (opt.control_hz > 0 and opt.camera_hz > 0 and opt.camera_hz <= opt.control_hz):
         raise UserError("the camera rate must be positive and at most the control rate")
+    try:
+        degrade.check(opt.blur, opt.exposure)
+    except ValueError as e:
+        raise UserError(str(e)) from None
     try:
         render.select_backend()
     except render.RenderError as e:
@@ -185,7 +192,7 @@ def run(scene_path: str | Path, out_dir: str | Path, options: Options | None = N
 def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, times, tags) -> dict:
     import mujoco
 
-    from vigil import progress, render, world
+    from vigil import degrade, progress, render, sight, world
     from vigil.output import write_json
     from vigil.plotting.plan import plan_figure
     from vigil.plotting.synthesis import save
@@ -211,7 +218,7 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
     model_json = staging / "robot.model.json"
 
     footprints = [(f["foot"], f["x"], f["y"], f["theta"]) for f in doc["footprints"]]
-    controller = _controller(footprints, model_json, opt, times)
+    controller = _controller(footprints, model_json, opt, times, w)
     dt = controller.dt
     n_ticks = controller.ticks
     if opt.seconds is not None:
@@ -222,8 +229,10 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
     guide = Guide.from_plan(doc, names)
     width, height = opt.size
     cam_model = None
-    trackers: dict[str, Any] = {}
-    from vigil._core.track import TagTracker
+    tag_eye = None
+    model_eyes: dict[int, Any] = {}
+    guiding_before = None
+    degrader = degrade.Degrader(opt.blur, opt.exposure)
 
     rng = np.random.default_rng(opt.seed)
     data = mujoco.MjData(w.model)
@@ -259,9 +268,17 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
                     _move_occluder(w, renderer.data, opt.occluder, t, scene["landmarks"][k])
                 frame = renderer.camera(HEAD_CAMERA, size=(width, height), gray=True)
                 image = frame.image
+                if cam_model is None:
+                    cam_model = frame.intrinsics()
+                blur_angle = None
+                if degrader.active:
+                    # the sensor's side: the rendered camera's motion sets the blur direction
+                    depth = float(np.linalg.norm(w.landmarks[k].position - frame.position))
+                    image, blur_angle = degrader.apply(image, frame.pose(), cam_model, depth)
                 if opt.noise > 0:
                     noisy = image.astype(float) + rng.normal(0.0, opt.noise, image.shape)
                     image = np.clip(np.round(noisy), 0, 255).astype(np.uint8)
+                if image is not frame.image:
                     frame = render.CameraFrame(
                         image=image,
                         rotation=frame.rotation,
@@ -271,21 +288,23 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
                         height=frame.height,
                     )
                 times.render += time.perf_counter() - t1
-                if cam_model is None:
-                    cam_model = frame.intrinsics()
-                    if opt.frames:
-                        seq = world.SequenceWriter(staging / "sequence", cam_model, world=w)
+                if opt.frames and seq is None:
+                    seq = world.SequenceWriter(staging / "sequence", cam_model, world=w)
                 t1 = time.perf_counter()
-                family, tag_id, size = tags[k]
-                key = f"{family}/{size!r}"
-                if key not in trackers:
-                    trackers[key] = TagTracker(family, size, cam_model)
-                detections = trackers[key].process(np.ascontiguousarray(image))
-                det = next((d for d in detections if d["id"] == tag_id), None)
-                seen = det is not None and det["verdict"] == "detected"
+                if guiding_before != k and guiding_before in model_eyes:
+                    model_eyes[guiding_before].release()
+                if tags[k] is not None:
+                    if tag_eye is None:
+                        tag_eye = sight.TagEye(cam_model)
+                    seen_k = tag_eye.see(image, *tags[k])
+                else:
+                    if k not in model_eyes:
+                        model_eyes[k] = _model_eye(w, k, staging, cam_model)
+                    seen_k = model_eyes[k].see(image, controller.camera_pose(), tick == 0)
+                guiding_before = k
                 times.detect += time.perf_counter() - t1
                 t1 = time.perf_counter()
-                error = controller.servo(det if seen else None, cam_model, opt, k)
+                error = controller.servo(seen_k.detection(), cam_model, opt, k)
                 times.servo += time.perf_counter() - t1
                 t1 = time.perf_counter()
                 truth = w.truth(frame, renderer.data)
@@ -296,17 +315,11 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
                     "t": t,
                     "guiding": k,
                     "guiding_name": names[k],
-                    "detected": bool(seen),
-                    "detections": [
-                        {
-                            "id": int(d["id"]),
-                            "state": d["state"],
-                            "corners": np.asarray(d["corners"], float).tolist(),
-                        }
-                        for d in detections
-                        if d["verdict"] == "detected"
-                    ],
-                    "tracker_state": det["state"] if det is not None else "unseen",
+                    "detected": bool(seen_k.seen),
+                    "detections": seen_k.detections,
+                    "tracker_state": seen_k.state,
+                    "model": seen_k.model,
+                    "blur_angle": blur_angle,
                     "predicted": bool(controller.predicted),
                     "error_norm": error,
                     "truth": {
@@ -372,12 +385,93 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
     )
     write_json(staging / "frames.json", {"camera": cam_model.to_dict(), "frames": frames})
     metrics = _metrics(w, scene, doc, goal, q_arr, t_arr, frames, controller, zmp_mb, wall, times)
+    metrics["options"] = _options_record(opt)
+    if model_eyes:
+        metrics["model_tracking"] = _model_summary(frames, model_eyes, names)
     write_json(staging / "metrics.json", metrics)
     _plots(staging, t_arr, frames, controller, zmp_mb, names, np.array(guiding_log))
     if rr is not None:
         rr.close()
     w.close()
     return metrics
+
+
+def _model_eye(w, k: int, staging: Path, camera):
+    """The model tracker of landmark ``k``: ViSP's settings for these rendered boxes
+    (``world.tracker_xml``, written once as ``tracker.xml``) and the ``.cao`` that
+    ``World.save`` wrote; initial pose at the start from ``World.initial_poses()``."""
+    from vigil import sight, world
+
+    lm = w.landmarks[k]
+    slug = world._slug(lm.name)
+    settings = staging / "tracker.xml"
+    if not settings.exists():
+        settings.write_text(world.tracker_xml(camera))
+    start = w.initial_poses().get(f"{slug}.pos")
+    return sight.ModelEye(
+        lm.name,
+        settings,
+        staging / f"{slug}.cao",
+        lm.box.front(),
+        lm.pose(),
+        None if start is None else sight.pose_from_pos(start),
+        camera,
+    )
+
+
+def _options_record(opt: Options) -> dict[str, Any]:
+    return {
+        "control_hz": opt.control_hz,
+        "camera_hz": opt.camera_hz,
+        "size": list(opt.size),
+        "seconds": opt.seconds,
+        "noise": opt.noise,
+        "blur": opt.blur,
+        "exposure": opt.exposure,
+        "seed": opt.seed,
+        "occluder": None if opt.occluder is None else list(opt.occluder),
+        "servo": opt.servo,
+        "gain": opt.gain,
+    }
+
+
+def _model_summary(frames: list[dict[str, Any]], eyes: dict[int, Any], names) -> dict:
+    """Per model landmark: frames it guided, frames tracked / lost, tracked of the visible
+    ones, how often the tracker was initialised (start, map pose at a switch, predicted pose
+    after a loss) and the tracked front face's corner error against the ground truth (pixels,
+    recorded only)."""
+    out = {}
+    for k, eye in eyes.items():
+        mine = [f for f in frames if f["guiding"] == k and f["model"] is not None]
+        visible = [f for f in mine if f["truth"]["visible"]]
+        tracked_visible = [f for f in visible if f["detected"]]
+        corner_err = [
+            float(
+                np.max(
+                    np.linalg.norm(
+                        np.asarray(f["detections"][0]["corners"])
+                        - np.asarray(f["truth"]["corners"]),
+                        axis=1,
+                    )
+                )
+            )
+            for f in tracked_visible
+        ]
+        errors = [f["model"]["projection_error"] for f in mine if not f["model"]["lost"]]
+        out[names[k]] = {
+            "frames": len(mine),
+            "tracked": sum(1 for f in mine if f["detected"]),
+            "lost": sum(1 for f in mine if not f["detected"]),
+            "visible": len(visible),
+            "tracked_of_visible": len(tracked_visible),
+            "initialisations": dict(eye.initialisations),
+            "projection_error_deg_max": max(errors) if errors else None,
+            "corner_error_px": {
+                "max": max(corner_err) if corner_err else None,
+                "median": float(np.median(corner_err)) if corner_err else None,
+            },
+        }
+    return out
 
 
 def _move_occluder(w, data, window: tuple[float, float], t: float, landmark: dict) -> None:
@@ -415,9 +509,10 @@ class _Playback:
     """The batch whole-body walk (``vigil._core.walk.track``) replayed tick by tick; the gaze
     is the posture's (no servo)."""
 
-    def __init__(self, footprints, model_json: Path, times: StageTimes):
+    def __init__(self, footprints, model_json: Path, times: StageTimes, model=None):
         from vigil._core import walk as core
 
+        self._fk = None if model is None else _Kinematics(model)
         t0 = time.perf_counter()
         try:
             self.walk = core.track(footprints, str(model_json))
@@ -437,6 +532,11 @@ class _Playback:
 
     def step(self) -> None:
         self._i = min(self._i + 1, self.ticks - 1)
+
+    def camera_pose(self) -> np.ndarray:
+        """The head camera's optical frame in the world at the current q, from the robot's
+        kinematics (not from the rendered image)."""
+        return self._fk.camera_pose(self.q)
 
     def servo(self, detection, camera, opt: Options, landmark: int | None = None) -> float | None:
         if detection is None:
@@ -504,6 +604,9 @@ class _Servo(_Playback):
     def q(self) -> np.ndarray:
         return np.asarray(self.walker.q)
 
+    def camera_pose(self) -> np.ndarray:
+        return np.asarray(self.walker.camera_pose(HEAD_CAMERA), float)
+
     def step(self) -> None:
         self.walker.step()
         self._i += 1
@@ -561,10 +664,35 @@ class _Servo(_Playback):
         return out
 
 
-def _controller(footprints, model_json: Path, opt: Options, times: StageTimes):
+def _controller(footprints, model_json: Path, opt: Options, times: StageTimes, w):
     if opt.servo:
         return _Servo(footprints, model_json, opt, times)
-    return _Playback(footprints, model_json, times)
+    return _Playback(footprints, model_json, times, w.model)
+
+
+class _Kinematics:
+    """Forward kinematics of the simulated model at a known q (the playback controller's
+    camera pose; the servoing controller has its own, from the Rust model)."""
+
+    def __init__(self, model):
+        import mujoco
+
+        self.model = model
+        self.data = mujoco.MjData(model)
+        self.cam = model.camera(HEAD_CAMERA).id
+
+    def camera_pose(self, q: np.ndarray) -> np.ndarray:
+        import mujoco
+
+        from vigil import render
+
+        self.data.qpos[:] = q
+        mujoco.mj_kinematics(self.model, self.data)
+        mujoco.mj_camlight(self.model, self.data)
+        out = np.eye(4)
+        out[:3, :3] = self.data.cam_xmat[self.cam].reshape(3, 3) @ render.OPTICAL_FROM_MUJOCO
+        out[:3, 3] = self.data.cam_xpos[self.cam]
+        return out
 
 
 def _centering_error(detection: dict[str, Any], camera) -> np.ndarray:
@@ -598,10 +726,15 @@ def _camera_overlay(gray: np.ndarray, record: dict[str, Any], camera, name: str)
             1,
             tipLength=0.15,
         )
+    model = record.get("model") is not None
     status = (
-        "detected"
+        ("tracked" if model else "detected")
         if record["detected"]
-        else ("lost: servoing on the prediction" if record["predicted"] else "not detected")
+        else (
+            "lost: servoing on the prediction"
+            if record["predicted"]
+            else ("lost" if model else "not detected")
+        )
     )
     cv2.putText(img, f"{name}: {status}", (6, 16), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (255, 255, 0), 1)
     cv2.putText(

@@ -14,6 +14,8 @@ Exit status: 0 when the run completed, 1 when the scene has no plan (nothing is 
 Examples:
   vigil simulate datasets/scenes/two_landmarks.toml -o out/sim
   vigil simulate datasets/scenes/obstacles.toml -o out/sim1 --seconds 5 --frames --noise 2
+  vigil simulate datasets/scenes/obstacles.toml -o out/sim2 --seconds 5 --blur 3 --exposure 0.7
+  vigil simulate datasets/scenes/model_landmark.toml -o out/closet   (a ViSP-tracked closet)
 """
 
 
@@ -22,7 +24,8 @@ def register(sub) -> None:
         "simulate",
         help="closed loop in MuJoCo: walk the plan while servoing the gaze on rendered frames",
         description="Plans the scene's query, walks it with the whole body (kinematic mode), renders "
-        "the head camera, detects the guiding landmark in the images and servoes the gaze on it.",
+        "the head camera, detects (AprilTag) or tracks (model, ViSP) the guiding landmark in the "
+        "images and servoes the gaze on it.",
         epilog=HELP,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
@@ -36,6 +39,20 @@ def register(sub) -> None:
     )
     p.add_argument(
         "--noise", type=float, default=0.0, metavar="SIGMA", help="pixel noise (grey levels)"
+    )
+    p.add_argument(
+        "--blur",
+        type=float,
+        default=0.0,
+        metavar="PX",
+        help="motion blur of PX pixels along the image motion of each frame (0: none)",
+    )
+    p.add_argument(
+        "--exposure",
+        type=float,
+        default=1.0,
+        metavar="F",
+        help="exposure gain on each frame, clipped to 0..255 (1: none)",
     )
     p.add_argument(
         "--occluder",
@@ -56,6 +73,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    from vigil import degrade
     from vigil.commands.synth import numbers
     from vigil.errors import UserError
     from vigil.simulate import Options
@@ -68,6 +86,10 @@ def run(args) -> int:
         raise UserError(f"--seconds: must be a positive number, got {args.seconds}")
     if not (math.isfinite(args.noise) and args.noise >= 0):
         raise UserError(f"--noise: must be a non-negative number, got {args.noise}")
+    try:
+        degrade.check(args.blur, args.exposure)
+    except ValueError as e:
+        raise UserError(str(e)) from None
     if not (math.isfinite(args.camera_hz) and 0 < args.camera_hz <= 200):
         raise UserError(f"--camera-hz: must lie in (0, 200], got {args.camera_hz}")
     occluder = None
@@ -83,6 +105,8 @@ def run(args) -> int:
         seconds=args.seconds,
         frames=args.frames,
         noise=args.noise,
+        blur=args.blur,
+        exposure=args.exposure,
         servo=not args.no_servo,
         videos=not args.no_video,
         rerun=not args.no_rerun,

@@ -1,0 +1,125 @@
+"""End to end with a model-based landmark (``datasets/scenes/model_landmark.toml``: a closet
+tracked by ViSP's model-based tracker in the rendered head-camera frames): the walk reaches the
+goal within 5 cm and 5°, there is a guiding landmark at every tick, the closet is tracked (not
+lost) in at least 99 % of the frames where the ground truth says it is visible, the visual error
+stays bounded, the multibody ZMP stays inside the support polygon and no joint limit is crossed.
+The ground truth is only recorded: perturbing it changes nothing the robot does."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parent.parent
+SCENE = "datasets/scenes/model_landmark.toml"
+# The centroid of the closet's front face, from the optical axis, in normalised image
+# coordinates (0.01 ≈ 2 px at 320×240). The closet guides from the first frame, where the
+# start pose already has it near the image centre: the whole run stays within IMAGE_BOUND;
+# 3 s after each (re-)acquisition within SETTLED_BOUND.
+IMAGE_BOUND = 0.3
+SETTLE = 3.0
+SETTLED_BOUND = 0.05
+# The tracked front face's corners against the projected ground truth (pixels; recorded only).
+CORNER_BOUND_PX = 6.0
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("model") / "run"
+    res = subprocess.run(
+        [sys.executable, "-m", "vigil", "simulate", SCENE, "-o", str(out)]
+        + ["--no-video", "--no-rerun", "--quiet"],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        timeout=900,
+        check=False,
+    )
+    assert res.returncode == 0, res.stderr
+    return out
+
+
+def test_the_closed_loop_on_a_model_landmark(run):
+    m = json.loads((run / "metrics.json").read_text())
+    print(f"\n{json.dumps({k: m[k] for k in ('goal', 'visual_error', 'model_tracking')})}")
+    assert m["goal"]["position_error"] <= 0.05, m["goal"]
+    assert m["goal"]["heading_error_deg"] <= 5.0, m["goal"]
+    assert m["frames_visible"] >= 0.9 * m["frames"], "the closet is mostly visible"
+    assert m["detection_ratio"] >= 0.99, (m["frames_detected_of_visible"], m["frames_visible"])
+    assert m["visual_error"]["max"] <= IMAGE_BOUND, m["visual_error"]
+    assert m["zmp_margin"]["multibody_min"] > 0.0, m["zmp_margin"]
+    assert m["joint_limit_clearance_min"] > 0.0
+    tr = np.load(run / "trajectory.npz")
+    assert np.all(tr["guiding"] == 0), "the closet guides at every tick"
+    closet = m["model_tracking"]["closet"]
+    assert closet["initialisations"]["start"] == 1, "initialised once, at the start pose"
+    assert closet["tracked_of_visible"] >= 0.99 * closet["visible"]
+    assert closet["corner_error_px"]["max"] <= CORNER_BOUND_PX, closet["corner_error_px"]
+
+
+def test_the_visual_error_settles(run):
+    frames = json.loads((run / "frames.json").read_text())["frames"]
+    acquired, seen, settled = 0.0, True, []
+    for f in frames:
+        if f["error_norm"] is None:
+            seen = False
+            continue
+        if not seen:
+            acquired, seen = f["t"], True
+        if f["t"] - acquired > SETTLE:
+            settled.append(f["error_norm"])
+    assert len(settled) > 0.5 * len(frames)
+    assert max(settled) <= SETTLED_BOUND, max(settled)
+
+
+def test_frames_record_the_model_trackers_state(run):
+    doc = json.loads((run / "frames.json").read_text())
+    frames = doc["frames"]
+    assert all(f["model"] is not None for f in frames)
+    for f in frames:
+        rec = f["model"]
+        assert set(rec) >= {"cMo", "lost", "projection_error", "initialised"}
+        assert rec["lost"] == (not f["detected"])
+        if not rec["lost"]:
+            c_m_o = np.asarray(rec["cMo"])
+            assert c_m_o.shape == (4, 4) and c_m_o[2, 3] > 0
+            assert f["detections"][0]["model"] == "closet"
+            assert len(f["detections"][0]["corners"]) == 4
+            assert f["tracker_state"] in ("tracking", "reacquired")
+        else:
+            assert f["tracker_state"] == "lost" and f["detections"] == []
+    assert frames[0]["model"]["initialised"] == "start"
+    assert (run / "tracker.xml").exists() and (run / "closet.cao").exists()
+
+
+def test_the_ground_truth_does_not_leak_into_the_loop(tmp_path, monkeypatch):
+    """Two short runs, the second with every ground-truth record shifted (camera pose, corners,
+    landmark poses): the robot's configurations are the same to the last bit."""
+    from vigil import simulate, world
+
+    opt = simulate.Options(seconds=1.5, videos=False, rerun=False, quiet=True)
+    simulate.run(SCENE, tmp_path / "a", opt)
+    true_truth = world.World.truth
+
+    def shifted(self, frame, data, camera_body=-1):
+        out = true_truth(self, frame, data, camera_body)
+        out["camera_pose"] = (np.asarray(out["camera_pose"]) + 0.5).tolist()
+        for lm in out["landmarks"]:
+            lm["pose"] = (np.asarray(lm["pose"]) - 0.3).tolist()
+            for face in lm["faces"]:
+                face["corners"] = (np.asarray(face["corners"]) + 40.0).tolist()
+        return out
+
+    monkeypatch.setattr(world.World, "truth", shifted)
+    simulate.run(SCENE, tmp_path / "b", opt)
+    a, b = np.load(tmp_path / "a/trajectory.npz"), np.load(tmp_path / "b/trajectory.npz")
+    assert np.array_equal(a["q"], b["q"])
+    fa = json.loads((tmp_path / "a/frames.json").read_text())["frames"]
+    fb = json.loads((tmp_path / "b/frames.json").read_text())["frames"]
+    assert [f["error_norm"] for f in fa] == [f["error_norm"] for f in fb]
+    assert fa[0]["truth"]["corners"] != fb[0]["truth"]["corners"]

@@ -1,0 +1,197 @@
+"""What the closed loop sees of its guiding landmark in one rendered frame (``vigil simulate``).
+
+Both kinds of landmark end in the same :class:`Sighting`: the landmark's points in pixels (a
+tag's four detected corners; a model's front-face corners projected through the tracked pose)
+and its pose ``cMo``. The servo turns those points into normalised coordinates and their
+centroid into the centering task, whatever the kind (``vigil.simulate._Servo.servo``).
+
+- :class:`TagEye`: libapriltag through ``vigil._core.track.TagTracker`` (one per family and
+  size), the guiding tag picked by id.
+- :class:`ModelEye`: ViSP's model-based tracker (``vigil._core.visp.ModelTracker``) on the box
+  ``vigil.world`` drew and wrote as ``.cao``. It is initialised from the robot's known start pose
+  (``World.initial_poses()``, as the paper does) when the landmark guides from the first frame;
+  when it becomes the guiding landmark later (a switch), from its map pose (the scene's position
+  and facing) seen from the camera pose the robot's kinematics give. A lost frame (ViSP gave up,
+  or its projection error is above the tracker's threshold) is reported as not seen; the next
+  frame re-initialises the tracker at the predicted pose — the last tracked pose, fixed in the
+  world, seen from where the kinematics put the camera now — and tracks from there.
+
+No ground truth enters: the inputs are the image, the map (the scene) and the kinematic camera
+pose (q is known in kinematic mode).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+
+@dataclass
+class Sighting:
+    """The guiding landmark in one frame."""
+
+    seen: bool
+    """Whether the frame gives the landmark's points (detected tag, model tracked)."""
+    corners: np.ndarray | None
+    """The landmark's points in pixels (N×2, vigil's pixel-centre convention) when seen."""
+    c_m_o: np.ndarray | None
+    """Its pose in the optical frame (4×4) when seen, or None."""
+    state: str
+    """Tracker state: a tag's (``searching``, ``tracking``, ``reacquired``, ``lost``) or
+    ``unseen``; a model's ``tracking``, ``reacquired`` (first frame after a re-initialisation)
+    or ``lost``."""
+    detections: list[dict[str, Any]] = field(default_factory=list)
+    """What to record and draw: every detected tag, or the tracked model's corners."""
+    model: dict[str, Any] | None = None
+    """The model tracker's state for the record (``cMo``, ``lost``, ``projection_error``,
+    ``initialised``: ``start`` / ``map`` / ``predicted`` / None) or None for a tag."""
+
+    def detection(self) -> dict[str, Any] | None:
+        """The servo's input: ``{"corners", "cMo"}`` when seen, else None."""
+        if not self.seen:
+            return None
+        return {"corners": self.corners, "cMo": self.c_m_o}
+
+
+class TagEye:
+    """AprilTag landmarks: one ``TagTracker`` per (family, size)."""
+
+    def __init__(self, camera):
+        self.camera = camera
+        self._trackers: dict[str, Any] = {}
+
+    def see(self, image: np.ndarray, family: str, tag_id: int, size: float) -> Sighting:
+        from vigil._core.track import TagTracker
+
+        key = f"{family}/{size!r}"
+        if key not in self._trackers:
+            self._trackers[key] = TagTracker(family, size, self.camera)
+        found = self._trackers[key].process(np.ascontiguousarray(image))
+        det = next((d for d in found if d["id"] == tag_id), None)
+        seen = det is not None and det["verdict"] == "detected"
+        listed = [
+            {
+                "id": int(d["id"]),
+                "state": d["state"],
+                "corners": np.asarray(d["corners"], float).tolist(),
+            }
+            for d in found
+            if d["verdict"] == "detected"
+        ]
+        c_m_o = None
+        if seen and det.get("cMo") is not None:
+            c_m_o = np.asarray(det["cMo"], float)
+        return Sighting(
+            seen=seen,
+            corners=np.asarray(det["corners"], float) if seen else None,
+            c_m_o=c_m_o,
+            state=det["state"] if det is not None else "unseen",
+            detections=listed,
+        )
+
+
+def pose_from_pos(text: str) -> np.ndarray:
+    """cMo (4×4) from ViSP ``.pos`` text (tx ty tz θux θuy θuz, metres and radians)."""
+    import cv2
+
+    v = np.array([float(s) for s in text.split()], float)
+    if v.shape != (6,):
+        raise ValueError(f"a .pos pose has 6 numbers, got {len(v)}")
+    out = np.eye(4)
+    out[:3, :3] = cv2.Rodrigues(v[3:])[0]
+    out[:3, 3] = v[:3]
+    return out
+
+
+class ModelEye:
+    """One model landmark tracked with ViSP's model-based tracker.
+
+    ``settings``: the tracker XML (``world.tracker_xml``); ``cao``: the box's ``.cao``;
+    ``front``: the box's front-face corners in the object frame (4×3, ``ModelBox.front()``);
+    ``map_pose``: world_T_object from the scene (position and facing); ``start_pose``: cMo at
+    the robot's known start pose (``World.initial_poses()``), used if the landmark guides at
+    the first frame."""
+
+    def __init__(
+        self,
+        name: str,
+        settings: Path,
+        cao: Path,
+        front: np.ndarray,
+        map_pose: np.ndarray,
+        start_pose: np.ndarray | None,
+        camera,
+    ):
+        from vigil._core import visp
+
+        self.name = name
+        self.tracker = visp.ModelTracker(str(settings), str(cao))
+        self.front = np.asarray(front, float)
+        self.map_pose = np.asarray(map_pose, float)
+        self.start_pose = start_pose
+        self.camera = camera
+        self._active = False
+        self._lost = False
+        self._world_estimate: np.ndarray | None = None
+        self.initialisations = {"start": 0, "map": 0, "predicted": 0}
+
+    def release(self) -> None:
+        """The landmark stops guiding: the next :meth:`see` initialises from the map again."""
+        self._active = False
+
+    def _init(self, image: np.ndarray, w_t_c: np.ndarray, first_frame: bool) -> str | None:
+        if not self._active:
+            self._active, self._lost = True, False
+            if first_frame and self.start_pose is not None:
+                c_m_o, how = self.start_pose, "start"
+            else:
+                c_m_o, how = np.linalg.solve(w_t_c, self.map_pose), "map"
+        elif self._lost:
+            self._lost = False
+            known = self._world_estimate if self._world_estimate is not None else self.map_pose
+            c_m_o, how = np.linalg.solve(w_t_c, known), "predicted"
+        else:
+            return None
+        self.tracker.init_from_pose(np.ascontiguousarray(c_m_o), np.ascontiguousarray(image))
+        self.initialisations[how] += 1
+        return how
+
+    def see(self, image: np.ndarray, w_t_c: np.ndarray, first_frame: bool = False) -> Sighting:
+        """Tracks the model in ``image``; ``w_t_c`` is the camera pose (world_T_optical) from
+        the robot's kinematics at this frame."""
+        image = np.ascontiguousarray(image)
+        how = self._init(image, w_t_c, first_frame)
+        try:
+            result = self.tracker.track(image)
+            c_m_o = np.asarray(result["cMo"], float)
+            error = float(result["projection_error"])
+            lost = bool(result["lost"] or not np.all(np.isfinite(c_m_o)) or not c_m_o[2, 3] > 0)
+            failure = result.get("failure")
+        except (RuntimeError, ValueError) as err:
+            c_m_o, error, lost, failure = None, math.nan, True, str(err)
+        corners = None
+        if not lost:
+            local = self.front @ c_m_o[:3, :3].T + c_m_o[:3, 3]
+            if np.all(local[:, 2] > 0):
+                corners = np.asarray(self.camera.project(local), float)
+            else:
+                lost = True
+        model = {
+            "name": self.name,
+            "cMo": None if c_m_o is None else c_m_o.tolist(),
+            "lost": lost,
+            "projection_error": error if math.isfinite(error) else None,
+            "initialised": how,
+            "failure": failure,
+        }
+        if lost:
+            self._lost = True
+            return Sighting(False, None, None, "lost", [], model)
+        self._world_estimate = w_t_c @ c_m_o
+        state = "reacquired" if how == "predicted" else "tracking"
+        listed = [{"model": self.name, "state": state, "corners": corners.tolist()}]
+        return Sighting(True, corners, c_m_o, state, listed, model)
