@@ -8,6 +8,7 @@ The ground truth is only recorded: perturbing it changes nothing the robot does.
 from __future__ import annotations
 
 import json
+import locale
 import subprocess
 import sys
 from pathlib import Path
@@ -103,7 +104,10 @@ def test_the_ground_truth_does_not_leak_into_the_loop(tmp_path, monkeypatch):
     from vigil import simulate, world
 
     opt = simulate.Options(seconds=1.5, videos=False, rerun=False, quiet=True)
+    encoding = locale.getpreferredencoding(False)
     simulate.run(SCENE, tmp_path / "a", opt)
+    # ViSP's XML parser sets the C locale to "C"; vigil.sight puts it back
+    assert locale.getpreferredencoding(False) == encoding
     true_truth = world.World.truth
 
     def shifted(self, frame, data, camera_body=-1):
@@ -123,3 +127,62 @@ def test_the_ground_truth_does_not_leak_into_the_loop(tmp_path, monkeypatch):
     fb = json.loads((tmp_path / "b/frames.json").read_text())["frames"]
     assert [f["error_norm"] for f in fa] == [f["error_norm"] for f in fb]
     assert fa[0]["truth"]["corners"] != fb[0]["truth"]["corners"]
+
+
+def _simulate(tmp_path, scene: str, *args: str) -> tuple[dict, list[dict]]:
+    out = tmp_path / "run"
+    res = subprocess.run(
+        [sys.executable, "-m", "vigil", "simulate", scene, "-o", str(out), *args]
+        + ["--no-video", "--no-rerun", "--quiet"],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        timeout=900,
+        check=False,
+    )
+    assert res.returncode == 0, res.stderr
+    m = json.loads((out / "metrics.json").read_text())
+    return m, json.loads((out / "frames.json").read_text())["frames"]
+
+
+def test_a_lost_model_is_reinitialised_at_the_predicted_pose(tmp_path):
+    """A panel crosses the line of sight from 3 to 4 s: the frames where ViSP loses the closet
+    are servoed on the prediction, the next frame re-initialises the tracker at the predicted
+    pose, and it is tracked again with no jump of the error."""
+    m, frames = _simulate(tmp_path, SCENE, "--seconds", "8", "--occluder", "3,4")
+    lost = [f for f in frames if not f["detected"]]
+    assert len(lost) >= 5 and all(3.0 <= f["t"] <= 4.0 for f in lost), "the panel hides it"
+    assert all(f["predicted"] for f in lost), "every lost frame is servoed on the prediction"
+    assert all(not f["truth"]["visible"] for f in lost), "the ground truth agrees it is hidden"
+    closet = m["model_tracking"]["closet"]
+    assert closet["initialisations"]["predicted"] == len(lost)
+    after = [f for f in frames if f["model"]["initialised"] == "predicted" and f["detected"]]
+    assert after and after[0]["tracker_state"] == "reacquired"
+    assert m["detection_ratio"] >= 0.99
+    p = m["prediction"]
+    assert p["recoveries"] >= 1
+    assert p["max_error_jump_at_recovery"] <= p["max_error_change_detected"]
+
+
+def test_a_model_that_becomes_guiding_at_a_switch_starts_from_its_map_pose(tmp_path):
+    """A tag guides first, the closet after the plan's switch: its tracker starts from the
+    map pose seen from the kinematic camera pose, is lost while the closet is still outside the
+    image (re-initialised at the prediction each frame) and tracked once it is in view."""
+    m, frames = _simulate(tmp_path, "tests/data/simulate/tag_then_closet.toml")
+    assert m["goal"]["position_error"] <= 0.05 and m["goal"]["heading_error_deg"] <= 5.0
+    assert m["plan"]["switches"] == 1
+    guiding = [f["guiding"] for f in frames]
+    k = guiding.index(1)
+    assert set(guiding[:k]) == {0} and set(guiding[k:]) == {1}, "tag, then closet"
+    assert all(f["model"] is None for f in frames[:k])
+    assert frames[k]["model"]["initialised"] == "map"
+    closet = m["model_tracking"]["closet"]
+    assert closet["initialisations"] == {"start": 0, "map": 1, "predicted": closet["lost"]}
+    assert closet["tracked_of_visible"] >= 0.99 * closet["visible"], closet
+    assert closet["corner_error_px"]["max"] <= CORNER_BOUND_PX, closet["corner_error_px"]
+    assert m["detection_ratio"] >= 0.99
+    assert m["zmp_margin"]["multibody_min"] > 0.0 and m["joint_limit_clearance_min"] > 0.0
+    # settled on the closet: 3 s after its first tracked frame the centroid is centred
+    first = next(f["t"] for f in frames[k:] if f["detected"])
+    late = [f["error_norm"] for f in frames[k:] if f["t"] - first > SETTLE]
+    assert late and max(e for e in late if e is not None) <= SETTLED_BOUND
