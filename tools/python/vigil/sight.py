@@ -97,7 +97,7 @@ class TagEye:
 
 
 @contextlib.contextmanager
-def _kept_locale():
+def kept_locale():
     """ViSP's XML parser (the tracker settings) sets the process's C locale to "C" and leaves
     it so: Python's default text encoding in this process would become ASCII (measured: LC_CTYPE
     C.UTF-8 → C after ``ModelTracker(...)``). The locale is put back as it was."""
@@ -143,7 +143,7 @@ class ModelEye:
         from vigil._core import visp
 
         self.name = name
-        with _kept_locale():
+        with kept_locale():
             self.tracker = visp.ModelTracker(str(settings), str(cao))
         self.front = np.asarray(front, float)
         self.map_pose = np.asarray(map_pose, float)
