@@ -21,10 +21,12 @@ SCENE = "datasets/scenes/model_landmark.toml"
 # The centroid of the closet's front face, from the optical axis, in normalised image
 # coordinates (0.01 ≈ 2 px at 320×240). The closet guides from the first frame, where the
 # start pose already has it near the image centre: the whole run stays within IMAGE_BOUND;
-# 3 s after each (re-)acquisition within SETTLED_BOUND.
+# 3 s after each (re-)acquisition within SETTLED_BOUND (measured: 6.6e-3 on the whole walk,
+# 4.4e-3 after the switch of tests/data/simulate/tag_then_closet.toml; 0.161 at the first frame;
+# the tracked corners: 3.2 px and 3.9 px worst).
 IMAGE_BOUND = 0.3
 SETTLE = 3.0
-SETTLED_BOUND = 0.05
+SETTLED_BOUND = 0.02
 # The tracked front face's corners against the projected ground truth (pixels; recorded only).
 CORNER_BOUND_PX = 6.0
 
