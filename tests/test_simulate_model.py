@@ -188,3 +188,27 @@ def test_a_model_that_becomes_guiding_at_a_switch_starts_from_its_map_pose(tmp_p
     first = next(f["t"] for f in frames[k:] if f["detected"])
     late = [f["error_norm"] for f in frames[k:] if f["t"] - first > SETTLE]
     assert late and max(e for e in late if e is not None) <= SETTLED_BOUND
+
+
+def test_vigil_track_on_the_written_sequence_repeats_the_loops_tracking(tmp_path):
+    """``--frames`` writes what the loop saw; ``vigil track --model`` on it, initialised from the
+    ``.pos`` the world wrote, finds the same poses as the loop's tracker, to the last bit."""
+    m, frames = _simulate(tmp_path, SCENE, "--seconds", "2", "--frames")
+    run = tmp_path / "run"
+    res = subprocess.run(
+        [sys.executable, "-m", "vigil", "track", str(run / "sequence")]
+        + ["--camera", str(run / "sequence/camera.xml"), "--model", str(run / "closet.cao")]
+        + ["--init", str(run / "closet.pos"), "--tracker-settings", str(run / "tracker.xml")]
+        + ["-o", str(tmp_path / "track.json"), "--quiet"],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
+    assert res.returncode == 0, res.stderr
+    offline = json.loads((tmp_path / "track.json").read_text())["frames"]
+    assert len(offline) == len(frames) == m["frames"]
+    for a, b in zip(offline, frames, strict=True):
+        assert a["model"]["lost"] == b["model"]["lost"]
+        assert np.array_equal(np.asarray(a["model"]["cMo"]), np.asarray(b["model"]["cMo"]))
