@@ -40,6 +40,7 @@ def run(tmp_path_factory):
         cwd=REPO,
         capture_output=True,
         text=True,
+        encoding="utf-8",
         timeout=900,
         check=False,
     )
@@ -139,6 +140,7 @@ def _simulate(tmp_path, scene: str, *args: str) -> tuple[dict, list[dict]]:
         cwd=REPO,
         capture_output=True,
         text=True,
+        encoding="utf-8",
         timeout=900,
         check=False,
     )
@@ -203,6 +205,7 @@ def test_vigil_track_on_the_written_sequence_repeats_the_loops_tracking(tmp_path
         cwd=REPO,
         capture_output=True,
         text=True,
+        encoding="utf-8",
         timeout=300,
         check=False,
     )

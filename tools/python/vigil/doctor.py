@@ -84,9 +84,11 @@ def check_apriltag() -> Result:
 
 def check_visp() -> Result:
     from vigil._core import visp
+    from vigil.sight import kept_locale
 
     t0 = time.perf_counter()
-    tracker = visp.ModelTracker(str(MBT / "cube.xml"), str(MBT / "cube.cao"))
+    with kept_locale():
+        tracker = visp.ModelTracker(str(MBT / "cube.xml"), str(MBT / "cube.cao"))
     tracker.init_from_pose_file(str(MBT / "cube.0.pos"))
     from vigil._core import vision
 

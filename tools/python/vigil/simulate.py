@@ -562,7 +562,10 @@ class _Playback:
 
 class _Servo(_Playback):
     """The whole body stepped tick by tick (``vigil.stepper.WalkStepper``) with the gaze slot
-    fed by the servo: the centering task on the guiding tag's centroid, below feet + CoM.
+    fed by the servo: the centering task on the guiding landmark's centroid, below feet + CoM.
+    A landmark arrives as points in pixels and a pose (``vigil.sight.Sighting``: a tag's
+    corners, or a model's front-face corners projected through the tracked cMo); from there on
+    both kinds take the one path below.
 
     While walking, the distance and the orientation to the landmark are the walk's; what the
     head can do is keep the landmark centred, so the servo drives the centroid of the tag's
