@@ -17,18 +17,6 @@ render.select_backend()
 REPO = Path(__file__).resolve().parent.parent
 
 
-@pytest.fixture(autouse=True)
-def _keep_the_locale():
-    """Tests that build ViSP's ModelTracker directly would leave the process's C locale at "C"
-    (ViSP's XML parsing sets it; ``vigil.sight.kept_locale``), making Python's default text
-    encoding ASCII for the tests after them: put it back after each test."""
-    import locale
-
-    saved = locale.setlocale(locale.LC_ALL)
-    yield
-    locale.setlocale(locale.LC_ALL, saved)
-
-
 @pytest.fixture
 def repo() -> Path:
     return REPO
@@ -45,7 +33,7 @@ def vigil():
             cwd=REPO,
             capture_output=True,
             text=True,
-            encoding="utf-8",  # not the locale's: ViSP's XML parser may have set it to "C"
+            encoding="utf-8",
             timeout=timeout,
         )
 

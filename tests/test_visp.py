@@ -182,3 +182,18 @@ def test_the_lost_threshold_decides_the_verdict():
     assert tracker.track(frame(1))["lost"]
     with pytest.raises(ValueError, match="lost threshold"):
         tracker.lost_threshold = 120.0
+
+
+def test_building_a_model_tracker_keeps_the_process_locale():
+    """ViSP's XML parser sets LC_ALL to "C" and leaves it so; the binding puts it back (it
+    turned Python's default text encoding into ASCII for the rest of the process)."""
+    import locale
+
+    saved = locale.setlocale(locale.LC_ALL)
+    try:
+        locale.setlocale(locale.LC_ALL, "C.UTF-8")
+        visp.ModelTracker(str(MBT / "cube.xml"), str(MBT / "cube.cao"))
+        assert locale.setlocale(locale.LC_ALL) == "C.UTF-8"
+        assert locale.getpreferredencoding(False).lower().replace("-", "") == "utf8"
+    finally:
+        locale.setlocale(locale.LC_ALL, saved)

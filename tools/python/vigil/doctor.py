@@ -84,11 +84,9 @@ def check_apriltag() -> Result:
 
 def check_visp() -> Result:
     from vigil._core import visp
-    from vigil.sight import kept_locale
 
     t0 = time.perf_counter()
-    with kept_locale():
-        tracker = visp.ModelTracker(str(MBT / "cube.xml"), str(MBT / "cube.cao"))
+    tracker = visp.ModelTracker(str(MBT / "cube.xml"), str(MBT / "cube.cao"))
     tracker.init_from_pose_file(str(MBT / "cube.0.pos"))
     from vigil._core import vision
 

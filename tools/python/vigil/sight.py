@@ -22,8 +22,6 @@ pose (q is known in kinematic mode).
 
 from __future__ import annotations
 
-import contextlib
-import locale
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -96,18 +94,6 @@ class TagEye:
         )
 
 
-@contextlib.contextmanager
-def kept_locale():
-    """ViSP's XML parser (the tracker settings) sets the process's C locale to "C" and leaves
-    it so: Python's default text encoding in this process would become ASCII (measured: LC_CTYPE
-    C.UTF-8 → C after ``ModelTracker(...)``). The locale is put back as it was."""
-    saved = locale.setlocale(locale.LC_ALL)
-    try:
-        yield
-    finally:
-        locale.setlocale(locale.LC_ALL, saved)
-
-
 def pose_from_pos(text: str) -> np.ndarray:
     """cMo (4×4) from ViSP ``.pos`` text (tx ty tz θux θuy θuz, metres and radians)."""
     import cv2
@@ -143,8 +129,7 @@ class ModelEye:
         from vigil._core import visp
 
         self.name = name
-        with kept_locale():
-            self.tracker = visp.ModelTracker(str(settings), str(cao))
+        self.tracker = visp.ModelTracker(str(settings), str(cao))
         self.front = np.asarray(front, float)
         self.map_pose = np.asarray(map_pose, float)
         self.start_pose = start_pose

@@ -51,11 +51,8 @@ def make_model_tracker(settings: Path, model: Path, init: Path):
             f"{init}: unsupported initialisation file; give a ViSP pose file (.pos: "
             "tx ty tz θux θuy θuz, metres and radians)"
         )
-    from vigil.sight import kept_locale
-
     try:
-        with kept_locale():
-            tracker = visp.ModelTracker(str(settings), str(model))
+        tracker = visp.ModelTracker(str(settings), str(model))
         tracker.init_from_pose_file(str(init))
     except (ValueError, OSError, RuntimeError) as err:
         raise UserError(str(err)) from err

@@ -3,6 +3,7 @@
 #include "vigil-visp/include/shim.h"
 #include "vigil-visp/src/ffi.rs.h"
 
+#include <clocale>
 #include <cstring>
 #include <iostream>
 #include <list>
@@ -34,6 +35,27 @@ class NullBuffer : public std::streambuf {
 protected:
   int overflow(int c) override { return traits_type::not_eof(c); }
   std::streamsize xsputn(const char *, std::streamsize n) override { return n; }
+};
+
+// Puts the process's C locale back as it was when it goes out of scope: ViSP's XML parser
+// (vpXmlParser, reading the tracker settings) sets LC_ALL to "C" for its number parsing and
+// leaves it so, which turned a Python process's default text encoding into ASCII.
+class KeptLocale {
+public:
+  KeptLocale() {
+    const char *current = std::setlocale(LC_ALL, nullptr);
+    saved_ = current != nullptr ? current : "";
+  }
+  ~KeptLocale() {
+    if (!saved_.empty()) {
+      std::setlocale(LC_ALL, saved_.c_str());
+    }
+  }
+  KeptLocale(const KeptLocale &) = delete;
+  KeptLocale &operator=(const KeptLocale &) = delete;
+
+private:
+  std::string saved_;
 };
 
 // Sends std::cout and std::cerr to a NullBuffer while at least one QuietStreams lives: ViSP
@@ -126,12 +148,14 @@ Tracker::~Tracker() = default;
 
 void Tracker::load_settings(rust::Str path) {
   QuietStreams quiet;
+  KeptLocale locale;
   state_->tracker.loadConfigFile(std::string(path), false);
   state_->tracker.getCameraParameters(state_->camera);
 }
 
 void Tracker::load_model(rust::Str path) {
   QuietStreams quiet;
+  KeptLocale locale;
   state_->tracker.loadModel(std::string(path), false);
 }
 
