@@ -8,6 +8,7 @@ the support polygon and cross no joint limit. Videos and the Rerun recording are
 from __future__ import annotations
 
 import json
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -18,10 +19,14 @@ import pytest
 REPO = Path(__file__).resolve().parent.parent
 SCENES = ["obstacles.toml", "two_landmarks.toml", "four_landmarks.toml"]
 # The centroid error, in normalised image coordinates (x = X/Z, y = Y/Z; the image's half-width
-# at 320×240 and 60° vertical field of view is 0.77). Right after a change of guiding landmark
-# the new one enters the view at its edge, so the bound there is the image itself; settled
-# (3 s after the start and after each re-acquisition) it stays below SETTLED_BOUND (≈ 10 px).
+# at 320×240 and 60° vertical field of view is 0.77). Where the landmark is seen, the error is
+# bounded by the image. Right after a change of guiding landmark the new one is servoed on its
+# map-predicted centroid until it enters the image: that error is bounded by the angle between
+# the two landmarks, which the planner keeps within its field of view's aperture (60°:
+# tan 60° = 1.73). Settled (3 s after the start and after each detection that follows frames
+# without one) it stays below SETTLED_BOUND (≈ 10 px).
 IMAGE_BOUND = 0.8
+PREDICTED_BOUND = math.tan(math.radians(60.0))
 SETTLE = 3.0
 SETTLED_BOUND = 0.05
 
@@ -45,6 +50,7 @@ def test_closed_loop_on_the_paper_scenario(tmp_path, name):
     assert m["frames_visible"] >= 0.5 * m["frames"], "the guiding landmark is mostly visible"
     assert m["detection_ratio"] >= 0.99, (m["frames_detected_of_visible"], m["frames_visible"])
     assert m["visual_error"]["max"] <= IMAGE_BOUND, m["visual_error"]
+    assert (m["visual_error"]["max_predicted"] or 0.0) <= PREDICTED_BOUND, m["visual_error"]
     frames = json.loads((out / "frames.json").read_text())["frames"]
     # the settling clock restarts at each (re-)acquisition: the first detection after a change
     # of guiding landmark or after frames without a detection
@@ -52,7 +58,7 @@ def test_closed_loop_on_the_paper_scenario(tmp_path, name):
     for f in frames:
         if f["guiding"] != previous:
             previous, seen = f["guiding"], False
-        if f["error_norm"] is None:
+        if f["error_norm"] is None or not f["detected"]:
             seen = False
             continue
         if not seen:

@@ -57,6 +57,29 @@ fn column<'py>(py: Python<'py>, data: &[f64]) -> Bound<'py, PyArray1<f64>> {
 }
 
 /// A whole-body walk: the pattern and the motion tracking it.
+/// Signed distance (metres, positive inside) of each ground point `points` (N×2, one per
+/// sample of `pattern`) to that sample's support polygon.
+fn support_margins(
+    pattern: &Pattern,
+    sole: &SoleRectangle,
+    points: &PyReadonlyArray2<'_, f64>,
+) -> PyResult<Vec<f64>> {
+    let points = points.as_array();
+    if points.shape() != [pattern.len(), 2] {
+        return Err(value_error(format!(
+            "points: expected shape ({}, 2), got {:?}",
+            pattern.len(),
+            points.shape()
+        )));
+    }
+    Ok((0..pattern.len())
+        .map(|k| {
+            let polygon = support_polygon(&pattern.feet_on_ground(k), sole);
+            signed_distance(&polygon, [points[(k, 0)], points[(k, 1)]])
+        })
+        .collect())
+}
+
 #[pyclass(module = "vigil._core.walk", name = "Walk")]
 struct PyWalk {
     pattern: Pattern,
@@ -176,21 +199,10 @@ impl PyWalk {
         py: Python<'py>,
         points: PyReadonlyArray2<'_, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let points = points.as_array();
-        if points.shape() != [self.pattern.len(), 2] {
-            return Err(value_error(format!(
-                "points: expected shape ({}, 2), got {:?}",
-                self.pattern.len(),
-                points.shape()
-            )));
-        }
-        let out: Vec<f64> = (0..self.pattern.len())
-            .map(|k| {
-                let polygon = support_polygon(&self.pattern.feet_on_ground(k), &self.sole);
-                signed_distance(&polygon, [points[(k, 0)], points[(k, 1)]])
-            })
-            .collect();
-        Ok(column(py, &out))
+        Ok(column(
+            py,
+            &support_margins(&self.pattern, &self.sole, &points)?,
+        ))
     }
 
     /// The support polygon at sample `k` (counter-clockwise corners, M×2, world frame).
@@ -479,6 +491,7 @@ impl SotBenchmark {
 #[pyclass(module = "vigil._core.walk", name = "WalkStepper", unsendable)]
 struct WalkStepper {
     stepper: Stepper,
+    sole: SoleRectangle,
 }
 
 /// A (k, 6) interaction matrix and a (k,) error from NumPy, checked; `what` names the call.
@@ -538,7 +551,7 @@ impl WalkStepper {
         gaze_damping: f64,
     ) -> PyResult<Self> {
         let model = load_model(model_path)?;
-        let (pattern, _) = pattern_for(
+        let (pattern, params) = pattern_for(
             &model,
             footprints,
             step_period,
@@ -565,7 +578,39 @@ impl WalkStepper {
             ..TrackingParams::default()
         };
         let stepper = Stepper::new(model, pattern, tracking, gaze).map_err(value_error)?;
-        Ok(WalkStepper { stepper })
+        Ok(WalkStepper {
+            stepper,
+            sole: params.sole,
+        })
+    }
+
+    /// The pattern's arrays, one row per sample: `t` (N), `com` (the pattern's CoM, N×3),
+    /// `zmp` (cart-table, N×2) and `zmp_margin` (its distance to the support polygon, N;
+    /// positive inside).
+    fn pattern_arrays<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let p = self.stepper.pattern();
+        let d = PyDict::new(py);
+        d.set_item("t", column(py, &p.t))?;
+        d.set_item("com", rows(py, &p.com))?;
+        d.set_item("zmp", rows(py, &p.zmp))?;
+        let margins: Vec<f64> = (0..p.len())
+            .map(|k| p.support_margin(k, &self.sole))
+            .collect();
+        d.set_item("zmp_margin", column(py, &margins))?;
+        Ok(d)
+    }
+
+    /// Signed distance (metres, positive inside) of each ground point `points` (N×2, one per
+    /// sample) to that sample's support polygon, as `Walk.margins`.
+    fn margins<'py>(
+        &self,
+        py: Python<'py>,
+        points: PyReadonlyArray2<'_, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        Ok(column(
+            py,
+            &support_margins(self.stepper.pattern(), &self.sole, &points)?,
+        ))
     }
 
     /// One control tick (dt seconds); returns what it did: `sample`, `t`, `foot_position_error`,

@@ -505,6 +505,20 @@ def _front_face(gt: dict[str, Any]) -> dict[str, Any] | None:
 # --- the controllers -----------------------------------------------------------------------
 
 
+def _pattern_rows(pattern: dict, com: np.ndarray, n: int) -> dict[str, np.ndarray]:
+    """The first n ticks' CoM (``com``), cart-table ZMP and its margin (from ``pattern``)."""
+    return {"com": com[:n], "zmp": pattern["zmp"][:n], "zmp_margin": pattern["zmp_margin"][:n]}
+
+
+def _support_margins(pattern: dict, margins, zmp: np.ndarray) -> np.ndarray:
+    """``margins`` (a walk's per-sample support-polygon distance) of the first len(zmp) ticks'
+    ZMP, the pattern's cart-table ZMP standing in for the ticks not simulated."""
+    n = len(zmp)
+    full = np.array(pattern["zmp"], float)
+    full[:n] = zmp
+    return np.asarray(margins(full))[:n]
+
+
 class _Playback:
     """The batch whole-body walk (``vigil._core.walk.track``) replayed tick by tick; the gaze
     is the posture's (no servo)."""
@@ -546,21 +560,14 @@ class _Playback:
         return float(np.linalg.norm(e))
 
     def arrays(self, n: int) -> dict[str, np.ndarray]:
-        return {
-            "com": self._arrays["com"][:n],
-            "zmp": self._arrays["zmp"][:n],
-            "zmp_margin": self._arrays["zmp_margin"][:n],
-        }
+        return _pattern_rows(self._arrays, self._arrays["com"], n)
 
     def margins(self, zmp: np.ndarray) -> np.ndarray:
         """Support-polygon margins of the first len(zmp) ticks' ZMP."""
-        n = len(zmp)
-        full = np.array(self._arrays["zmp"], float)
-        full[:n] = zmp
-        return np.asarray(self.walk.margins(full))[:n]
+        return _support_margins(self._arrays, self.walk.margins, zmp)
 
 
-class _Servo(_Playback):
+class _Servo:
     """The whole body stepped tick by tick (``vigil.stepper.WalkStepper``) with the gaze slot
     fed by the servo: the centering task on the guiding landmark's centroid, below feet + CoM.
     A landmark arrives as points in pixels and a pose (``vigil.sight.Sighting``: a tag's
@@ -574,7 +581,10 @@ class _Servo(_Playback):
     (occluded, out of view) is servoed on the predicted centre: the tag's last pose estimate,
     fixed in the world, seen from the camera pose the kinematics give now (the paper's answer
     to an obstacle crossing the view), for up to ``PREDICT`` seconds; past that, or without an
-    estimate of this landmark, the gaze is released to the posture after ``HOLD`` seconds. At a change of guiding landmark the
+    estimate of this landmark, the gaze is released to the posture after ``HOLD`` seconds. A
+    landmark not seen since it became the guiding one (at a switch, before it enters the image)
+    is predicted from its map pose (the scene's, as the planner has it) for up to ``PREDICT``
+    seconds, so that the head turns towards it at once. At a change of guiding landmark the
     commanded error is made continuous: ``e − exp(−μ (t − t_s)) · (e(t_s) − e_prev(t_s))``, the
     continuity term of ViSP's ``computeControlLaw(t)`` applied to the error."""
 
@@ -582,17 +592,29 @@ class _Servo(_Playback):
     PREDICT = 3.0
     MU = 4.0
 
-    def __init__(self, footprints, model_json: Path, opt: Options, times: StageTimes):
-        super().__init__(footprints, model_json, times)  # the pattern-level arrays and margins
+    def __init__(
+        self,
+        footprints,
+        model_json: Path,
+        opt: Options,
+        times: StageTimes,
+        map_poses: list[np.ndarray] | None = None,
+    ):
         from vigil.stepper import WalkStepper
 
         t0 = time.perf_counter()
-        self.walker = WalkStepper(
-            footprints, model_json, gaze_camera=HEAD_CAMERA, gaze_gain=opt.gain, centering=True
-        )
+        try:
+            self.walker = WalkStepper(
+                footprints, model_json, gaze_camera=HEAD_CAMERA, gaze_gain=opt.gain, centering=True
+            )
+        except ValueError as e:
+            raise UserError(f"walk: {e}") from None
         times.pattern += time.perf_counter() - t0
-        if abs(self.walker.dt - self.dt) > 1e-12 or len(self.walker) != self.ticks:
-            raise RuntimeError("the stepper and the batch walk disagree on the pattern")
+        self._arrays = self.walker.pattern_arrays()
+        self.dt = float(self.walker.dt)
+        self.ticks = len(self.walker)
+        self._i = 0
+        self.errors: list[tuple[float, float]] = []
         self._com = [np.array(self.walker.com)]
         self._last_seen = -math.inf
         self._landmark = None
@@ -601,6 +623,9 @@ class _Servo(_Playback):
         self._t_switch = 0.0
         self._tag_world = None
         self._last_depth = 3.0
+        self._map = None if map_poses is None else [np.asarray(p, float) for p in map_poses]
+        self._guiding = None
+        self._guiding_since = 0.0
         self.predicted = False
 
     @property
@@ -621,6 +646,8 @@ class _Servo(_Playback):
         t = self.walker.t
         w_t_c = np.asarray(self.walker.camera_pose(HEAD_CAMERA), float)
         self.predicted = False
+        if landmark != self._guiding:
+            self._guiding, self._guiding_since = landmark, t
         if detection is not None:
             corners = np.asarray(detection["corners"], float)
             centroid = np.asarray(camera.unproject(corners))[:, :2].mean(axis=0)
@@ -636,8 +663,12 @@ class _Servo(_Playback):
         else:
             # Lost: the last estimate of the tag's pose, seen from where the robot's own
             # kinematics put the camera now (the landmark does not move).
-            known = self._tag_world
-            if known is None or known[0] != landmark or t - self._last_seen > self.PREDICT:
+            # Not seen since it became the guiding landmark: its map pose.
+            known, since = self._tag_world, self._last_seen
+            if known is None or known[0] != landmark:
+                since = max(self._last_seen, self._guiding_since)
+                known = None if self._map is None else (landmark, self._map[landmark])
+            if known is None or t - since > self.PREDICT:
                 if t - self._last_seen > self.HOLD:
                     self.walker.clear_gaze()
                 return None
@@ -662,14 +693,16 @@ class _Servo(_Playback):
         return float(np.linalg.norm(e))
 
     def arrays(self, n: int) -> dict[str, np.ndarray]:
-        out = super().arrays(n)
-        out["com"] = np.array(self._com[:n])
-        return out
+        return _pattern_rows(self._arrays, np.array(self._com[:n]), n)
+
+    def margins(self, zmp: np.ndarray) -> np.ndarray:
+        """Support-polygon margins of the first len(zmp) ticks' ZMP."""
+        return _support_margins(self._arrays, self.walker.margins, zmp)
 
 
 def _controller(footprints, model_json: Path, opt: Options, times: StageTimes, w):
     if opt.servo:
-        return _Servo(footprints, model_json, opt, times)
+        return _Servo(footprints, model_json, opt, times, [lm.pose() for lm in w.landmarks])
     return _Playback(footprints, model_json, times, w.model)
 
 
@@ -767,6 +800,8 @@ def _metrics(w, scene, doc, goal, q, t, frames, controller, zmp_mb, wall, times)
     visible = [f for f in frames if f["truth"]["visible"]]
     detected_visible = [f for f in visible if f["detected"]]
     errors = [f["error_norm"] for f in frames if f["error_norm"] is not None]
+    measured = [f["error_norm"] for f in frames if f["error_norm"] is not None and f["detected"]]
+    predicted = [f["error_norm"] for f in frames if f["error_norm"] is not None and f["predicted"]]
     margins_ct = controller.arrays(len(t))["zmp_margin"]
     margins_mb = controller.margins(zmp_mb)
     lo = w.model.jnt_range[1:, 0]
@@ -787,9 +822,12 @@ def _metrics(w, scene, doc, goal, q, t, frames, controller, zmp_mb, wall, times)
         "frames_detected_of_visible": len(detected_visible),
         "detection_ratio": len(detected_visible) / len(visible) if visible else None,
         "visual_error": {
-            "max": max(errors) if errors else None,
+            "max": max(measured) if measured else None,
+            "max_predicted": max(predicted) if predicted else None,
             "final": errors[-1] if errors else None,
-            "unit": "normalised image coordinates (centroid from the optical axis)",
+            "unit": "normalised image coordinates (centroid from the optical axis); max over "
+            "the frames where the landmark was seen, max_predicted over those servoed on its "
+            "prediction (lost, or not yet in the image after a switch)",
         },
         "zmp_margin": {
             "cart_table_min": float(np.min(margins_ct)),

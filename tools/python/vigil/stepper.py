@@ -87,6 +87,16 @@ class WalkStepper:
         """The camera's optical frame in the world (4×4), at the current configuration."""
         return self._core.camera_pose(camera)
 
+    def pattern_arrays(self) -> dict[str, np.ndarray]:
+        """The pattern's ``t`` (N), ``com`` (N×3), cart-table ``zmp`` (N×2) and ``zmp_margin``
+        (N, metres, positive inside the support polygon)."""
+        return self._core.pattern_arrays()
+
+    def margins(self, points) -> np.ndarray:
+        """Signed distance (metres, positive inside) of ground points (N×2, one per sample) to
+        each sample's support polygon."""
+        return self._core.margins(_floats("points", points))
+
     def __len__(self) -> int:
         return len(self._core)
 
