@@ -4,8 +4,9 @@ in the same run.
 
 The stack (every side): (1) ``left_foot``/``right_foot`` 6-D poses + 3-D CoM, rate 10 /s,
 damping 1e-3; (2) 5 image points seen by ``head_camera`` (10 rows, point interaction matrices
-times the optical-frame camera Jacobian), 5 /s, 1e-2; (3) joint limits (buffer 0.05 rad, rows
-active inside the buffer only), 10 /s, 1e-2; (4) the half-sitting posture, 1 /s, 1e-2 — solved
+times the optical-frame camera Jacobian), 5 /s, 1e-2; (3) joint limits (one-sided velocity
+bounds −λ(q − lo') ≤ q̇ ≤ λ(hi' − q), lo', hi' 0.05 rad inside the range, a row active only
+where the solution without it violates its bound: an active set rebuilt each step), 10 /s, 1e-2; (4) the half-sitting posture, 1 /s, 1e-2 — solved
 by eq. (7) (damped inverse for the velocity, exact rank-truncated projector; the last level by
 the damped normal equations). A step is forward kinematics + every error and Jacobian + the
 solve, at a fixed configuration. Pinocchio's model is the MJCF with MuJoCo's compiled inertias;
@@ -47,6 +48,7 @@ CPP_VARIANTS = ("native", "generic")  # -O3 -march=native, -O3 (see bench/sot_cp
 RANK_TOLERANCE = 1e-6
 LEVELS = ((10.0, 1e-3), (5.0, 1e-2), (10.0, 1e-2), (1.0, 1e-2))  # (rate, damping)
 MARGIN = 0.05
+BOUND_TOLERANCE = 1e-9  # rad/s: a velocity this close to its bound is on it
 
 
 def pinocchio_model(mj: mujoco.MjModel) -> tuple[pin.Model, int]:
@@ -110,7 +112,10 @@ class PinocchioStack:
             self.joints.append((jm.idx_q, jm.idx_v, lo, hi))
         self.nv = self.model.nv
 
-    def levels(self, q: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+    def levels(self, q: np.ndarray, bounds=None) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Each level's error and Jacobian at q; ``bounds`` maps a joint-limit row to the side
+        active on it (-1 lower, +1 upper); the other limit rows are zero."""
+        bounds = {} if bounds is None else bounds
         model, data = self.model, self.data
         pin.computeJointJacobians(model, data, q)  # also the forward kinematics
         pin.updateFramePlacements(model, data)
@@ -142,16 +147,34 @@ class PinocchioStack:
         pe, pj = np.empty(n), np.zeros((n, self.nv))
         for r, (iq, iv, lo, hi) in enumerate(self.joints):
             m = min(MARGIN, 0.5 * (hi - lo))
-            if q[iq] > hi - m:
+            if bounds.get(r) == 1:
                 le[r], lj[r, iv] = q[iq] - (hi - m), 1.0
-            elif q[iq] < lo + m:
+            elif bounds.get(r) == -1:
                 le[r], lj[r, iv] = q[iq] - (lo + m), 1.0
             pe[r], pj[r, iv] = q[iq] - self.home[iq], 1.0
         return [top, (ge, gj), (le, lj), (pe, pj)]
 
     def solve(self, q: np.ndarray) -> np.ndarray:
-        """q̇ in Pinocchio's velocity layout (eq. 7, as ``vigil_wholebody::sot::Stack``)."""
-        levels = self.levels(q)
+        """q̇ in Pinocchio's velocity layout (eq. 7, as ``vigil_wholebody::sot::Stack``): the
+        stack solved with no joint-limit row active, then again with the rows whose bound the
+        velocity violates, until none is added; the active rows are left in ``self.bounds``."""
+        rate = LEVELS[2][0]
+        self.bounds: dict[int, int] = {}
+        while True:
+            qdot = self._pass(self.levels(q, self.bounds))
+            added = 0
+            for r, (iq, iv, lo, hi) in enumerate(self.joints):
+                m = min(MARGIN, 0.5 * (hi - lo))
+                if r in self.bounds:
+                    continue
+                if qdot[iv] < -rate * (q[iq] - (lo + m)) - BOUND_TOLERANCE:
+                    self.bounds[r], added = -1, added + 1
+                elif qdot[iv] > rate * ((hi - m) - q[iq]) + BOUND_TOLERANCE:
+                    self.bounds[r], added = 1, added + 1
+            if added == 0:
+                return qdot
+
+    def _pass(self, levels) -> np.ndarray:
         qdot = np.zeros(self.nv)
         projector = np.eye(self.nv)
         last = len(levels) - 1
@@ -352,7 +375,8 @@ def main(argv: list[str] | None = None) -> int:
 
     # Same model, same tasks: errors, then q̇.
     qdot_rust = rust.solve(q)
-    levels = stack.levels(qp)
+    qdot_pin = stack.solve(qp)
+    levels = stack.levels(qp, stack.bounds)
     rust_errors = [rust.error(i) for i in range(len(levels))]
     error_gap = max(np.abs(r - e).max() for r, (e, _) in zip(rust_errors, levels, strict=True))
     cpp_error_gap = max(
@@ -361,7 +385,6 @@ def main(argv: list[str] | None = None) -> int:
         for r, e in zip(rust_errors, c.errors(), strict=True)
     )
     active_limits = int(np.count_nonzero(np.any(levels[2][1] != 0, axis=1)))
-    qdot_pin = stack.solve(qp)
     rotation = np.zeros(9)
     mujoco.mju_quat2Mat(rotation, q[3:7])
     qdot_pin_mj = qdot_pin.copy()

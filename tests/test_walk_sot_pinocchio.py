@@ -37,13 +37,13 @@ def test_vigil_and_pinocchio_give_the_same_errors_and_joint_velocities():
     qp = bench.to_pinocchio(q)
 
     qdot = rust.solve(q)
-    levels = stack.levels(qp)
+    qdot_pin = stack.solve(qp)
+    levels = stack.levels(qp, stack.bounds)
     for i, (e, _) in enumerate(levels):
         np.testing.assert_allclose(rust.error(i), e, atol=1e-12, err_msg=f"level {i}")
     assert np.count_nonzero(np.any(levels[2][1] != 0, axis=1)) > 0, "joint-limit level inactive"
     assert np.abs(levels[1][0]).max() > 0.01, "gaze level already satisfied"
 
-    qdot_pin = stack.solve(qp)
     rotation = np.zeros(9)
     mujoco.mju_quat2Mat(rotation, q[3:7])
     qdot_pin[:3] = rotation.reshape(3, 3) @ qdot_pin[:3]

@@ -39,8 +39,10 @@ mkdir -p "$root/root/.cargo"
 cp -a "$rustup_home" "$root/root/.rustup"
 cp -a "$cargo_home/bin" "$root/root/.cargo/bin"
 git clone -q "$repo" "$root/root/vigil" || { echo "fresh-debian: clone failed" >&2; exit 1; }
-for m in proc sys dev; do mount --bind "/$m" "$root/$m"; done
-trap 'for m in dev sys proc; do umount -l "$root/$m" 2>/dev/null; done' EXIT
+# /dev/pts too: a bind mount of /dev does not carry its submounts, and the progress-bar tests
+# open a pseudo-terminal (a Debian machine has one).
+for m in proc sys dev dev/pts; do mount --bind "/$m" "$root/$m"; done
+trap 'for m in dev/pts dev sys proc; do umount -l "$root/$m" 2>/dev/null; done' EXIT
 trap 'exit 130' INT TERM
 
 in_tree() {

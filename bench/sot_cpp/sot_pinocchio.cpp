@@ -5,7 +5,9 @@
 //   1. `left_foot`, `right_foot` 6-D poses + 3-D CoM (15 rows), rate 10 /s, damping 1e-3;
 //   2. 5 image points seen by the head camera (10 rows: point interaction matrices times the
 //      camera's optical-frame Jacobian), 5 /s, 1e-2;
-//   3. joint limits, a row per joint inside its buffer min(0.05, range/2) of a limit, 10 /s, 1e-2;
+//   3. joint limits as one-sided velocity bounds −λ(q − lo') ≤ q̇ ≤ λ(hi' − q), lo' and hi'
+//      min(0.05, range/2) inside the range, 10 /s, 1e-2: a step solves the stack with no limit
+//      row active, then again with the rows whose bound q̇ violates, until none is added;
 //   4. the `home` posture (30 rows), 1 /s, 1e-2.
 // Eq. (7): for each level, J~ = J P, q̇ += J~ᵀ(J~J~ᵀ + k²I)⁻¹(−λe − J q̇) with the damped inverse
 // taken on the rank-truncated J~ (singular values, or QR pivots, below 1e-6 of the largest count
@@ -24,14 +26,15 @@
 // Usage: sot_pinocchio PROBLEM [--solver qr|svd], then commands on standard input, one a line:
 //   solve    → "qdot" + nv numbers (q̇ in MuJoCo's velocity layout: free-joint linear velocity in
 //              the world frame, angular in the base frame)
-//   errors   → one line "error L" + the level's stacked error, L = 0…3 (limits: one entry per
-//              joint, 0 outside the buffer)
+//   errors   → one line "error L" + the level's stacked error after a step, L = 0…3 (limits:
+//              one entry per joint, 0 where no bound is active)
 //   time N   → "seconds" + the mean time of one step over N steps, looped in C++
 //   time-tasks N → the same for the kinematics and task rows alone (no solve)
 //   quit
 // PROBLEM is the text file bench/sot_vs_pinocchio.py writes (`mjcf`, `q`, `home`, `foot`, `com`,
 // `camera`, `point`, `inertia`, `range` lines; see `read_problem`).
 
+#include <algorithm>
 #include <pinocchio/algorithm/center-of-mass.hpp>
 #include <pinocchio/algorithm/frames.hpp>
 #include <pinocchio/algorithm/kinematics.hpp>
@@ -62,6 +65,8 @@ using pinocchio::SE3;
 
 constexpr double kRankTolerance = 1e-6;
 constexpr double kMargin = 0.05;
+// A velocity this close to its bound (rad/s) is on it.
+constexpr double kBoundTolerance = 1e-9;
 constexpr double kRates[4] = {10.0, 5.0, 10.0, 1.0};
 constexpr double kDampings[4] = {1e-3, 1e-2, 1e-2, 1e-2};
 
@@ -340,22 +345,39 @@ class Stack {
     limit_rows_.clear();
     for (size_t r = 0; r < joints_.size(); ++r) {
       const JointRow& j = joints_[r];
-      const double m = std::min(kMargin, 0.5 * (j.hi - j.lo)), v = q[j.iq];
       e_limits_[Index(r)] = 0.0;
-      if (v > j.hi - m) {
-        e_limits_[Index(r)] = v - (j.hi - m);
-        limit_rows_.push_back(r);
-      } else if (v < j.lo + m) {
-        e_limits_[Index(r)] = v - (j.lo + m);
-        limit_rows_.push_back(r);
-      }
-      e_posture_[Index(r)] = v - home_[j.iq];
+      e_posture_[Index(r)] = q[j.iq] - home_[j.iq];
     }
   }
 
-  /// One control step at the problem's configuration: tasks, then eq. (7). q̇ in Pinocchio's layout.
+  /// One control step at the problem's configuration: tasks, then eq. (7) with the joint-limit
+  /// bounds' active set. q̇ in Pinocchio's layout.
   void step() {
     tasks();
+    for (;;) {
+      pass();
+      bool added = false;
+      for (size_t r = 0; r < joints_.size(); ++r) {
+        const JointRow& j = joints_[r];
+        if (std::find(limit_rows_.begin(), limit_rows_.end(), r) != limit_rows_.end()) continue;
+        const double m = std::min(kMargin, 0.5 * (j.hi - j.lo)), v = q_[j.iq], w = qdot_[j.iv];
+        if (w < -kRates[2] * (v - (j.lo + m)) - kBoundTolerance) {
+          e_limits_[Index(r)] = v - (j.lo + m);
+        } else if (w > kRates[2] * ((j.hi - m) - v) + kBoundTolerance) {
+          e_limits_[Index(r)] = v - (j.hi - m);
+        } else {
+          continue;
+        }
+        limit_rows_.push_back(r);
+        added = true;
+      }
+      if (!added) return;
+      std::sort(limit_rows_.begin(), limit_rows_.end());
+    }
+  }
+
+  /// One pass of eq. (7) with the limit rows active now.
+  void pass() {
     const Index n = model_.nv;
     qdot_.setZero();
     projector_.setIdentity();
