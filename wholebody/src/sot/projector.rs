@@ -37,6 +37,16 @@ impl Projector {
         self.rank = 0;
     }
 
+    /// The number of basis columns in use.
+    pub(super) fn rank(&self) -> usize {
+        self.rank
+    }
+
+    /// Back to the projector of the first `rank` columns (`rank` ≤ the current one).
+    pub(super) fn truncate(&mut self, rank: usize) {
+        self.rank = self.rank.min(rank);
+    }
+
     /// Appends the r columns of `u` (n×r, orthonormal and orthogonal to those already in):
     /// `P ← P − uuᵀ`.
     pub(super) fn push(&mut self, u: &[f64], r: usize) {

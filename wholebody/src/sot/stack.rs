@@ -149,6 +149,11 @@ pub struct Stack {
     step: DVector<f64>,
     complement: Complement,
     mode: SolveMode,
+    /// The first level holding a task with one-sided bounds, if any: a pass after the first
+    /// restarts there, from the velocity and projector the levels above it left.
+    bound_level: Option<usize>,
+    resume_qdot: DVector<f64>,
+    resume_rank: usize,
 }
 
 /// Scratch space of [`damped_selection`] (sized for nv).
@@ -215,6 +220,9 @@ impl Stack {
         // Each level adds at most its row count of basis columns (zero ones included).
         let capacity = levels.iter().map(|l| l.dim()).sum();
         let width = levels.iter().map(|l| l.dim()).max().unwrap_or(0);
+        let bound_level = levels
+            .iter()
+            .position(|l| l.tasks.iter().any(|t| t.has_bounds()));
         Ok(Stack {
             levels,
             workspaces,
@@ -222,6 +230,9 @@ impl Stack {
             step: DVector::zeros(model.nv),
             complement: Complement::new(model.nv),
             mode: SolveMode::default(),
+            bound_level,
+            resume_qdot: DVector::zeros(model.nv),
+            resume_rank: 0,
         })
     }
 
@@ -275,6 +286,9 @@ impl Stack {
     /// every row inactive; after a pass, the rows whose bound the velocity violates are
     /// activated and the stack is solved again, until no row is added (an active set that only
     /// grows: at most one pass more than the number of bound rows, in practice one or two).
+    /// The levels above the first one with bounds do not depend on them: a pass after the
+    /// first restarts at that level, from the velocity and projector they left (the same
+    /// numbers as solving every level again).
     pub fn solve(
         &mut self,
         model: &Model,
@@ -291,8 +305,10 @@ impl Stack {
         for task in self.levels.iter_mut().flat_map(|l| l.tasks.iter_mut()) {
             task.reset_bounds();
         }
+        let mut start = 0;
         loop {
-            self.solve_pass(model, data, qdot)?;
+            self.solve_pass(model, data, qdot, start)?;
+            start = self.bound_level.unwrap_or(0);
             let mut added = 0;
             for level in &mut self.levels {
                 let gain = level.gain;
@@ -306,18 +322,32 @@ impl Stack {
         }
     }
 
-    /// One pass of eq. (7) over the levels with the bound rows active now.
+    /// One pass of eq. (7) over levels `start`… with the bound rows active now; `start` is 0
+    /// or the first level with bounds (then the state the levels above it left is restored).
     fn solve_pass(
         &mut self,
         model: &Model,
         data: &Data,
         qdot: &mut DVector<f64>,
+        start: usize,
     ) -> Result<(), SotError> {
         let n = model.nv;
-        qdot.fill(0.0);
-        self.projector.reset();
+        if start == 0 {
+            qdot.fill(0.0);
+            self.projector.reset();
+        } else {
+            qdot.copy_from(&self.resume_qdot);
+            self.projector.truncate(self.resume_rank);
+        }
         let last = self.levels.len().saturating_sub(1);
         for (i, (level, w)) in self.levels.iter_mut().zip(&mut self.workspaces).enumerate() {
+            if i < start {
+                continue;
+            }
+            if Some(i) == self.bound_level {
+                self.resume_qdot.copy_from(qdot);
+                self.resume_rank = self.projector.rank();
+            }
             let mut row = 0;
             // A level whose tasks all select velocity coordinates (posture, joint limits) is
             // read off the projector; the reference path always forms the products.

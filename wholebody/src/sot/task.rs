@@ -44,6 +44,13 @@ pub trait Task: std::any::Any {
         false
     }
 
+    /// Whether the task has one-sided bounds ([`Task::enforce_bounds`]). The stack solves the
+    /// levels above the first such task once per call, and only the rest again when rows are
+    /// activated. The default, for an equality task, is `false`.
+    fn has_bounds(&self) -> bool {
+        false
+    }
+
     /// For a task of one-sided bounds on the velocity (joint limits): deactivates every row.
     /// [`Stack::solve`](super::Stack::solve) calls it before its first pass, so that a bound
     /// row is active only where the solution of the same call needs it. The default, for an

@@ -411,6 +411,10 @@ impl Task for JointLimitTask {
         true
     }
 
+    fn has_bounds(&self) -> bool {
+        true
+    }
+
     fn reset_bounds(&mut self) {
         self.active.fill(Bound::Free);
     }
