@@ -67,8 +67,8 @@ pub struct FreeSpace {
     /// The free space, a polygon with holes (possibly several pieces: its components).
     pub region: MultiPolygon<f64>,
     edges: Vec<[P; 2]>,
-    /// Index of the piece of `region` each boundary edge belongs to.
-    edge_piece: Vec<usize>,
+    /// The boundary edges of each piece of `region`: a range of `edges` (stored piece by piece).
+    piece_edges: Vec<std::ops::Range<usize>>,
 }
 
 impl FreeSpace {
@@ -111,18 +111,19 @@ impl FreeSpace {
         let removed = geo::unary_union(removed.iter());
         let region = shapes::minus(&region, &removed);
         let mut edges = Vec::new();
-        let mut edge_piece = Vec::new();
-        for (i, poly) in region.0.iter().enumerate() {
+        let mut piece_edges = Vec::with_capacity(region.0.len());
+        for poly in &region.0 {
             let piece = boundary(&MultiPolygon(vec![poly.clone()]));
-            edge_piece.extend(std::iter::repeat_n(i, piece.len()));
+            let start = edges.len();
             edges.extend(piece);
+            piece_edges.push(start..edges.len());
         }
         FreeSpace {
             landmark: k,
             position: c,
             region,
             edges,
-            edge_piece,
+            piece_edges,
         }
     }
 
@@ -141,16 +142,9 @@ impl FreeSpace {
         if !self.contains(p) {
             return None;
         }
-        (0..self.region.0.len()).find(|&i| {
-            let e: Vec<[P; 2]> = self
-                .edges
-                .iter()
-                .zip(&self.edge_piece)
-                .filter(|(_, k)| **k == i)
-                .map(|(e, _)| *e)
-                .collect();
-            inside(p, &e)
-        })
+        self.piece_edges
+            .iter()
+            .position(|r| inside(p, &self.edges[r.clone()]))
     }
 
     /// Distance from `p` to the free space's boundary, metres.
