@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 
+from vigil import landmark_args
 from vigil.errors import UserError
 from vigil.output import write_json
 
@@ -35,23 +35,7 @@ def run(args) -> int:
     from vigil.track import load_camera
     from vigil.video import VideoWriter
 
-    tags = model = None
-    if (args.tags is None) == (args.model is None):
-        raise UserError(
-            "give either --tags FAMILY (with --tag-size and --target) or --model FILE.cao "
-            "(with --init)"
-        )
-    if args.tags is not None:
-        if args.tag_size is None or args.target is None:
-            raise UserError("--tags needs --tag-size M and --target ID (the tag to servo on)")
-        if not args.tag_size > 0:
-            raise UserError(f"--tag-size must be positive, got {args.tag_size}")
-        tags = (args.tags, args.tag_size, args.target)
-    else:
-        if args.init is None:
-            raise UserError("--model needs --init FILE.pos (initial pose)")
-        settings = Path(args.tracker_settings or args.camera)
-        model = (settings, Path(args.model), Path(args.init))
+    tags, model = landmark_args.read(args, target=True)
     if (args.desired_pose is None) == (args.desired_image is None):
         raise UserError("give either --desired-pose X,Y,Z,RX,RY,RZ or --desired-image FILE")
     desired_pose = parse_pose(args.desired_pose) if args.desired_pose is not None else None
@@ -107,20 +91,7 @@ def register(sub) -> None:
         "servo.json and optionally an overlay MP4 (current features green, desired red, "
         "error vectors yellow).",
     )
-    p.add_argument("sequence", metavar="SEQUENCE", help="folder, %%0Nd pattern or glob of images")
-    p.add_argument(
-        "--camera", required=True, metavar="FILE", help="camera: ViSP XML or OpenCV YAML"
-    )
-    p.add_argument("--tags", metavar="FAMILY", help="AprilTag family, e.g. tag36h11")
-    p.add_argument("--tag-size", type=float, metavar="M", help="side of the tag's black square, m")
-    p.add_argument("--target", type=int, metavar="ID", help="id of the tag to servo on")
-    p.add_argument("--model", metavar="FILE.cao", help="CAD model to track with ViSP")
-    p.add_argument("--init", metavar="FILE.pos", help="initial pose of the model (ViSP .pos)")
-    p.add_argument(
-        "--tracker-settings",
-        metavar="FILE.xml",
-        help="ViSP tracker settings for --model (default: the --camera file)",
-    )
+    landmark_args.add(p, target=True)
     p.add_argument(
         "--desired-pose",
         metavar="X,Y,Z,RX,RY,RZ",

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 
+from vigil import landmark_args
 from vigil.errors import UserError
 from vigil.output import write_json
 
@@ -14,23 +14,7 @@ def run(args) -> int:
     from vigil.track import load_camera, track_sequence
     from vigil.video import VideoWriter
 
-    if (args.tags is None) == (args.model is None):
-        raise UserError(
-            "give either --tags FAMILY (with --tag-size) or --model FILE.cao (with --init)"
-        )
-    tags = None
-    if args.tags is not None:
-        if args.tag_size is None:
-            raise UserError("--tags needs --tag-size M (side of the tag's black square, metres)")
-        if not args.tag_size > 0:
-            raise UserError(f"--tag-size must be positive, got {args.tag_size}")
-        tags = (args.tags, args.tag_size)
-    model = None
-    if args.model is not None:
-        if args.init is None:
-            raise UserError("--model needs --init FILE.pos (initial pose)")
-        settings = Path(args.tracker_settings or args.camera)
-        model = (settings, Path(args.model), Path(args.init))
+    tags, model = landmark_args.read(args)
     writer = VideoWriter(args.video, fps=15.0, order="bgr") if args.video else None
     model_camera = None
     model_lines = None
@@ -84,19 +68,7 @@ def register(sub) -> None:
         description="Track landmarks through SEQUENCE (a folder of images, a pattern such as "
         "'dir/image%%04d.pgm', or a glob) and write track.json; optionally an overlay MP4.",
     )
-    p.add_argument("sequence", metavar="SEQUENCE", help="folder, %%0Nd pattern or glob of images")
-    p.add_argument(
-        "--camera", required=True, metavar="FILE", help="camera: ViSP XML or OpenCV YAML"
-    )
-    p.add_argument("--tags", metavar="FAMILY", help="AprilTag family to track, e.g. tag36h11")
-    p.add_argument("--tag-size", type=float, metavar="M", help="side of the tag's black square, m")
-    p.add_argument("--model", metavar="FILE.cao", help="CAD model to track with ViSP")
-    p.add_argument("--init", metavar="FILE.pos", help="initial pose of the model (ViSP .pos)")
-    p.add_argument(
-        "--tracker-settings",
-        metavar="FILE.xml",
-        help="ViSP tracker settings for --model (default: the --camera file)",
-    )
+    landmark_args.add(p)
     p.add_argument(
         "--no-reinit",
         action="store_true",
