@@ -53,7 +53,7 @@ fn main() {
                 .collect();
             match &plan.status {
                 Status::Ok => println!(
-                    "{name} {label}: cost {:.3} m, length {:.3} m, backward {:.1} %, switches {}, segments {}, subdivisions {} (depth {} ≤ bound {}), shortcuts {}/{}, build {build_ms:.1} ms, query {query_ms:.2} ms [{}]",
+                    "{name} {label}: cost {:.3} m, length {:.3} m, backward {:.1} %, switches {}, segments {}, subdivisions {} (depth {} ≤ bound {}), shortcuts {}/{}, build {build_ms:.1} ms (free space {:.1}, roadmaps {:.1}, connectors {:.1}), query {query_ms:.2} ms [{}]",
                     plan.cost,
                     plan.length,
                     100.0 * plan.backward_fraction,
@@ -64,6 +64,9 @@ fn main() {
                     plan.stats.depth_bound,
                     plan.stats.shortcuts_accepted,
                     plan.stats.shortcuts_tried,
+                    plan.stats.free_space_ms,
+                    plan.stats.roadmap_ms,
+                    plan.stats.connector_ms,
                     maps.join(", ")
                 ),
                 Status::NoPath { reason } => println!(

@@ -52,8 +52,8 @@ pub(crate) fn segments_meet(a: P, b: P, c: P, d: P) -> bool {
         || (o4 == 0 && on_segment(c, d, b))
 }
 
-/// Distance from `p` to the closed segment `a`–`b`.
-pub(crate) fn point_segment_distance(p: P, a: P, b: P) -> f64 {
+/// The vector from `p` to the nearest point of the closed segment `a`–`b`.
+fn to_segment(p: P, a: P, b: P) -> P {
     let u = sub(b, a);
     let len2 = dot(u, u);
     let t = if len2 > 0.0 {
@@ -61,18 +61,68 @@ pub(crate) fn point_segment_distance(p: P, a: P, b: P) -> f64 {
     } else {
         0.0
     };
-    dist(p, [a[0] + t * u[0], a[1] + t * u[1]])
+    [a[0] + t * u[0] - p[0], a[1] + t * u[1] - p[1]]
 }
 
-/// Distance between the closed segments `a`–`b` and `c`–`d` (0 when they meet).
+/// Distance from `p` to the closed segment `a`–`b`.
+pub(crate) fn point_segment_distance(p: P, a: P, b: P) -> f64 {
+    let v = to_segment(p, a, b);
+    v[0].hypot(v[1])
+}
+
+/// The nearest of candidate offset vectors, compared by squared length; its length is taken
+/// once, with `hypot`, as [`point_segment_distance`] does.
+#[derive(Clone, Copy)]
+pub(crate) struct Nearest {
+    v: P,
+    d2: f64,
+}
+
+impl Nearest {
+    pub(crate) fn new() -> Nearest {
+        Nearest {
+            v: [f64::INFINITY, 0.0],
+            d2: f64::INFINITY,
+        }
+    }
+
+    /// Offers the offset from `p` to the segment `a`–`b`.
+    pub(crate) fn offer(&mut self, p: P, a: P, b: P) {
+        let v = to_segment(p, a, b);
+        let d2 = dot(v, v);
+        if d2 < self.d2 {
+            self.v = v;
+            self.d2 = d2;
+        }
+    }
+
+    /// The squared distance so far (an upper bound of the final one).
+    pub(crate) fn d2(&self) -> f64 {
+        self.d2
+    }
+
+    pub(crate) fn distance(&self) -> f64 {
+        if self.d2 == f64::INFINITY {
+            f64::INFINITY
+        } else {
+            self.v[0].hypot(self.v[1])
+        }
+    }
+}
+
+/// Distance between the closed segments `a`–`b` and `c`–`d` (0 when they meet); the
+/// reference that `FreeSpace::segment_clearance` is tested against.
+#[cfg(test)]
 pub(crate) fn segment_segment_distance(a: P, b: P, c: P, d: P) -> f64 {
     if segments_meet(a, b, c, d) {
         return 0.0;
     }
-    point_segment_distance(a, c, d)
-        .min(point_segment_distance(b, c, d))
-        .min(point_segment_distance(c, a, b))
-        .min(point_segment_distance(d, a, b))
+    let mut n = Nearest::new();
+    n.offer(a, c, d);
+    n.offer(b, c, d);
+    n.offer(c, a, b);
+    n.offer(d, a, b);
+    n.distance()
 }
 
 /// Even-odd point-in-region test over boundary segments (rings of a multipolygon with holes).

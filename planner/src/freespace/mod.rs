@@ -19,7 +19,7 @@ pub use shapes::{CORNER_SIDES, RANGE_SIDES};
 pub use validity::Validator;
 
 use crate::scene::{FACE_TOLERANCE, Scene};
-use geometry::{dist, inside, point_segment_distance, segment_segment_distance, segments_meet};
+use geometry::{Nearest, dist, inside, segments_meet};
 
 /// Where the robot centre may be regardless of landmarks: the shrunk bounds minus the dilated
 /// obstacles. Built once per scene.
@@ -147,24 +147,72 @@ impl FreeSpace {
             .position(|r| inside(p, &self.edges[r.clone()]))
     }
 
+    /// [`FreeSpace::component`] of every point `(x, y)` for `x` in `xs`, all on one row `y`:
+    /// each piece's boundary crossings of the row are found once and sorted, and a point's
+    /// parity is the count of crossings to its right (the even-odd rule of
+    /// [`FreeSpace::contains`], with the same crossing abscissae, so the answers are the same).
+    pub fn components_on_row(&self, y: f64, xs: &[f64]) -> Vec<Option<usize>> {
+        let rows: Vec<Vec<f64>> = self
+            .piece_edges
+            .iter()
+            .map(|r| {
+                let mut cross: Vec<f64> = self.edges[r.clone()]
+                    .iter()
+                    .filter(|[a, b]| (a[1] > y) != (b[1] > y))
+                    .map(|[a, b]| a[0] + (y - a[1]) / (b[1] - a[1]) * (b[0] - a[0]))
+                    .collect();
+                cross.sort_unstable_by(f64::total_cmp);
+                cross
+            })
+            .collect();
+        xs.iter()
+            .map(|&x| {
+                // Crossings strictly right of x, per piece.
+                let odd: Vec<bool> = rows
+                    .iter()
+                    .map(|c| (c.len() - c.partition_point(|&v| v <= x)) % 2 == 1)
+                    .collect();
+                let inside = odd.iter().fold(false, |acc, &o| acc ^ o);
+                if inside {
+                    odd.iter().position(|&o| o)
+                } else {
+                    None
+                }
+            })
+            .collect()
+    }
+
     /// Distance from `p` to the free space's boundary, metres.
     pub fn clearance(&self, p: P) -> f64 {
-        self.edges
-            .iter()
-            .map(|[a, b]| point_segment_distance(p, *a, *b))
-            .fold(f64::INFINITY, f64::min)
+        let mut n = Nearest::new();
+        for [a, b] in &self.edges {
+            n.offer(p, *a, *b);
+        }
+        n.distance()
     }
 
     /// Distance from the segment `a`–`b` to the boundary, metres (0 when it touches it).
+    /// Boundary edges whose bounding box lies farther from the segment's than the nearest
+    /// edge so far are skipped.
     pub fn segment_clearance(&self, a: P, b: P) -> f64 {
-        let mut best = f64::INFINITY;
+        let (lo, hi) = bbox(a, b);
+        let mut best = Nearest::new();
         for [c, d] in &self.edges {
-            best = best.min(segment_segment_distance(a, b, *c, *d));
-            if best == 0.0 {
-                break;
+            let (clo, chi) = bbox(*c, *d);
+            let gx = (clo[0] - hi[0]).max(lo[0] - chi[0]).max(0.0);
+            let gy = (clo[1] - hi[1]).max(lo[1] - chi[1]).max(0.0);
+            if gx * gx + gy * gy > best.d2() {
+                continue;
             }
+            if segments_meet(a, b, *c, *d) {
+                return 0.0;
+            }
+            best.offer(a, *c, *d);
+            best.offer(b, *c, *d);
+            best.offer(*c, a, b);
+            best.offer(*d, a, b);
         }
-        best
+        best.distance()
     }
 
     /// Whether the segment `a`–`b` stays strictly inside the free space.

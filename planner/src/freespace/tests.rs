@@ -269,3 +269,56 @@ fn validator_agrees_with_dense_sampling_of_synthesis_paths() {
     }
     assert!(valid > 30 && valid < 270, "{valid}/300 valid");
 }
+
+/// The fast paths of the connector grid and the roadmap (a row scanline for `component`, bounding
+/// boxes and squared distances for `segment_clearance`) give what the direct definitions give.
+#[test]
+fn row_scanline_and_pruned_clearance_agree_with_the_direct_definitions() {
+    use super::geometry::segment_segment_distance;
+    let mut rng = ChaCha8Rng::seed_from_u64(41);
+    for name in ["four_landmarks.toml", "paper_fig7_hard.toml", "obstacles.toml"] {
+        let s = scene(name);
+        let c = Collision::new(&s);
+        let b = &s.bounds;
+        for k in 0..s.landmarks.len() {
+            let fs = FreeSpace::new(&s, k, &c);
+            let xs: Vec<f64> = (0..200)
+                .map(|_| rng.random_range(b.min[0]..b.max[0]))
+                .collect();
+            for _ in 0..20 {
+                let y = rng.random_range(b.min[1]..b.max[1]);
+                let row = fs.components_on_row(y, &xs);
+                for (x, got) in xs.iter().zip(&row) {
+                    assert_eq!(*got, fs.component([*x, y]), "{name} landmark {k} at ({x}, {y})");
+                }
+            }
+            for _ in 0..300 {
+                let p = |rng: &mut ChaCha8Rng| {
+                    [
+                        rng.random_range(b.min[0]..b.max[0]),
+                        rng.random_range(b.min[1]..b.max[1]),
+                    ]
+                };
+                let (a, q) = (p(&mut rng), p(&mut rng));
+                let q = [a[0] + 0.1 * (q[0] - a[0]), a[1] + 0.1 * (q[1] - a[1])];
+                let direct = fs
+                    .edges()
+                    .iter()
+                    .map(|[c, d]| segment_segment_distance(a, q, *c, *d))
+                    .fold(f64::INFINITY, f64::min);
+                let fast = fs.segment_clearance(a, q);
+                assert!(
+                    (fast - direct).abs() <= 1e-15 * (1.0 + direct),
+                    "{name} landmark {k}: {fast} vs {direct}"
+                );
+                assert_eq!(fast == 0.0, direct == 0.0);
+                let direct_p = fs
+                    .edges()
+                    .iter()
+                    .map(|[c, d]| point_segment_distance(a, *c, *d))
+                    .fold(f64::INFINITY, f64::min);
+                assert_eq!(fs.clearance(a), direct_p);
+            }
+        }
+    }
+}

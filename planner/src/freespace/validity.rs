@@ -65,11 +65,17 @@ impl SpiralArc {
 
     /// Whether the arc meets the closed segment `a`–`b` (exact, touching counts).
     pub fn meets_segment(&self, a: P, b: P) -> bool {
+        self.meets_segment_in(a, b, self.radii())
+    }
+
+    /// [`SpiralArc::meets_segment`] with the arc's radius range `(r_lo, r_hi)` computed once by
+    /// the caller.
+    fn meets_segment_in(&self, a: P, b: P, (r_lo, r_hi): (f64, f64)) -> bool {
         let l = self.centre;
-        let (r_lo, r_hi) = self.radii();
-        if point_segment_distance(l, a, b) > r_hi * (1.0 + 1e-12)
-            || dist(a, l).max(dist(b, l)) < r_lo * (1.0 - 1e-12)
-        {
+        // The annulus test first, on squared distances (its 1e-12 slack covers their rounding).
+        let (da2, db2) = (dot(sub(a, l), sub(a, l)), dot(sub(b, l), sub(b, l)));
+        let r_in = r_lo * (1.0 - 1e-12);
+        if da2.max(db2) < r_in * r_in || point_segment_distance(l, a, b) > r_hi * (1.0 + 1e-12) {
             return false;
         }
         let u = sub(b, a);
@@ -183,11 +189,12 @@ impl Validator<'_> {
                     return true;
                 }
                 let arc = SpiralArc::of_segment(seg, l, self.fov.bound(sign));
+                let radii = arc.radii();
                 !self
                     .space
                     .edges
                     .iter()
-                    .any(|[c, d]| arc.meets_segment(*c, *d))
+                    .any(|[c, d]| arc.meets_segment_in(*c, *d, radii))
             }
         }
     }

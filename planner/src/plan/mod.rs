@@ -385,14 +385,14 @@ impl Planner {
         // Per grid cell: the pieces of F_k and F_l holding it, when it is a candidate.
         let mut cell: Vec<Option<(usize, usize)>> = vec![None; nx * ny];
         let mut total = 0;
-        for ix in 0..nx {
-            for iy in 0..ny {
-                let p = at(ix, iy);
-                if !self.switchable(p, k, l) {
-                    continue;
-                }
-                if let (Some(a), Some(b)) =
-                    (self.spaces[k].component(p), self.spaces[l].component(p))
+        let xs: Vec<f64> = (0..nx).map(|ix| at(ix, 0)[0]).collect();
+        for iy in 0..ny {
+            let y = at(0, iy)[1];
+            let in_k = self.spaces[k].components_on_row(y, &xs);
+            let in_l = self.spaces[l].components_on_row(y, &xs);
+            for ix in 0..nx {
+                if let (Some(a), Some(b)) = (in_k[ix], in_l[ix])
+                    && self.switchable(at(ix, iy), k, l)
                 {
                     cell[ix * ny + iy] = Some((a, b));
                     total += 1;

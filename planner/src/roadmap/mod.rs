@@ -108,11 +108,52 @@ impl Roadmap {
         self.edges.len() - 1
     }
 
-    /// Node indices sorted by distance to `p`.
-    pub fn nearest(&self, p: P) -> Vec<usize> {
-        let mut ids: Vec<usize> = (0..self.nodes.len()).collect();
-        ids.sort_by(|&i, &j| dist(self.nodes[i].p, p).total_cmp(&dist(self.nodes[j].p, p)));
-        ids
+    /// Node indices sorted by distance to `p` (ties by index), sorted lazily: a caller that
+    /// stops after a few nodes pays for a partial selection, not a full sort.
+    pub fn nearest(&self, p: P) -> Nearest {
+        Nearest {
+            keyed: self
+                .nodes
+                .iter()
+                .enumerate()
+                .map(|(i, n)| (dist(n.p, p), i))
+                .collect(),
+            sorted: 0,
+            next: 0,
+        }
+    }
+}
+
+/// The iterator of [`Roadmap::nearest`].
+pub struct Nearest {
+    keyed: Vec<(f64, usize)>,
+    /// `keyed[..sorted]` holds the smallest keys in order.
+    sorted: usize,
+    next: usize,
+}
+
+/// Nodes sorted per step of [`Nearest`].
+const NEAREST_CHUNK: usize = 16;
+
+impl Iterator for Nearest {
+    type Item = usize;
+
+    fn next(&mut self) -> Option<usize> {
+        if self.next >= self.keyed.len() {
+            return None;
+        }
+        if self.next == self.sorted {
+            let cmp = |x: &(f64, usize), y: &(f64, usize)| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1));
+            let tail = &mut self.keyed[self.sorted..];
+            let m = NEAREST_CHUNK.min(tail.len());
+            if m < tail.len() {
+                tail.select_nth_unstable_by(m - 1, cmp);
+            }
+            tail[..m].sort_unstable_by(cmp);
+            self.sorted += m;
+        }
+        self.next += 1;
+        Some(self.keyed[self.next - 1].1)
     }
 }
 

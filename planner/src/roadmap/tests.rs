@@ -96,3 +96,27 @@ fn weight_follows_length_backward_share_and_clearance() {
     assert_eq!(weight(0.2, 0.0, 0.5, 2.0, 1.0), 2.4);
     assert_eq!(weight(1.0, 1.0, 0.0, 2.0, 1.0), 1.0);
 }
+
+/// The lazily sorted `nearest` yields every node once, in the order of a full stable sort by
+/// distance.
+#[test]
+fn nearest_is_the_full_sort_by_distance() {
+    let s = scene("four_landmarks.toml");
+    let c = Collision::new(&s);
+    let fs = FreeSpace::new(&s, 1, &c);
+    let f = |_: [f64; 2], _: [f64; 2]| 0.0;
+    let w = Weighting {
+        mu: 1.0,
+        gamma: 1.0,
+        backward: &f,
+    };
+    let map = Roadmap::build(&fs, &w).unwrap();
+    assert!(map.nodes.len() > 40);
+    for p in [[1.0, 1.0], [7.3, 2.2], [15.0, 4.0], map.nodes[5].p] {
+        let got: Vec<usize> = map.nearest(p).collect();
+        let mut want: Vec<usize> = (0..map.nodes.len()).collect();
+        let d = |i: usize| (map.nodes[i].p[0] - p[0]).hypot(map.nodes[i].p[1] - p[1]);
+        want.sort_by(|&i, &j| d(i).total_cmp(&d(j)));
+        assert_eq!(got, want);
+    }
+}
