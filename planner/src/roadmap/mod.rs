@@ -58,7 +58,7 @@ pub struct Weighting<'a> {
 impl Roadmap {
     /// The GVG of `space`, pruned to it and weighted.
     pub fn build(space: &FreeSpace, w: &Weighting<'_>) -> Result<Roadmap, String> {
-        let vedges = voronoi::primary_edges(space.edges())?;
+        let vedges = voronoi::primary_edges(&voronoi::simplified_boundary(&space.region))?;
         let mut index: HashMap<usize, usize> = HashMap::new();
         let mut map = Roadmap::default();
         let mut inside: HashMap<usize, bool> = HashMap::new();

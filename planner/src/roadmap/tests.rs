@@ -53,18 +53,24 @@ fn gvg_nodes_are_inside_and_equidistant_and_each_free_piece_has_one_roadmap() {
                 "{name} {k}: {} edges",
                 map.edges.len()
             );
+            // The diagram is built on the boundary simplified within INPUT_TOLERANCE.
+            let input = super::voronoi::simplified_boundary(&fs.region);
+            let d = |p: [f64; 2], [a, b]: &[[f64; 2]; 2]| {
+                crate::freespace::geometry::point_segment_distance(p, *a, *b)
+            };
             for n in &map.nodes {
                 assert!(fs.contains(n.p));
-                // A Voronoi vertex has at least two boundary segments at (nearly) its clearance.
-                let near = fs
-                    .edges()
-                    .iter()
-                    .filter(|[a, b]| {
-                        crate::freespace::geometry::point_segment_distance(n.p, *a, *b)
-                            <= n.clearance + 1e-4
-                    })
-                    .count();
+                // A Voronoi vertex has at least two input segments at (nearly) its distance to
+                // the input, and that distance is the node's clearance within the tolerance.
+                let c = input.iter().map(|s| d(n.p, s)).fold(f64::INFINITY, f64::min);
+                let near = input.iter().filter(|s| d(n.p, s) <= c + 1e-4).count();
                 assert!(near >= 2, "{name} {k}: node {:?} touches {near} edges", n.p);
+                assert!(
+                    (c - n.clearance).abs() <= super::voronoi::INPUT_TOLERANCE + 1e-9,
+                    "{name} {k}: node {:?}: clearance {} vs {c} to the diagram's input",
+                    n.p,
+                    n.clearance
+                );
             }
             for e in &map.edges {
                 assert!(e.clearance > 0.0 && e.weight > 0.0);

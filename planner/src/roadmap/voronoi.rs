@@ -4,11 +4,36 @@
 //! their end points) are left out, which only thins the diagram, never the validity tests.
 
 use boostvoronoi::prelude::{Builder, Diagram};
+use geo::{MultiPolygon, Simplify};
 
 use crate::freespace::P;
 
 /// Integer units per metre (10 µm).
 pub const SCALE: f64 = 1e5;
+
+/// Tolerance of the diagram's input, metres. The free space's curved pieces are fine polygons
+/// (24-gons at obstacle corners, 96-gons for the range circles): runs of short, nearly
+/// collinear sides that cost the segment Voronoi diagram most of its time (each segment site
+/// costs about 15 µs, mostly in exact predicates) and give the GVG nothing but spokes. The
+/// rings are simplified by Ramer–Douglas–Peucker within this tolerance before the diagram is
+/// built, which moves the diagram by at most about as much; the roadmap's edges and
+/// clearances are still checked exactly against the unsimplified free space.
+pub const INPUT_TOLERANCE: f64 = 0.01;
+
+/// The boundary segments of `region` with every ring simplified within [`INPUT_TOLERANCE`]
+/// (Ramer–Douglas–Peucker, geo's `Simplify`).
+pub fn simplified_boundary(region: &MultiPolygon<f64>) -> Vec<[P; 2]> {
+    let simple = region.simplify(INPUT_TOLERANCE);
+    let mut out = Vec::new();
+    for poly in &simple.0 {
+        for ring in std::iter::once(poly.exterior()).chain(poly.interiors()) {
+            for line in ring.lines() {
+                out.push([[line.start.x, line.start.y], [line.end.x, line.end.y]]);
+            }
+        }
+    }
+    out
+}
 
 /// A finite primary Voronoi edge, as the chord between its two vertices (metres), with the
 /// library's vertex indices.
