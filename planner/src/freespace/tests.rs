@@ -322,3 +322,33 @@ fn row_scanline_and_pruned_clearance_agree_with_the_direct_definitions() {
         }
     }
 }
+
+/// The box the validator uses to skip boundary edges holds every point of the arc, with
+/// spans from a tenth of a turn to several turns.
+#[test]
+fn spiral_bounding_box_holds_the_arc() {
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    for _ in 0..2000 {
+        let phi: f64 = rng.random_range(0.2..1.3) * if rng.random_bool(0.5) { 1.0 } else { -1.0 };
+        let psi0: f64 = rng.random_range(-7.0..7.0);
+        let span: f64 = rng.random_range(0.05..9.0);
+        let arc = SpiralArc {
+            centre: [rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)],
+            rho0: rng.random_range(-0.5..1.0),
+            psi0,
+            kappa: -1.0 / phi.tan(),
+            psi_lo: psi0,
+            psi_hi: psi0 + span,
+        };
+        let (lo, hi) = arc.bounding_box(arc.radii());
+        for i in 0..=2000 {
+            let psi = psi0 + span * i as f64 / 2000.0;
+            let r = (arc.rho0 + arc.kappa * (psi - psi0)).exp();
+            let q = [arc.centre[0] + r * psi.cos(), arc.centre[1] + r * psi.sin()];
+            assert!(
+                q[0] >= lo[0] && q[0] <= hi[0] && q[1] >= lo[1] && q[1] <= hi[1],
+                "{arc:?}: {q:?} outside {lo:?}–{hi:?}"
+            );
+        }
+    }
+}

@@ -58,7 +58,7 @@ impl SpiralArc {
     }
 
     /// Smallest and largest distance to the centre along the arc.
-    fn radii(&self) -> (f64, f64) {
+    pub(crate) fn radii(&self) -> (f64, f64) {
         let (a, b) = (self.rho(self.psi_lo).exp(), self.rho(self.psi_hi).exp());
         (a.min(b), a.max(b))
     }
@@ -66,6 +66,38 @@ impl SpiralArc {
     /// Whether the arc meets the closed segment `a`–`b` (exact, touching counts).
     pub fn meets_segment(&self, a: P, b: P) -> bool {
         self.meets_segment_in(a, b, self.radii())
+    }
+
+    /// An axis-aligned box that holds the arc, padded by a relative 1e-9 of its outer radius
+    /// (far above the exact test's tolerances): the box of the annular sector between the
+    /// arc's radii over its angular range, from the sector's corners and the axis directions
+    /// the range sweeps.
+    pub(crate) fn bounding_box(&self, (r_lo, r_hi): (f64, f64)) -> (P, P) {
+        let l = self.centre;
+        let mut lo = [f64::INFINITY; 2];
+        let mut hi = [f64::NEG_INFINITY; 2];
+        let mut take = |r: f64, a: f64| {
+            let q = [l[0] + r * a.cos(), l[1] + r * a.sin()];
+            for k in 0..2 {
+                lo[k] = lo[k].min(q[k]);
+                hi[k] = hi[k].max(q[k]);
+            }
+        };
+        for a in [self.psi_lo, self.psi_hi] {
+            take(r_lo, a);
+            take(r_hi, a);
+        }
+        if self.psi_hi - self.psi_lo >= TAU {
+            return ([l[0] - r_hi, l[1] - r_hi], [l[0] + r_hi, l[1] + r_hi]);
+        }
+        let quarter = TAU / 4.0;
+        let first = (self.psi_lo / quarter).ceil() as i64;
+        let last = (self.psi_hi / quarter).floor() as i64;
+        for m in first..=last {
+            take(r_hi, quarter * m as f64);
+        }
+        let pad = 1e-9 * r_hi;
+        ([lo[0] - pad, lo[1] - pad], [hi[0] + pad, hi[1] + pad])
     }
 
     /// [`SpiralArc::meets_segment`] with the arc's radius range `(r_lo, r_hi)` computed once by
@@ -190,11 +222,15 @@ impl Validator<'_> {
                 }
                 let arc = SpiralArc::of_segment(seg, l, self.fov.bound(sign));
                 let radii = arc.radii();
-                !self
-                    .space
-                    .edges
-                    .iter()
-                    .any(|[c, d]| arc.meets_segment_in(*c, *d, radii))
+                let (lo, hi) = arc.bounding_box(radii);
+                !self.space.edges.iter().any(|[c, d]| {
+                    let (clo, chi) = bbox(*c, *d);
+                    clo[0] <= hi[0]
+                        && clo[1] <= hi[1]
+                        && lo[0] <= chi[0]
+                        && lo[1] <= chi[1]
+                        && arc.meets_segment_in(*c, *d, radii)
+                })
             }
         }
     }
