@@ -157,7 +157,7 @@ fn the_planner_finds_a_path_whenever_the_lattice_does() {
             within_margins.push(seed);
         }
         match (&plan.status, &lattice) {
-            (Status::Ok, Some(path)) if path.cost > 0.0 => ratios.push(plan.cost / path.cost),
+            (Status::Ok, Some(path)) if path.cost > 0.0 => ratios.push((plan.cost / path.cost, seed)),
             (Status::NoPath { reason }, Some(_)) => failures.push(format!(
                 "seed {seed}: the lattice has a path, the planner says: {reason}"
             )),
@@ -165,9 +165,9 @@ fn the_planner_finds_a_path_whenever_the_lattice_does() {
         }
         confusion[usize::from(found)][usize::from(lattice.is_some())] += 1;
     }
-    ratios.sort_by(f64::total_cmp);
-    let median = ratios.get(ratios.len() / 2).copied().unwrap_or(f64::NAN);
-    let max = ratios.last().copied().unwrap_or(f64::NAN);
+    ratios.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let median = ratios.get(ratios.len() / 2).map_or(f64::NAN, |r| r.0);
+    let (max, max_seed) = ratios.last().copied().unwrap_or((f64::NAN, 0));
     println!("{n} random scenes (lattice 0.1 m, 32 headings)");
     println!("| | lattice: path | lattice: none |");
     println!("|---|---|---|");
@@ -185,7 +185,8 @@ fn the_planner_finds_a_path_whenever_the_lattice_does() {
         within_margins.len()
     );
     println!(
-        "cost planner / lattice over {} scenes: median {median:.4}, max {max:.4}; {} failures",
+        "cost planner / lattice over {} scenes: median {median:.4}, max {max:.4} (seed \
+         {max_seed}); {} failures",
         ratios.len(),
         failures.len()
     );
