@@ -71,7 +71,8 @@ def model_points(cao: str | Path) -> np.ndarray:
     return pts[np.sort(first)]
 
 
-def _tag_pose(detections, target: int, where: str) -> tuple[np.ndarray, np.ndarray] | None:
+def _tag_pose(detections, target: int) -> tuple[np.ndarray, np.ndarray] | None:
+    """The pose ``cMo`` and corners of tag ``target`` among ``detections``, if it has both."""
     for d in detections:
         if d["id"] == target and d.get("cMo") is not None and d.get("corners") is not None:
             return np.asarray(d["cMo"], float), np.asarray(d["corners"], float)
@@ -95,7 +96,7 @@ def desired_from_image(
         except ValueError as err:
             raise UserError(str(err)) from err
         obs = [o for o in tracker.process(image) if o["corners"] is not None]
-        found = _tag_pose(obs, target, path)
+        found = _tag_pose(obs, target)
         if found is None:
             raise UserError(f"{path}: tag {family} id {target} not detected with a pose")
         return found[0]
@@ -160,7 +161,7 @@ def servo_sequence(
         }
         pose, xy = None, None
         if tags is not None:
-            found = _tag_pose(record["detections"], tags[2], record["file"])
+            found = _tag_pose(record["detections"], tags[2])
             if found is None:
                 seen = [d for d in record["detections"] if d["id"] == tags[2]]
                 out["state"] = (
