@@ -195,13 +195,23 @@ impl FreeSpace {
     /// Boundary edges whose bounding box lies farther from the segment's than the nearest
     /// edge so far are skipped.
     pub fn segment_clearance(&self, a: P, b: P) -> f64 {
+        self.segment_clearance_below(a, b, f64::INFINITY)
+    }
+
+    /// [`FreeSpace::segment_clearance`] given an upper bound of it (such as an end point's
+    /// clearance): edges whose bounding box lies farther than the bound are skipped from the
+    /// start. The answer is the same, the bound only prunes.
+    pub fn segment_clearance_below(&self, a: P, b: P, bound: f64) -> f64 {
         let (lo, hi) = bbox(a, b);
         let mut best = Nearest::new();
+        let cut = bound * (1.0 + 1e-9);
+        let cut2 = cut * cut;
         for [c, d] in &self.edges {
             let (clo, chi) = bbox(*c, *d);
             let gx = (clo[0] - hi[0]).max(lo[0] - chi[0]).max(0.0);
             let gy = (clo[1] - hi[1]).max(lo[1] - chi[1]).max(0.0);
-            if gx * gx + gy * gy > best.d2() {
+            let g2 = gx * gx + gy * gy;
+            if g2 > best.d2() || g2 > cut2 {
                 continue;
             }
             if segments_meet(a, b, *c, *d) {

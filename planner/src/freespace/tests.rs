@@ -312,6 +312,8 @@ fn row_scanline_and_pruned_clearance_agree_with_the_direct_definitions() {
                     "{name} landmark {k}: {fast} vs {direct}"
                 );
                 assert_eq!(fast == 0.0, direct == 0.0);
+                let bound = fs.clearance(a).min(fs.clearance(q));
+                assert_eq!(fs.segment_clearance_below(a, q, bound), fast);
                 let direct_p = fs
                     .edges()
                     .iter()

@@ -487,7 +487,7 @@ impl Planner {
             if !space.segment_free(p, q) {
                 continue;
             }
-            let c = space.segment_clearance(p, q);
+            let c = space.segment_clearance_below(p, q, map.nodes[i].clearance);
             let node = convert::centred_pose(&self.scene, k, q);
             let (a, b) = if outward { (pose, node) } else { (node, pose) };
             let path = convert::shortest(&self.scene, k, a, b);

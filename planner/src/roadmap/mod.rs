@@ -62,6 +62,7 @@ impl Roadmap {
         let mut index: HashMap<usize, usize> = HashMap::new();
         let mut map = Roadmap::default();
         let mut inside: HashMap<usize, bool> = HashMap::new();
+        let mut vertex_clearance: HashMap<usize, f64> = HashMap::new();
         for e in vedges {
             if dist(e.a.1, e.b.1) == 0.0 {
                 continue;
@@ -72,21 +73,25 @@ impl Roadmap {
             if !ok {
                 continue;
             }
-            let clearance = space.segment_clearance(e.a.1, e.b.1);
+            // The chord's clearance is at most its end points'.
+            let mut ends = [0.0; 2];
+            for (c, (i, p)) in ends.iter_mut().zip([e.a, e.b]) {
+                *c = *vertex_clearance
+                    .entry(i)
+                    .or_insert_with(|| space.clearance(p));
+            }
+            let clearance = space.segment_clearance_below(e.a.1, e.b.1, ends[0].min(ends[1]));
             if clearance <= 0.0 {
                 continue;
             }
-            let mut node = |(i, p): (usize, P), map: &mut Roadmap| {
+            let mut node = |(i, p): (usize, P), c: f64, map: &mut Roadmap| {
                 *index.entry(i).or_insert_with(|| {
-                    map.nodes.push(Node {
-                        p,
-                        clearance: space.clearance(p),
-                    });
+                    map.nodes.push(Node { p, clearance: c });
                     map.nodes.len() - 1
                 })
             };
-            let a = node(e.a, &mut map);
-            let b = node(e.b, &mut map);
+            let a = node(e.a, ends[0], &mut map);
+            let b = node(e.b, ends[1], &mut map);
             map.push_edge(a, b, clearance, w);
         }
         Ok(map)
