@@ -276,7 +276,11 @@ fn validator_agrees_with_dense_sampling_of_synthesis_paths() {
 fn row_scanline_and_pruned_clearance_agree_with_the_direct_definitions() {
     use super::geometry::segment_segment_distance;
     let mut rng = ChaCha8Rng::seed_from_u64(41);
-    for name in ["four_landmarks.toml", "paper_fig7_hard.toml", "obstacles.toml"] {
+    for name in [
+        "four_landmarks.toml",
+        "paper_fig7_hard.toml",
+        "obstacles.toml",
+    ] {
         let s = scene(name);
         let c = Collision::new(&s);
         let b = &s.bounds;
@@ -289,7 +293,11 @@ fn row_scanline_and_pruned_clearance_agree_with_the_direct_definitions() {
                 let y = rng.random_range(b.min[1]..b.max[1]);
                 let row = fs.components_on_row(y, &xs);
                 for (x, got) in xs.iter().zip(&row) {
-                    assert_eq!(*got, fs.component([*x, y]), "{name} landmark {k} at ({x}, {y})");
+                    assert_eq!(
+                        *got,
+                        fs.component([*x, y]),
+                        "{name} landmark {k} at ({x}, {y})"
+                    );
                 }
             }
             for _ in 0..300 {

@@ -316,7 +316,7 @@ impl Planner {
 
     /// Whether at `p` a rotation in place can hand the gaze from landmark `k` to `l` keeping one
     /// in view: the directions to both differ by at most the field of view's aperture.
-    fn switchable(&self, p: P, k: usize, l: usize) -> bool {
+    pub(super) fn switchable(&self, p: P, k: usize, l: usize) -> bool {
         let (a, b) = (
             convert::landmark_xy(&self.scene, k),
             convert::landmark_xy(&self.scene, l),
@@ -834,7 +834,7 @@ impl Planner {
 /// The rotation in place that hands the gaze from landmark `k` (heading of `from`) to `l`
 /// (heading of `to`, same position): it turns through the heading halfway between, where both
 /// bearings are in the field of view, guided by k before it and by l after.
-fn switch_rotation(k: usize, from: Pose, l: usize, to: Pose) -> Vec<PlanSegment> {
+pub(super) fn switch_rotation(k: usize, from: Pose, l: usize, to: Pose) -> Vec<PlanSegment> {
     let d = wrap(to.theta - from.theta);
     let mid = Pose {
         theta: wrap(from.theta + 0.5 * d),

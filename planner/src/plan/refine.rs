@@ -11,6 +11,11 @@
 //!
 //! **Shortcuts.** Two random points of one landmark's stretch of the path are joined by the
 //! synthesis; the splice is kept when it is valid in that landmark's free space and cheaper.
+//! When the two points lie on either side of one gaze switch (landmark k, then l), the switch
+//! itself may move: a random point of the chord between them that lies in both free spaces
+//! with both landmarks fitting in the field of view becomes the new switch, joined to the
+//! first point by k's synthesis and to the second by l's; the splice is kept when both pieces
+//! are valid and it is cheaper.
 
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
@@ -177,6 +182,15 @@ impl Planner {
             counters.shortcuts_tried += 1;
             let k = path[i].landmark;
             if path[i..=j].iter().any(|s| s.landmark != k) {
+                let changes = (i..j)
+                    .filter(|&m| path[m].landmark != path[m + 1].landmark)
+                    .count();
+                // A uniform fraction from the two already drawn, so that the other
+                // shortcuts' draws stay as they were.
+                let t = (u1 + u2).fract();
+                if changes == 1 && self.move_switch(path, (i, u1), (j, u2), t, counters) {
+                    counters.shortcuts_accepted += 1;
+                }
                 continue;
             }
             let l = convert::landmark_xy(&self.scene, k);
@@ -224,6 +238,74 @@ impl Planner {
             counters.shortcuts_accepted += 1;
         }
         false
+    }
+}
+
+impl Planner {
+    /// The switch-moving shortcut: `path[i]` at fraction `u1` is guided by k, `path[j]` at `u2`
+    /// by l, with one switch between them. The point at fraction `t` of the chord between the
+    /// two becomes the switch when it is in both free spaces and switchable; the splice replaces
+    /// `path[i..=j]` when both syntheses are valid and the whole is cheaper.
+    fn move_switch(
+        &self,
+        path: &mut Vec<PlanSegment>,
+        (i, u1): (usize, f64),
+        (j, u2): (usize, f64),
+        t: f64,
+        counters: &mut Counters,
+    ) -> bool {
+        let (k, l) = (path[i].landmark, path[j].landmark);
+        let (xk, xl) = (
+            convert::landmark_xy(&self.scene, k),
+            convert::landmark_xy(&self.scene, l),
+        );
+        let (si, sj) = (path[i].segment, path[j].segment);
+        let (a, b) = (si.pose_at(u1, xk), sj.pose_at(u2, xl));
+        let p = [a.x + t * (b.x - a.x), a.y + t * (b.y - a.y)];
+        if !self.spaces[k].contains(p) || !self.spaces[l].contains(p) || !self.switchable(p, k, l) {
+            return false;
+        }
+        let old = (1.0 - u1) * si.cost
+            + path[i + 1..j].iter().map(|s| s.segment.cost).sum::<f64>()
+            + u2 * sj.cost;
+        let (ck, cl) = (
+            convert::centred_pose(&self.scene, k, p),
+            convert::centred_pose(&self.scene, l, p),
+        );
+        counters.synthesis_calls += 2;
+        let (Some(into), Some(out_of)) = (
+            convert::shortest(&self.scene, k, a, ck),
+            convert::shortest(&self.scene, l, cl, b),
+        ) else {
+            return false;
+        };
+        if into.cost() + out_of.cost() >= old - 1e-9 {
+            return false;
+        }
+        let valid = |m: usize, segs: &[Segment]| {
+            Validator {
+                space: &self.spaces[m],
+                fov: self.fov,
+            }
+            .path(segs)
+        };
+        if !valid(k, into.segments()) || !valid(l, out_of.segments()) {
+            return false;
+        }
+        let tag = |m: usize| {
+            move |s: &Segment| PlanSegment {
+                segment: *s,
+                landmark: m,
+            }
+        };
+        let mut splice: Vec<PlanSegment> = Vec::new();
+        splice.extend(part(&si, 0.0, u1, xk).iter().map(tag(k)));
+        splice.extend(into.segments().iter().map(tag(k)));
+        splice.extend(super::switch_rotation(k, ck, l, cl));
+        splice.extend(out_of.segments().iter().map(tag(l)));
+        splice.extend(part(&sj, u2, 1.0, xl).iter().map(tag(l)));
+        path.splice(i..=j, splice);
+        true
     }
 }
 

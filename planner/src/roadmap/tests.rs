@@ -62,7 +62,10 @@ fn gvg_nodes_are_inside_and_equidistant_and_each_free_piece_has_one_roadmap() {
                 assert!(fs.contains(n.p));
                 // A Voronoi vertex has at least two input segments at (nearly) its distance to
                 // the input, and that distance is the node's clearance within the tolerance.
-                let c = input.iter().map(|s| d(n.p, s)).fold(f64::INFINITY, f64::min);
+                let c = input
+                    .iter()
+                    .map(|s| d(n.p, s))
+                    .fold(f64::INFINITY, f64::min);
                 let near = input.iter().filter(|s| d(n.p, s) <= c + 1e-4).count();
                 assert!(near >= 2, "{name} {k}: node {:?} touches {near} edges", n.p);
                 assert!(

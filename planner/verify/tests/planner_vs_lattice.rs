@@ -157,7 +157,9 @@ fn the_planner_finds_a_path_whenever_the_lattice_does() {
             within_margins.push(seed);
         }
         match (&plan.status, &lattice) {
-            (Status::Ok, Some(path)) if path.cost > 0.0 => ratios.push((plan.cost / path.cost, seed)),
+            (Status::Ok, Some(path)) if path.cost > 0.0 => {
+                ratios.push((plan.cost / path.cost, seed))
+            }
             (Status::NoPath { reason }, Some(_)) => failures.push(format!(
                 "seed {seed}: the lattice has a path, the planner says: {reason}"
             )),
@@ -166,7 +168,12 @@ fn the_planner_finds_a_path_whenever_the_lattice_does() {
         confusion[usize::from(found)][usize::from(lattice.is_some())] += 1;
     }
     ratios.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let median = ratios.get(ratios.len() / 2).map_or(f64::NAN, |r| r.0);
+    let pct = |q: f64| {
+        ratios
+            .get(((ratios.len() as f64 - 1.0) * q).round() as usize)
+            .map_or(f64::NAN, |r| r.0)
+    };
+    let (median, p90, p99) = (pct(0.5), pct(0.9), pct(0.99));
     let (max, max_seed) = ratios.last().copied().unwrap_or((f64::NAN, 0));
     println!("{n} random scenes (lattice 0.1 m, 32 headings)");
     println!("| | lattice: path | lattice: none |");
@@ -185,8 +192,8 @@ fn the_planner_finds_a_path_whenever_the_lattice_does() {
         within_margins.len()
     );
     println!(
-        "cost planner / lattice over {} scenes: median {median:.4}, max {max:.4} (seed \
-         {max_seed}); {} failures",
+        "cost planner / lattice over {} scenes: median {median:.4}, 90th percentile {p90:.4}, \
+         99th {p99:.4}, max {max:.4} (seed {max_seed}); {} failures",
         ratios.len(),
         failures.len()
     );
@@ -216,4 +223,29 @@ fn the_scenes_the_planner_once_missed_are_solved_and_pass_the_checker() {
         let failures = soundness_failures(&rs, &world, &plan);
         assert!(failures.is_empty(), "{failures:?}");
     }
+}
+
+/// A short query across a gaze switch (seed 1125: 0.42 m of lattice path from a pose only
+/// landmark 0 guides to one only landmark 1 guides) was answered through a 2.5 m roadmap
+/// detour, as shortcuts could not cross a switch. The switch-moving shortcut
+/// (`plan::refine`) brings it within the lattice's cost; the plan still passes the checker.
+#[test]
+fn a_short_query_across_a_switch_takes_no_detour() {
+    let rs = random_scene(1125);
+    let world = World::from_scene(&rs.scene);
+    let plan = plan(&rs);
+    assert!(matches!(plan.status, Status::Ok), "{:?}", plan.status);
+    assert!(plan.stats.switches >= 1);
+    let failures = soundness_failures(&rs, &world, &plan);
+    assert!(failures.is_empty(), "{failures:?}");
+    let lattice = Lattice::new(&world, GridParams::default())
+        .solve(rs.start, rs.goal)
+        .expect("random scenes put start and goal on the lattice")
+        .expect("the lattice solves seed 1125");
+    assert!(
+        plan.cost <= 1.05 * lattice.cost,
+        "planner {} m against the lattice's {} m",
+        plan.cost,
+        lattice.cost
+    );
 }
