@@ -9,14 +9,10 @@ from __future__ import annotations
 
 import json
 import locale
-import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-REPO = Path(__file__).resolve().parent.parent
 SCENE = "datasets/scenes/model_landmark.toml"
 # The centroid of the closet's front face, from the optical axis, in normalised image
 # coordinates (0.01 ≈ 2 px at 320×240). The closet guides from the first frame, where the
@@ -32,19 +28,9 @@ CORNER_BOUND_PX = 6.0
 
 
 @pytest.fixture(scope="module")
-def run(tmp_path_factory):
+def run(tmp_path_factory, simulate):
     out = tmp_path_factory.mktemp("model") / "run"
-    res = subprocess.run(
-        [sys.executable, "-m", "vigil", "simulate", SCENE, "-o", str(out)]
-        + ["--no-video", "--no-rerun", "--quiet"],
-        cwd=REPO,
-        capture_output=True,
-        text=True,
-        encoding="utf-8",
-        timeout=900,
-        check=False,
-    )
-    assert res.returncode == 0, res.stderr
+    simulate(SCENE, out, timeout=900)
     return out
 
 
@@ -66,19 +52,11 @@ def test_the_closed_loop_on_a_model_landmark(run):
     assert closet["corner_error_px"]["max"] <= CORNER_BOUND_PX, closet["corner_error_px"]
 
 
-def test_the_visual_error_settles(run):
+def test_the_visual_error_settles(run, settled):
     frames = json.loads((run / "frames.json").read_text())["frames"]
-    acquired, seen, settled = 0.0, True, []
-    for f in frames:
-        if f["error_norm"] is None:
-            seen = False
-            continue
-        if not seen:
-            acquired, seen = f["t"], True
-        if f["t"] - acquired > SETTLE:
-            settled.append(f["error_norm"])
-    assert len(settled) > 0.5 * len(frames)
-    assert max(settled) <= SETTLED_BOUND, max(settled)
+    after = settled(frames, SETTLE)
+    assert len(after) > 0.5 * len(frames)
+    assert max(after) <= SETTLED_BOUND, max(after)
 
 
 def test_frames_record_the_model_trackers_state(run):
@@ -132,32 +110,25 @@ def test_the_ground_truth_does_not_leak_into_the_loop(tmp_path, monkeypatch):
     assert fa[0]["truth"]["corners"] != fb[0]["truth"]["corners"]
 
 
-def _simulate(tmp_path, scene: str, *args: str) -> tuple[dict, list[dict]]:
-    out = tmp_path / "run"
-    res = subprocess.run(
-        [sys.executable, "-m", "vigil", "simulate", scene, "-o", str(out), *args]
-        + ["--no-video", "--no-rerun", "--quiet"],
-        cwd=REPO,
-        capture_output=True,
-        text=True,
-        encoding="utf-8",
-        timeout=900,
-        check=False,
-    )
-    assert res.returncode == 0, res.stderr
-    m = json.loads((out / "metrics.json").read_text())
-    return m, json.loads((out / "frames.json").read_text())["frames"]
-
-
-def test_a_lost_model_is_reinitialised_at_the_predicted_pose(tmp_path):
+def test_a_lost_model_is_reinitialised_at_the_predicted_pose(tmp_path, simulate):
     """A panel crosses the line of sight from 3 to 4 s: the frames where ViSP loses the closet
     are servoed on the prediction, the next frame re-initialises the tracker at the predicted
     pose, and it is tracked again with no jump of the error."""
-    m, frames = _simulate(tmp_path, SCENE, "--seconds", "8", "--occluder", "3,4")
+    m, frames = simulate(
+        SCENE, tmp_path / "run", "--seconds", "8", "--occluder", "3,4", timeout=900
+    )
     lost = [f for f in frames if not f["detected"]]
     assert len(lost) >= 5 and all(3.0 <= f["t"] <= 4.0 for f in lost), "the panel hides it"
     assert all(f["predicted"] for f in lost), "every lost frame is servoed on the prediction"
-    assert all(not f["truth"]["visible"] for f in lost), "the ground truth agrees it is hidden"
+    # The ground truth agrees it is hidden, except just as the panel's edge leaves the closet:
+    # the tracker may re-initialise while a sliver is still covered (the truth counts that as
+    # hidden) and lose the moving edges in the next frame (the truth already sees it). Each
+    # such frame comes at most 0.1 s after the truth's last hidden frame.
+    hidden = [f["t"] for f in frames if not f["truth"]["visible"]]
+    assert hidden, "the panel hides the closet"
+    for f in lost:
+        if f["truth"]["visible"]:
+            assert 0.0 < f["t"] - max(h for h in hidden if h < f["t"]) <= 0.1, f["t"]
     closet = m["model_tracking"]["closet"]
     assert closet["initialisations"]["predicted"] == len(lost)
     after = [f for f in frames if f["model"]["initialised"] == "predicted" and f["detected"]]
@@ -168,11 +139,11 @@ def test_a_lost_model_is_reinitialised_at_the_predicted_pose(tmp_path):
     assert p["max_error_jump_at_recovery"] <= p["max_error_change_detected"]
 
 
-def test_a_model_that_becomes_guiding_at_a_switch_starts_from_its_map_pose(tmp_path):
+def test_a_model_that_becomes_guiding_at_a_switch_starts_from_its_map_pose(tmp_path, simulate):
     """A tag guides first, the closet after the plan's switch: its tracker starts from the
     map pose seen from the kinematic camera pose, is lost while the closet is still outside the
     image (re-initialised at the prediction each frame) and tracked once it is in view."""
-    m, frames = _simulate(tmp_path, "tests/data/simulate/tag_then_closet.toml")
+    m, frames = simulate("tests/data/simulate/tag_then_closet.toml", tmp_path / "run", timeout=900)
     assert m["goal"]["position_error"] <= 0.05 and m["goal"]["heading_error_deg"] <= 5.0
     assert m["plan"]["switches"] == 1
     guiding = [f["guiding"] for f in frames]
@@ -209,22 +180,25 @@ def test_a_model_that_becomes_guiding_at_a_switch_starts_from_its_map_pose(tmp_p
     assert late and max(e for e in late if e is not None) <= SETTLED_BOUND
 
 
-def test_vigil_track_on_the_written_sequence_repeats_the_loops_tracking(tmp_path):
+def test_vigil_track_on_the_written_sequence_repeats_the_loops_tracking(tmp_path, simulate, vigil):
     """``--frames`` writes what the loop saw; ``vigil track --model`` on it, initialised from the
     ``.pos`` the world wrote, finds the same poses as the loop's tracker, to the last bit."""
-    m, frames = _simulate(tmp_path, SCENE, "--seconds", "2", "--frames")
+    m, frames = simulate(SCENE, tmp_path / "run", "--seconds", "2", "--frames", timeout=900)
     run = tmp_path / "run"
-    res = subprocess.run(
-        [sys.executable, "-m", "vigil", "track", str(run / "sequence")]
-        + ["--camera", str(run / "sequence/camera.xml"), "--model", str(run / "closet.cao")]
-        + ["--init", str(run / "closet.pos"), "--tracker-settings", str(run / "tracker.xml")]
-        + ["-o", str(tmp_path / "track.json"), "--quiet"],
-        cwd=REPO,
-        capture_output=True,
-        text=True,
-        encoding="utf-8",
-        timeout=300,
-        check=False,
+    res = vigil(
+        "track",
+        str(run / "sequence"),
+        "--camera",
+        str(run / "sequence/camera.xml"),
+        "--model",
+        str(run / "closet.cao"),
+        "--init",
+        str(run / "closet.pos"),
+        "--tracker-settings",
+        str(run / "tracker.xml"),
+        "-o",
+        str(tmp_path / "track.json"),
+        "--quiet",
     )
     assert res.returncode == 0, res.stderr
     offline = json.loads((tmp_path / "track.json").read_text())["frames"]

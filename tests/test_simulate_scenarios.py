@@ -9,14 +9,10 @@ from __future__ import annotations
 
 import json
 import math
-import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-REPO = Path(__file__).resolve().parent.parent
 SCENES = ["obstacles.toml", "two_landmarks.toml", "four_landmarks.toml"]
 # The centroid error, in normalised image coordinates (x = X/Z, y = Y/Z; the image's half-width
 # at 320×240 and 60° vertical field of view is 0.77). Where the landmark is seen, the error is
@@ -32,41 +28,20 @@ SETTLED_BOUND = 0.05
 
 
 @pytest.mark.parametrize("name", SCENES)
-def test_closed_loop_on_the_paper_scenario(tmp_path, name):
+def test_closed_loop_on_the_paper_scenario(tmp_path, name, simulate, settled):
     out = tmp_path / "run"
-    res = subprocess.run(
-        [sys.executable, "-m", "vigil", "simulate", f"datasets/scenes/{name}", "-o", str(out)]
-        + ["--no-video", "--no-rerun", "--quiet"],
-        cwd=REPO,
-        capture_output=True,
-        text=True,
-        timeout=1800,
-        check=False,
-    )
-    assert res.returncode == 0, res.stderr
-    m = json.loads((out / "metrics.json").read_text())
+    m, frames = simulate(f"datasets/scenes/{name}", out)
     assert m["goal"]["position_error"] <= 0.05, m["goal"]
     assert m["goal"]["heading_error_deg"] <= 5.0, m["goal"]
     assert m["frames_visible"] >= 0.5 * m["frames"], "the guiding landmark is mostly visible"
     assert m["detection_ratio"] >= 0.99, (m["frames_detected_of_visible"], m["frames_visible"])
     assert m["visual_error"]["max"] <= IMAGE_BOUND, m["visual_error"]
     assert (m["visual_error"]["max_predicted"] or 0.0) <= PREDICTED_BOUND, m["visual_error"]
-    frames = json.loads((out / "frames.json").read_text())["frames"]
     # the settling clock restarts at each (re-)acquisition: the first detection after a change
     # of guiding landmark or after frames without a detection
-    acquired, previous, seen, settled = 0.0, frames[0]["guiding"], True, []
-    for f in frames:
-        if f["guiding"] != previous:
-            previous, seen = f["guiding"], False
-        if f["error_norm"] is None or not f["detected"]:
-            seen = False
-            continue
-        if not seen:
-            acquired, seen = f["t"], True
-        if f["t"] - acquired > SETTLE:
-            settled.append(f["error_norm"])
-    assert len(settled) > 0.5 * len(frames)
-    assert max(settled) <= SETTLED_BOUND, max(settled)
+    after = settled(frames, SETTLE)
+    assert len(after) > 0.5 * len(frames)
+    assert max(after) <= SETTLED_BOUND, max(after)
     assert m["zmp_margin"]["multibody_min"] > 0.0, m["zmp_margin"]
     assert m["joint_limit_clearance_min"] > 0.0
     tr = np.load(out / "trajectory.npz")
