@@ -148,10 +148,12 @@ impl Law {
             }
             Inversion::PseudoInverse => {
                 let (wl, we) = (&mut self.work_l[..6 * m], &mut self.work_e[..m]);
-                for c in 0..6 {
-                    for r in 0..m {
-                        wl[c * m + r] = self.interaction[(r, c)];
-                    }
+                let rows = self.interaction.nrows();
+                for (target, column) in wl
+                    .chunks_exact_mut(m)
+                    .zip(self.interaction.as_slice().chunks_exact(rows))
+                {
+                    target.copy_from_slice(&column[..m]);
                 }
                 we.copy_from_slice(&self.error[..m]);
                 pinv_apply(wl, we)

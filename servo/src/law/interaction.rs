@@ -43,8 +43,13 @@ pub fn form(
         });
     }
     let mean_z = current.iter().map(|p| p.z).sum::<f64>() / n as f64;
-    l.fill(0.0);
-    error.fill(0.0);
+    // L̂ column by column in `l`'s column-major storage: the rows of the n points, then zeros.
+    let rows = l.nrows();
+    let storage = l.as_mut_slice();
+    for column in storage.chunks_exact_mut(rows) {
+        column[2 * n..].fill(0.0);
+    }
+    error[2 * n..].fill(0.0);
     for (i, (s, d)) in current.iter().zip(desired).enumerate() {
         error[2 * i] = s.x - d.x;
         error[2 * i + 1] = s.y - d.y;
@@ -54,16 +59,17 @@ pub fn form(
             DepthChoice::Constant(z) => z,
             DepthChoice::Mean => mean_z,
         };
-        let lc = ImagePoint { z, ..*s }.interaction();
-        let ld = d.interaction();
-        for r in 0..2 {
-            for c in 0..6 {
-                l[(2 * i + r, c)] = match interaction {
-                    InteractionChoice::Current => lc[r][c],
-                    InteractionChoice::Desired => ld[r][c],
-                    InteractionChoice::Mean => 0.5 * (lc[r][c] + ld[r][c]),
-                };
+        let m = match interaction {
+            InteractionChoice::Current => ImagePoint { z, ..*s }.interaction(),
+            InteractionChoice::Desired => d.interaction(),
+            InteractionChoice::Mean => {
+                let (lc, ld) = (ImagePoint { z, ..*s }.interaction(), d.interaction());
+                std::array::from_fn(|r| std::array::from_fn(|c| 0.5 * (lc[r][c] + ld[r][c])))
             }
+        };
+        for (c, column) in storage.chunks_exact_mut(rows).enumerate() {
+            column[2 * i] = m[0][c];
+            column[2 * i + 1] = m[1][c];
         }
     }
     Ok(2 * n)
