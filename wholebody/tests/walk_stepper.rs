@@ -1,6 +1,7 @@
 //! The stepping whole-body API against the batch walk it replaced: `track` is a loop over
 //! `Stepper`, and its numbers are the ones the batch code gave before the refactor, to the
-//! last bit (digests of every f64 recorded from the pre-refactor `track` at commit 70da295);
+//! last bit (digests of every f64 recorded from the pre-refactor `track` at commit 70da295,
+//! re-recorded when the solve's small products changed their rounding, see `cases`);
 //! stepping by hand gives the same samples; bad gaze calls are errors naming the field.
 
 use nalgebra::DMatrix;
@@ -96,30 +97,37 @@ fn digest(m: &WholeBodyMotion) -> u64 {
 /// The batch walks of the digests: (name, footprints, planar CoM, widened reach, digest of the
 /// pre-refactor `track`).
 fn cases() -> Vec<(&'static str, Vec<Footstep>, bool, bool, u64)> {
+    // Re-recorded on 2026-12-18 when the stack's Gram matrices and `Uᵀx` products moved from
+    // faer's matrix product to `sot::dense::{gram, tr_product}` (the same sums in another
+    // order). Largest change of any q or CoM coordinate against the previous code: 1.2e-13
+    // (ten steps), 1.1e-13 (four steps). The 0.7 m walk over-reaches and does not track (its
+    // errors grow): a 1e-14 difference at sample 513 grows to 3e-8 by sample 640 and changes
+    // a bound's activation at 643, so that walk (698 → 712 misses) is not comparable beyond
+    // that sample under any change of rounding. Before: 0xe1c5_43c1_3800_54f5,
+    // 0xc93b_6163_bcfa_50c0, 0x1291_17da_009e_509d (the last one itself re-recorded when the
+    // joint limits became one-sided velocity bounds, which this walk drives the knees into;
+    // 0xceda_8809_9b0c_7f66 before that).
     vec![
         (
             "ten steps turning",
             forward_walk(10, 0.2, 0.05),
             false,
             false,
-            0xe1c5_43c1_3800_54f5,
+            0x3284_7f63_b5db_8993,
         ),
         (
             "four steps, planar CoM",
             forward_walk(4, 0.15, -0.1),
             true,
             false,
-            0xc93b_6163_bcfa_50c0,
+            0x3a85_58a2_3655_b4b8,
         ),
         (
             "two 0.7 m steps (misses)",
             forward_walk(2, 0.7, 0.0),
             false,
             true,
-            // Re-recorded when the joint limits became one-sided velocity bounds (this walk
-            // over-reaches and drives the knees into their limits; the other two never touch
-            // a limit and keep the pre-refactor digests). Before: 0xceda_8809_9b0c_7f66.
-            0x1291_17da_009e_509d,
+            0x8feb_f1cd_c529_eed6,
         ),
     ]
 }

@@ -7,8 +7,14 @@
 //! (same run). Each kernel is compiled twice — for the baseline target and with AVX2 — and
 //! picks the AVX2 version at run time when the CPU has it (no build flags). Both versions run
 //! the same operations in the same order (no fused multiply-add, no reassociation), so they
-//! give the same results bit for bit (tested against each kernel's `_baseline` twin). The triangular solve with many right-hand sides stays
-//! with faer, whose blocked kernel is faster there (36×15: 279 ns against 306 ns).
+//! give the same results bit for bit (tested against each kernel's `_baseline` twin).
+//!
+//! The products `XᵀY` and Gram matrices `XᵀX` of columns of length 36 ([`tr_product`],
+//! [`gram`]) are dot products blocked four at a time with explicit AVX2 vectors: a 15×15 Gram
+//! matrix 0.56 µs against faer's 0.84–0.92 µs, 8×8 0.19 against 0.30, 2×2 0.03 against 0.18
+//! (same runs, 2026-12-18). The products `Y − AC` and the triangular solve with many
+//! right-hand sides stay with faer, which is as fast there as the loops (36×17 by 17×8:
+//! 439 ns against 470; 36×15 solve: 591 against 640).
 
 use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
 use faer::{MatMut, MatRef, Par};
@@ -142,6 +148,165 @@ kernel! {
     /// `x` of length k and `y` of length rows.
     fn subtract_product / subtract_product_baseline(a: &[f64], ld: usize, x: &[f64], y: &mut [f64]) {
         axpy_columns(a, ld, x.len(), |k| x[k], y);
+    }
+}
+
+/// `out = s·XᵀY` (p×q, column-major) for X (rows×p, column-major with leading dimension `ld`,
+/// in `x`) and Y (rows×q, leading dimension `ld`, in `y`). Each entry is a dot product over
+/// the rows summed in four lanes (rows ≡ l mod 4 in lane l), the lanes added as
+/// `(s₀ + s₂) + (s₁ + s₃)`, then the rows left over in order; four entries of a column of the
+/// result at a time, so that sixteen partial sums are independent. The AVX2 build (explicit
+/// 256-bit multiplies and adds, no fused multiply-add) and the baseline build run these same
+/// operations in the same order, so they agree bit for bit (tested). faer's general product
+/// spends more time setting up than computing at these sizes (a Gram matrix of 15 rows of
+/// length 36: faer ≈ 0.87 µs).
+pub(super) fn tr_product(
+    x: &[f64],
+    p: usize,
+    y: &[f64],
+    q: usize,
+    rows: usize,
+    ld: usize,
+    s: f64,
+    out: &mut [f64],
+) {
+    for j in 0..q {
+        let yj = &y[j * ld..j * ld + rows];
+        dots(x, ld, 0..p, yj, s, &mut out[j * p..(j + 1) * p]);
+    }
+}
+
+/// `out = s·XᵀX` (p×p, column-major, exactly symmetric: the lower triangle computed as
+/// [`tr_product`] does, then mirrored) for X (rows×p, leading dimension `ld`, in `x`).
+pub(super) fn gram(x: &[f64], p: usize, rows: usize, ld: usize, s: f64, out: &mut [f64]) {
+    for j in 0..p {
+        let xj = &x[j * ld..j * ld + rows];
+        dots(x, ld, j..p, xj, s, &mut out[j * p..(j + 1) * p]);
+    }
+    for j in 0..p {
+        for i in j + 1..p {
+            out[j + i * p] = out[i + j * p];
+        }
+    }
+}
+
+/// `out[i] = s·(X_i · y)` for the columns `X_i = x[i·ld..i·ld + y.len()]`, i in `range`
+/// (summed as [`tr_product`] documents), dispatched at run time to the AVX2 build.
+fn dots(x: &[f64], ld: usize, range: std::ops::Range<usize>, y: &[f64], s: f64, out: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            unsafe { dots_avx2(x, ld, range, y, s, out) };
+            return;
+        }
+    }
+    dots_baseline(x, ld, range, y, s, out);
+}
+
+/// [`dots`] for the baseline target: the AVX2 build's operations lane by lane.
+fn dots_baseline(
+    x: &[f64],
+    ld: usize,
+    range: std::ops::Range<usize>,
+    y: &[f64],
+    s: f64,
+    out: &mut [f64],
+) {
+    let rows = y.len();
+    let body = rows - rows % 4;
+    for i in range {
+        let c = &x[i * ld..i * ld + rows];
+        let mut acc = [0.0; 4];
+        for (a, b) in c[..body].chunks_exact(4).zip(y[..body].chunks_exact(4)) {
+            for l in 0..4 {
+                acc[l] += a[l] * b[l];
+            }
+        }
+        let mut total = (acc[0] + acc[2]) + (acc[1] + acc[3]);
+        for (a, b) in c[body..].iter().zip(&y[body..]) {
+            total += a * b;
+        }
+        out[i] = s * total;
+    }
+}
+
+/// [`dots`] with 256-bit vectors: four columns of X against y per pass (four accumulators).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn dots_avx2(
+    x: &[f64],
+    ld: usize,
+    range: std::ops::Range<usize>,
+    y: &[f64],
+    s: f64,
+    out: &mut [f64],
+) {
+    use std::arch::x86_64::{
+        __m256d, _mm_add_pd, _mm_add_sd, _mm_cvtsd_f64, _mm_unpackhi_pd, _mm256_add_pd,
+        _mm256_castpd256_pd128, _mm256_extractf128_pd, _mm256_loadu_pd, _mm256_mul_pd,
+        _mm256_setzero_pd,
+    };
+    let rows = y.len();
+    let body = rows - rows % 4;
+    if range.is_empty() {
+        return;
+    }
+    // Every column read lies inside x, every entry written inside out.
+    assert!((range.end - 1) * ld + rows <= x.len() && range.end <= out.len());
+    let (xp, yp) = (x.as_ptr(), y.as_ptr());
+    // SAFETY (every block below): the reads are of columns i < range.end at rows < `rows`,
+    // inside x by the assertion, and of y[..rows].
+    let finish = |acc: __m256d, c: usize| -> f64 {
+        let (lo, hi) = (_mm256_castpd256_pd128(acc), _mm256_extractf128_pd::<1>(acc));
+        let pair = _mm_add_pd(lo, hi);
+        // (s₀ + s₂) + (s₁ + s₃), then the leftover rows in order.
+        let mut total = _mm_cvtsd_f64(_mm_add_sd(pair, _mm_unpackhi_pd(pair, pair)));
+        for r in body..rows {
+            // SAFETY: as above (r < rows).
+            total += unsafe { *xp.add(c + r) * *yp.add(r) };
+        }
+        total
+    };
+    let mut i = range.start;
+    while i + 4 <= range.end {
+        let c = [i * ld, (i + 1) * ld, (i + 2) * ld, (i + 3) * ld];
+        let (mut a0, mut a1, mut a2, mut a3) = (
+            _mm256_setzero_pd(),
+            _mm256_setzero_pd(),
+            _mm256_setzero_pd(),
+            _mm256_setzero_pd(),
+        );
+        let mut r = 0;
+        while r < body {
+            unsafe {
+                let b = _mm256_loadu_pd(yp.add(r));
+                a0 = _mm256_add_pd(a0, _mm256_mul_pd(_mm256_loadu_pd(xp.add(c[0] + r)), b));
+                a1 = _mm256_add_pd(a1, _mm256_mul_pd(_mm256_loadu_pd(xp.add(c[1] + r)), b));
+                a2 = _mm256_add_pd(a2, _mm256_mul_pd(_mm256_loadu_pd(xp.add(c[2] + r)), b));
+                a3 = _mm256_add_pd(a3, _mm256_mul_pd(_mm256_loadu_pd(xp.add(c[3] + r)), b));
+            }
+            r += 4;
+        }
+        out[i] = s * finish(a0, c[0]);
+        out[i + 1] = s * finish(a1, c[1]);
+        out[i + 2] = s * finish(a2, c[2]);
+        out[i + 3] = s * finish(a3, c[3]);
+        i += 4;
+    }
+    while i < range.end {
+        let c = i * ld;
+        let mut acc = _mm256_setzero_pd();
+        let mut r = 0;
+        while r < body {
+            unsafe {
+                let b = _mm256_loadu_pd(yp.add(r));
+                acc = _mm256_add_pd(acc, _mm256_mul_pd(_mm256_loadu_pd(xp.add(c + r)), b));
+            }
+            r += 4;
+        }
+        out[i] = s * finish(acc, c);
+        i += 1;
     }
 }
 
@@ -327,6 +492,32 @@ mod tests {
             let product = (0..7).map(|k| a[(i, k)] * v[k]).sum::<f64>();
             assert!((y[i] - (1.0 - product)).abs() < 1e-13);
             assert!((z[i] - (1.0 + product)).abs() < 1e-13);
+        }
+    }
+
+    #[test]
+    fn products_match_nalgebra_and_their_baseline_build() {
+        for (rows, p, q, ld) in [(36, 15, 15, 36), (36, 8, 3, 40), (15, 7, 1, 15), (3, 5, 2, 3), (24, 6, 6, 24)] {
+            let x = DMatrix::from_fn(ld, p, |i, j| ((i * 7 + j * 3) as f64 * 0.31).sin());
+            let y = DMatrix::from_fn(ld, q, |i, j| ((i * 5 + j * 11) as f64 * 0.17).cos());
+            let expected = x.rows(0, rows).transpose() * y.rows(0, rows);
+            let mut got = vec![0.0; p * q];
+            tr_product(x.as_slice(), p, y.as_slice(), q, rows, ld, -2.0, &mut got);
+            let got = DMatrix::from_column_slice(p, q, &got);
+            assert!((&got + &expected * 2.0).amax() < 1e-13, "{rows}×{p}ᵀ·{q}");
+            let mut g = vec![0.0; p * p];
+            gram(x.as_slice(), p, rows, ld, 1.0, &mut g);
+            let xr = x.rows(0, rows);
+            let g_expected = xr.transpose() * xr;
+            let g = DMatrix::from_column_slice(p, p, &g);
+            assert!((&g - &g_expected).amax() < 1e-13, "gram {rows}×{p}");
+            assert_eq!(g, g.transpose(), "gram {rows}×{p} is exactly symmetric");
+            // Both builds, bit for bit (on a CPU without AVX2 both calls run the baseline).
+            let (mut fast, mut slow) = (vec![0.0; p], vec![0.0; p]);
+            let y0 = &y.as_slice()[..rows];
+            dots(x.as_slice(), ld, 0..p, y0, 1.5, &mut fast);
+            dots_baseline(x.as_slice(), ld, 0..p, y0, 1.5, &mut slow);
+            assert_eq!(fast, slow, "dots, {rows}×{p}");
         }
     }
 }

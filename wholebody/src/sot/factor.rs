@@ -231,14 +231,7 @@ impl PivotedCholesky {
         }
         let basis = MatRef::from_column_major_slice(&left[..n * r], n, r);
         let coefficients = &mut self.small[..r * q];
-        matmul(
-            MatMut::from_column_major_slice_mut(coefficients, r, q),
-            Accum::Replace,
-            basis.transpose(),
-            MatRef::from_column_major_slice(rest, n, q),
-            1.0,
-            Par::Seq,
-        );
+        dense::tr_product(&left[..n * r], r, rest, q, n, n, 1.0, coefficients);
         matmul(
             MatMut::from_column_major_slice_mut(rest, n, q),
             Accum::Add,
@@ -287,28 +280,13 @@ impl PivotedCholesky {
             return Ok(());
         }
         let r = self.pivots.len();
-        // WᵀW + k²I and Wᵀρ by faer's matrix product (W: the first r columns of `factor`).
-        let w = MatRef::from_column_major_slice(&self.factor[..a * r], a, r);
+        // WᵀW + k²I and Wᵀρ (W: the first r columns of `factor`, a×r).
         let m = &mut self.small[..r * r];
-        matmul(
-            MatMut::from_column_major_slice_mut(m, r, r),
-            Accum::Replace,
-            w.transpose(),
-            w,
-            1.0,
-            Par::Seq,
-        );
+        dense::gram(&self.factor[..a * r], r, a, a, 1.0, m);
         for i in 0..r {
             m[i + i * r] += k2;
         }
-        matmul(
-            MatMut::from_column_major_slice_mut(&mut out[..r], r, 1),
-            Accum::Replace,
-            w.transpose(),
-            MatRef::from_column_major_slice(&residual[..a], a, 1),
-            1.0,
-            Par::Seq,
-        );
+        dense::tr_product(&self.factor[..a * r], r, &residual[..a], 1, a, a, 1.0, &mut out[..r]);
         dense::cholesky(m, r)?;
         dense::solve_lower(m, r, &mut out[..r]);
         dense::solve_lower_transposed(m, r, &mut out[..r]);
@@ -326,15 +304,7 @@ impl PivotedCholesky {
     ) -> Result<(), ()> {
         let r = self.pivots.len();
         let m = &mut self.small[..r * r];
-        let basis = MatRef::from_column_major_slice(&left[..n * r], n, r);
-        matmul(
-            MatMut::from_column_major_slice_mut(m, r, r),
-            Accum::Replace,
-            basis.transpose(),
-            basis,
-            1.0,
-            Par::Seq,
-        );
+        dense::gram(&left[..n * r], r, n, n, 1.0, m);
         dense::cholesky(m, r)?;
         // R = Lᵀ: U′ = U L⁻ᵀ, z ← Lᵀ z.
         dense::solve_right_transposed(m, r, left, n);

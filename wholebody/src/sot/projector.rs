@@ -69,15 +69,7 @@ impl Projector {
         }
         let (n, r) = (self.n, self.rank);
         let t = &mut self.small[..r];
-        let u = MatRef::from_column_major_slice(&self.basis[..n * r], n, r);
-        matmul(
-            MatMut::from_column_major_slice_mut(t, r, 1),
-            Accum::Replace,
-            u.transpose(),
-            MatRef::from_column_major_slice(&x[..n], n, 1),
-            1.0,
-            Par::Seq,
-        );
+        dense::tr_product(&self.basis[..n * r], r, &x[..n], 1, n, n, 1.0, t);
         dense::subtract_product(&self.basis[..n * r], n, t, &mut out[..n]);
     }
 
@@ -95,15 +87,8 @@ impl Projector {
             return;
         }
         let coefficients = &mut self.gathered[..r * a];
+        dense::tr_product(&self.basis[..n * r], r, &x[..n * a], a, n, n, 1.0, coefficients);
         let u = MatRef::from_column_major_slice(&self.basis[..n * r], n, r);
-        matmul(
-            MatMut::from_column_major_slice_mut(coefficients, r, a),
-            Accum::Replace,
-            u.transpose(),
-            MatRef::from_column_major_slice(&x[..n * a], n, a),
-            1.0,
-            Par::Seq,
-        );
         matmul(
             MatMut::from_column_major_slice_mut(&mut out[..n * a], n, a),
             Accum::Add,
@@ -131,15 +116,7 @@ impl Projector {
             out[..k * k].fill(0.0);
         } else {
             self.gather_rows(rows);
-            let g = MatRef::from_column_major_slice(&self.gathered[..r * k], r, k);
-            matmul(
-                MatMut::from_column_major_slice_mut(&mut out[..k * k], k, k),
-                Accum::Replace,
-                g.transpose(),
-                g,
-                -1.0,
-                Par::Seq,
-            );
+            dense::gram(&self.gathered[..r * k], k, r, r, -1.0, &mut out[..k * k]);
         }
         for (b, &jb) in rows.iter().enumerate() {
             for (a, &ja) in rows.iter().enumerate() {

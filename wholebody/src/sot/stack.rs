@@ -8,8 +8,7 @@ use crate::model::{Data, Model};
 use faer::diag::DiagMut;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::evd::{ComputeEigenvectors, self_adjoint_evd, self_adjoint_evd_scratch};
-use faer::linalg::matmul::matmul;
-use faer::{Accum, MatMut, MatRef, Par};
+use faer::{MatMut, MatRef, Par};
 use nalgebra::{DMatrix, DMatrixView, DVector, DVectorView};
 use std::any::Any;
 
@@ -581,19 +580,10 @@ fn damped_selection(
     Ok(true)
 }
 
-/// The Gram matrix `J̃J̃ᵀ` (a×a, column-major) of `J̃ᵀ` (n×a), by faer's matrix product.
+/// The Gram matrix `J̃J̃ᵀ` (a×a, column-major) of `J̃ᵀ` (n×a), by [`dense::gram`].
 fn fill_gram(projected_t: &[f64], n: usize, gram: &mut [f64]) {
     let a = projected_t.len() / n;
-    let projected_t = MatRef::from_column_major_slice(projected_t, n, a);
-    let gram = MatMut::from_column_major_slice_mut(gram, a, a);
-    matmul(
-        gram,
-        Accum::Replace,
-        projected_t.transpose(),
-        projected_t,
-        1.0,
-        Par::Seq,
-    );
+    dense::gram(projected_t, a, n, n, 1.0, gram);
 }
 
 /// `coefficients = (J̃J̃ᵀ + k²I)⁻¹ residual` by an in-place Cholesky factorisation (faer) of
