@@ -497,7 +497,13 @@ mod tests {
 
     #[test]
     fn products_match_nalgebra_and_their_baseline_build() {
-        for (rows, p, q, ld) in [(36, 15, 15, 36), (36, 8, 3, 40), (15, 7, 1, 15), (3, 5, 2, 3), (24, 6, 6, 24)] {
+        for (rows, p, q, ld) in [
+            (36, 15, 15, 36),
+            (36, 8, 3, 40),
+            (15, 7, 1, 15),
+            (3, 5, 2, 3),
+            (24, 6, 6, 24),
+        ] {
             let x = DMatrix::from_fn(ld, p, |i, j| ((i * 7 + j * 3) as f64 * 0.31).sin());
             let y = DMatrix::from_fn(ld, q, |i, j| ((i * 5 + j * 11) as f64 * 0.17).cos());
             let expected = x.rows(0, rows).transpose() * y.rows(0, rows);

@@ -286,7 +286,16 @@ impl PivotedCholesky {
         for i in 0..r {
             m[i + i * r] += k2;
         }
-        dense::tr_product(&self.factor[..a * r], r, &residual[..a], 1, a, a, 1.0, &mut out[..r]);
+        dense::tr_product(
+            &self.factor[..a * r],
+            r,
+            &residual[..a],
+            1,
+            a,
+            a,
+            1.0,
+            &mut out[..r],
+        );
         dense::cholesky(m, r)?;
         dense::solve_lower(m, r, &mut out[..r]);
         dense::solve_lower_transposed(m, r, &mut out[..r]);

@@ -87,7 +87,16 @@ impl Projector {
             return;
         }
         let coefficients = &mut self.gathered[..r * a];
-        dense::tr_product(&self.basis[..n * r], r, &x[..n * a], a, n, n, 1.0, coefficients);
+        dense::tr_product(
+            &self.basis[..n * r],
+            r,
+            &x[..n * a],
+            a,
+            n,
+            n,
+            1.0,
+            coefficients,
+        );
         let u = MatRef::from_column_major_slice(&self.basis[..n * r], n, r);
         matmul(
             MatMut::from_column_major_slice_mut(&mut out[..n * a], n, a),
