@@ -17,7 +17,9 @@ pub fn point_jacobian(
 ) -> Result<(), ModelError> {
     model.frame_body(Frame::Body(body))?;
     check_columns(model, jac.ncols())?;
-    jac.fill(0.0);
+    // One memset of the contiguous storage (nalgebra's `fill` stores entry by entry through
+    // its generic iterator: most of this function's time before).
+    jac.as_mut_slice().fill(0.0);
     let mut dof = model.body_last_dof[body];
     while let Some(d) = dof {
         let (linear, angular) = dof_column(model, data, d, point);

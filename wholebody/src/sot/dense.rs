@@ -151,7 +151,7 @@ kernel! {
     }
 }
 
-/// `out = s·XᵀY` (p×q, column-major) for X (rows×p, column-major with leading dimension `ld`,
+/// `out = XᵀY` (p×q, column-major) for X (rows×p, column-major with leading dimension `ld`,
 /// in `x`) and Y (rows×q, leading dimension `ld`, in `y`). Each entry is a dot product over
 /// the rows summed in four lanes (rows ≡ l mod 4 in lane l), the lanes added as
 /// `(s₀ + s₂) + (s₁ + s₃)`, then the rows left over in order; four entries of a column of the
@@ -167,12 +167,11 @@ pub(super) fn tr_product(
     q: usize,
     rows: usize,
     ld: usize,
-    s: f64,
     out: &mut [f64],
 ) {
     for j in 0..q {
         let yj = &y[j * ld..j * ld + rows];
-        dots(x, ld, 0..p, yj, s, &mut out[j * p..(j + 1) * p]);
+        dots(x, ld, 0..p, yj, 1.0, &mut out[j * p..(j + 1) * p]);
     }
 }
 
@@ -508,9 +507,9 @@ mod tests {
             let y = DMatrix::from_fn(ld, q, |i, j| ((i * 5 + j * 11) as f64 * 0.17).cos());
             let expected = x.rows(0, rows).transpose() * y.rows(0, rows);
             let mut got = vec![0.0; p * q];
-            tr_product(x.as_slice(), p, y.as_slice(), q, rows, ld, -2.0, &mut got);
+            tr_product(x.as_slice(), p, y.as_slice(), q, rows, ld, &mut got);
             let got = DMatrix::from_column_slice(p, q, &got);
-            assert!((&got + &expected * 2.0).amax() < 1e-13, "{rows}×{p}ᵀ·{q}");
+            assert!((&got - &expected).amax() < 1e-13, "{rows}×{p}ᵀ·{q}");
             let mut g = vec![0.0; p * p];
             gram(x.as_slice(), p, rows, ld, 1.0, &mut g);
             let xr = x.rows(0, rows);

@@ -231,7 +231,7 @@ impl PivotedCholesky {
         }
         let basis = MatRef::from_column_major_slice(&left[..n * r], n, r);
         let coefficients = &mut self.small[..r * q];
-        dense::tr_product(&left[..n * r], r, rest, q, n, n, 1.0, coefficients);
+        dense::tr_product(&left[..n * r], r, rest, q, n, n, coefficients);
         matmul(
             MatMut::from_column_major_slice_mut(rest, n, q),
             Accum::Add,
@@ -293,7 +293,6 @@ impl PivotedCholesky {
             1,
             a,
             a,
-            1.0,
             &mut out[..r],
         );
         dense::cholesky(m, r)?;

@@ -69,7 +69,7 @@ impl Projector {
         }
         let (n, r) = (self.n, self.rank);
         let t = &mut self.small[..r];
-        dense::tr_product(&self.basis[..n * r], r, &x[..n], 1, n, n, 1.0, t);
+        dense::tr_product(&self.basis[..n * r], r, &x[..n], 1, n, n, t);
         dense::subtract_product(&self.basis[..n * r], n, t, &mut out[..n]);
     }
 
@@ -87,16 +87,7 @@ impl Projector {
             return;
         }
         let coefficients = &mut self.gathered[..r * a];
-        dense::tr_product(
-            &self.basis[..n * r],
-            r,
-            &x[..n * a],
-            a,
-            n,
-            n,
-            1.0,
-            coefficients,
-        );
+        dense::tr_product(&self.basis[..n * r], r, &x[..n * a], a, n, n, coefficients);
         let u = MatRef::from_column_major_slice(&self.basis[..n * r], n, r);
         matmul(
             MatMut::from_column_major_slice_mut(&mut out[..n * a], n, a),
