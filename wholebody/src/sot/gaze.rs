@@ -157,7 +157,7 @@ impl Task for GazeTask {
             1.0,
             Par::Seq,
         );
-        jac.copy_from(&self.product);
+        super::tasks::copy_rows(&mut jac, self.product.as_slice(), k);
         Ok(())
     }
 }

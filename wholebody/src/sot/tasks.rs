@@ -145,7 +145,7 @@ impl Task for FramePoseTask {
     ) -> Result<(), SotError> {
         frame_jacobian(model, data, self.frame, &mut self.jac).map_err(model_error(&self.name))?;
         if self.components == PoseComponents::all() {
-            jac.copy_from(&self.jac);
+            copy_rows(&mut jac, self.jac.as_slice(), 6);
         } else {
             for (k, row) in self.components.rows().enumerate() {
                 jac.row_mut(k).copy_from(&self.jac.row(row));
@@ -202,7 +202,7 @@ impl Task for ComTask {
         mut jac: DMatrixViewMut<'_, f64>,
     ) -> Result<(), SotError> {
         com_jacobian(model, data, &mut self.jac).map_err(model_error("com"))?;
-        jac.copy_from(&self.jac.rows(0, self.dim));
+        copy_rows(&mut jac, self.jac.as_slice(), 3);
         Ok(())
     }
 }
@@ -424,6 +424,15 @@ impl Task for JointLimitTask {
         (0..self.joints.len())
             .filter(|&row| self.activate(q, qdot.as_slice(), gain, row))
             .count()
+    }
+}
+
+/// Copies into `jac` (k×nv) the first k rows of the column-major `src` (`ld` ≥ k rows per
+/// column), column by column (nalgebra's `copy_from` between views copies entry by entry).
+pub(super) fn copy_rows(jac: &mut DMatrixViewMut<'_, f64>, src: &[f64], ld: usize) {
+    let k = jac.nrows();
+    for (j, mut column) in jac.column_iter_mut().enumerate() {
+        column.as_mut_slice().copy_from_slice(&src[j * ld..j * ld + k]);
     }
 }
 
