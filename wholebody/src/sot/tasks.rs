@@ -432,7 +432,9 @@ impl Task for JointLimitTask {
 pub(super) fn copy_rows(jac: &mut DMatrixViewMut<'_, f64>, src: &[f64], ld: usize) {
     let k = jac.nrows();
     for (j, mut column) in jac.column_iter_mut().enumerate() {
-        column.as_mut_slice().copy_from_slice(&src[j * ld..j * ld + k]);
+        column
+            .as_mut_slice()
+            .copy_from_slice(&src[j * ld..j * ld + k]);
     }
 }
 
