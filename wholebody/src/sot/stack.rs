@@ -8,8 +8,7 @@ use crate::model::{Data, Model};
 use faer::diag::DiagMut;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::evd::{ComputeEigenvectors, self_adjoint_evd, self_adjoint_evd_scratch};
-use faer::linalg::matmul::matmul;
-use faer::{Accum, MatMut, MatRef, Par};
+use faer::{MatMut, MatRef, Par};
 use nalgebra::{DMatrix, DMatrixView, DVector, DVectorView};
 use std::any::Any;
 
@@ -468,10 +467,21 @@ fn gather_dense(
     let (m, n) = w.jac.shape();
     // Jᵀ of every row (each row of J becomes a contiguous column), then the rows without a
     // non-zero entry (±0 counting as zero) dropped by moving the active columns to the front.
+    // Each contiguous column of J is read once and scattered across the rows of Jᵀ (15×36:
+    // 266 ns against 381 reading J with stride m); for a few rows the strided read is faster.
     let jac = w.jac.as_slice();
-    for (r, row) in w.jac_t[..n * m].chunks_exact_mut(n).enumerate() {
-        for (x, c) in row.iter_mut().zip(0..n) {
-            *x = jac[c * m + r];
+    let jac_t = &mut w.jac_t[..n * m];
+    if m >= 4 {
+        for (c, column) in jac.chunks_exact(m).enumerate() {
+            for (row, &x) in jac_t.chunks_exact_mut(n).zip(column) {
+                row[c] = x;
+            }
+        }
+    } else {
+        for (r, row) in jac_t.chunks_exact_mut(n).enumerate() {
+            for (x, c) in row.iter_mut().zip(0..n) {
+                *x = jac[c * m + r];
+            }
         }
     }
     w.active.clear();
@@ -581,19 +591,10 @@ fn damped_selection(
     Ok(true)
 }
 
-/// The Gram matrix `J̃J̃ᵀ` (a×a, column-major) of `J̃ᵀ` (n×a), by faer's matrix product.
+/// The Gram matrix `J̃J̃ᵀ` (a×a, column-major) of `J̃ᵀ` (n×a), by [`dense::gram`].
 fn fill_gram(projected_t: &[f64], n: usize, gram: &mut [f64]) {
     let a = projected_t.len() / n;
-    let projected_t = MatRef::from_column_major_slice(projected_t, n, a);
-    let gram = MatMut::from_column_major_slice_mut(gram, a, a);
-    matmul(
-        gram,
-        Accum::Replace,
-        projected_t.transpose(),
-        projected_t,
-        1.0,
-        Par::Seq,
-    );
+    dense::gram(projected_t, a, n, n, 1.0, gram);
 }
 
 /// `coefficients = (J̃J̃ᵀ + k²I)⁻¹ residual` by an in-place Cholesky factorisation (faer) of
