@@ -228,15 +228,20 @@ impl FreeSpace {
     /// Whether the segment `a`–`b` stays strictly inside the free space.
     pub fn segment_free(&self, a: P, b: P) -> bool {
         let (lo, hi) = bbox(a, b);
-        self.contains(a)
-            && !self.edges.iter().any(|[c, d]| {
-                let (clo, chi) = bbox(*c, *d);
-                clo[0] <= hi[0]
-                    && clo[1] <= hi[1]
-                    && lo[0] <= chi[0]
-                    && lo[1] <= chi[1]
-                    && segments_meet(a, b, *c, *d)
-            })
+        self.contains(a) && !self.any_edge_in_box(lo, hi, |c, d| segments_meet(a, b, c, d))
+    }
+
+    /// Whether `meets` holds for a boundary edge whose bounding box overlaps the box
+    /// `lo`–`hi` (the edges outside it are skipped untested).
+    pub(crate) fn any_edge_in_box(&self, lo: P, hi: P, meets: impl Fn(P, P) -> bool) -> bool {
+        self.edges.iter().any(|[c, d]| {
+            let (clo, chi) = bbox(*c, *d);
+            clo[0] <= hi[0]
+                && clo[1] <= hi[1]
+                && lo[0] <= chi[0]
+                && lo[1] <= chi[1]
+                && meets(*c, *d)
+        })
     }
 }
 

@@ -120,22 +120,32 @@ fn sample_hits(arc: &SpiralArc, a: P, b: P, n: usize) -> (bool, f64) {
     (hit, closest)
 }
 
+/// A random spiral arc about a centre near the origin: half-angle 0.2–1.3 rad of either sign,
+/// start angle in `psi0`, angular span in `span`.
+fn random_arc(
+    rng: &mut ChaCha8Rng,
+    psi0: std::ops::Range<f64>,
+    span: std::ops::Range<f64>,
+) -> SpiralArc {
+    let phi: f64 = rng.random_range(0.2..1.3) * if rng.random_bool(0.5) { 1.0 } else { -1.0 };
+    let psi0: f64 = rng.random_range(psi0);
+    let span: f64 = rng.random_range(span);
+    SpiralArc {
+        centre: [rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)],
+        rho0: rng.random_range(-0.5..1.0),
+        psi0,
+        kappa: -1.0 / phi.tan(),
+        psi_lo: psi0,
+        psi_hi: psi0 + span,
+    }
+}
+
 #[test]
 fn spiral_test_agrees_with_dense_sampling() {
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let (mut agreed, mut hits) = (0, 0);
     for _ in 0..3000 {
-        let phi: f64 = rng.random_range(0.2..1.3) * if rng.random_bool(0.5) { 1.0 } else { -1.0 };
-        let psi0: f64 = rng.random_range(-3.0..3.0);
-        let span: f64 = rng.random_range(0.1..9.0);
-        let arc = SpiralArc {
-            centre: [rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)],
-            rho0: rng.random_range(-0.5..1.0),
-            psi0,
-            kappa: -1.0 / phi.tan(),
-            psi_lo: psi0,
-            psi_hi: psi0 + span,
-        };
+        let arc = random_arc(&mut rng, -3.0..3.0, 0.1..9.0);
         let a = [rng.random_range(-4.0..4.0), rng.random_range(-4.0..4.0)];
         let b = [rng.random_range(-4.0..4.0), rng.random_range(-4.0..4.0)];
         let (sampled, closest) = sample_hits(&arc, a, b, 20000);
@@ -339,21 +349,11 @@ fn row_scanline_and_pruned_clearance_agree_with_the_direct_definitions() {
 fn spiral_bounding_box_holds_the_arc() {
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     for _ in 0..2000 {
-        let phi: f64 = rng.random_range(0.2..1.3) * if rng.random_bool(0.5) { 1.0 } else { -1.0 };
-        let psi0: f64 = rng.random_range(-7.0..7.0);
-        let span: f64 = rng.random_range(0.05..9.0);
-        let arc = SpiralArc {
-            centre: [rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)],
-            rho0: rng.random_range(-0.5..1.0),
-            psi0,
-            kappa: -1.0 / phi.tan(),
-            psi_lo: psi0,
-            psi_hi: psi0 + span,
-        };
+        let arc = random_arc(&mut rng, -7.0..7.0, 0.05..9.0);
         let (lo, hi) = arc.bounding_box(arc.radii());
         for i in 0..=2000 {
-            let psi = psi0 + span * i as f64 / 2000.0;
-            let r = (arc.rho0 + arc.kappa * (psi - psi0)).exp();
+            let psi = arc.psi_lo + (arc.psi_hi - arc.psi_lo) * i as f64 / 2000.0;
+            let r = (arc.rho0 + arc.kappa * (psi - arc.psi0)).exp();
             let q = [arc.centre[0] + r * psi.cos(), arc.centre[1] + r * psi.sin()];
             assert!(
                 q[0] >= lo[0] && q[0] <= hi[0] && q[1] >= lo[1] && q[1] <= hi[1],

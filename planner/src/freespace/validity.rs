@@ -206,14 +206,9 @@ impl Validator<'_> {
             Kind::Line => {
                 seg.length == 0.0 || {
                     let (lo, hi) = bbox(s, e);
-                    !self.space.edges.iter().any(|[c, d]| {
-                        let (clo, chi) = bbox(*c, *d);
-                        clo[0] <= hi[0]
-                            && clo[1] <= hi[1]
-                            && lo[0] <= chi[0]
-                            && lo[1] <= chi[1]
-                            && segments_meet(s, e, *c, *d)
-                    })
+                    !self
+                        .space
+                        .any_edge_in_box(lo, hi, |c, d| segments_meet(s, e, c, d))
                 }
             }
             Kind::Spiral(sign) => {
@@ -223,14 +218,9 @@ impl Validator<'_> {
                 let arc = SpiralArc::of_segment(seg, l, self.fov.bound(sign));
                 let radii = arc.radii();
                 let (lo, hi) = arc.bounding_box(radii);
-                !self.space.edges.iter().any(|[c, d]| {
-                    let (clo, chi) = bbox(*c, *d);
-                    clo[0] <= hi[0]
-                        && clo[1] <= hi[1]
-                        && lo[0] <= chi[0]
-                        && lo[1] <= chi[1]
-                        && arc.meets_segment_in(*c, *d, radii)
-                })
+                !self
+                    .space
+                    .any_edge_in_box(lo, hi, |c, d| arc.meets_segment_in(c, d, radii))
             }
         }
     }
