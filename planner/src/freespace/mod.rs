@@ -252,8 +252,8 @@ pub(crate) fn bbox(a: P, b: P) -> (P, P) {
     )
 }
 
-/// Boundary segments of every ring of `m`.
-fn boundary(m: &MultiPolygon<f64>) -> Vec<[P; 2]> {
+/// Boundary segments of every ring of `m` (zero-length ones left out).
+pub(crate) fn boundary(m: &MultiPolygon<f64>) -> Vec<[P; 2]> {
     let mut out = Vec::new();
     for poly in &m.0 {
         for ring in std::iter::once(poly.exterior()).chain(poly.interiors()) {

@@ -23,16 +23,7 @@ pub const INPUT_TOLERANCE: f64 = 0.01;
 /// The boundary segments of `region` with every ring simplified within [`INPUT_TOLERANCE`]
 /// (Ramer–Douglas–Peucker, geo's `Simplify`).
 pub fn simplified_boundary(region: &MultiPolygon<f64>) -> Vec<[P; 2]> {
-    let simple = region.simplify(INPUT_TOLERANCE);
-    let mut out = Vec::new();
-    for poly in &simple.0 {
-        for ring in std::iter::once(poly.exterior()).chain(poly.interiors()) {
-            for line in ring.lines() {
-                out.push([[line.start.x, line.start.y], [line.end.x, line.end.y]]);
-            }
-        }
-    }
-    out
+    crate::freespace::boundary(&region.simplify(INPUT_TOLERANCE))
 }
 
 /// A finite primary Voronoi edge, as the chord between its two vertices (metres), with the
