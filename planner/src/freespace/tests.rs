@@ -5,7 +5,7 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::geometry::{P, point_segment_distance, segments_meet};
-use super::validity::SpiralArc;
+use super::validity::{Reach, SpiralArc};
 use super::{Collision, FreeSpace};
 use crate::scene::Scene;
 
@@ -163,6 +163,46 @@ fn spiral_test_agrees_with_dense_sampling() {
     assert!(
         agreed > 2800 && hits > 300 && hits < agreed - 300,
         "{agreed} {hits}"
+    );
+}
+
+#[test]
+fn the_wedge_filter_never_drops_a_segment_the_arc_meets() {
+    // Arcs spanning less than π get the half-plane filter; the answer must be the one without
+    // it, on segments whose ends straddle or graze the arc's bounding rays.
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let (mut filtered, mut hits) = (0, 0);
+    for _ in 0..20000 {
+        let arc = random_arc(&mut rng, -3.0..3.0, 0.05..3.1);
+        let reach = arc.reach();
+        assert!(reach.wedge.is_some());
+        let plain = Reach {
+            wedge: None,
+            ..reach
+        };
+        let (r_lo, r_hi) = reach.radii;
+        let end = |rng: &mut ChaCha8Rng| {
+            let psi = if rng.random_bool(0.5) {
+                arc.psi_lo
+            } else {
+                arc.psi_hi
+            } + rng.random_range(-0.3..0.3);
+            let r = rng.random_range(0.5 * r_lo..1.5 * r_hi);
+            [arc.centre[0] + r * psi.cos(), arc.centre[1] + r * psi.sin()]
+        };
+        let (a, b) = (end(&mut rng), end(&mut rng));
+        let with = arc.meets_segment_in(a, b, &reach);
+        assert_eq!(
+            with,
+            arc.meets_segment_in(a, b, &plain),
+            "arc {arc:?} segment {a:?}–{b:?}"
+        );
+        hits += usize::from(with);
+        filtered += 1;
+    }
+    assert!(
+        hits > 2000 && hits < filtered - 2000,
+        "{hits} of {filtered}"
     );
 }
 

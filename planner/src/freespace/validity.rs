@@ -63,9 +63,24 @@ impl SpiralArc {
         (a.min(b), a.max(b))
     }
 
+    /// The arc's radii and, for an angular span below π, the unit directions of its two
+    /// bounding rays: the quantities [`SpiralArc::meets_segment`] needs per arc, computed once
+    /// for all the edges an arc is tested against.
+    pub(crate) fn reach(&self) -> Reach {
+        let wedge = (self.psi_hi - self.psi_lo < 0.5 * TAU).then(|| {
+            let (s_lo, c_lo) = self.psi_lo.sin_cos();
+            let (s_hi, c_hi) = self.psi_hi.sin_cos();
+            ([c_lo, s_lo], [c_hi, s_hi])
+        });
+        Reach {
+            radii: self.radii(),
+            wedge,
+        }
+    }
+
     /// Whether the arc meets the closed segment `a`–`b` (exact, touching counts).
     pub fn meets_segment(&self, a: P, b: P) -> bool {
-        self.meets_segment_in(a, b, self.radii())
+        self.meets_segment_in(a, b, &self.reach())
     }
 
     /// An axis-aligned box that holds the arc, padded by a relative 1e-9 of its outer radius
@@ -100,15 +115,28 @@ impl SpiralArc {
         ([lo[0] - pad, lo[1] - pad], [hi[0] + pad, hi[1] + pad])
     }
 
-    /// [`SpiralArc::meets_segment`] with the arc's radius range `(r_lo, r_hi)` computed once by
-    /// the caller.
-    fn meets_segment_in(&self, a: P, b: P, (r_lo, r_hi): (f64, f64)) -> bool {
+    /// [`SpiralArc::meets_segment`] with the arc's [`Reach`] computed once by the caller.
+    pub(crate) fn meets_segment_in(&self, a: P, b: P, reach: &Reach) -> bool {
         let l = self.centre;
+        let (r_lo, r_hi) = reach.radii;
         // The annulus test first, on squared distances (its 1e-12 slack covers their rounding).
         let (da2, db2) = (dot(sub(a, l), sub(a, l)), dot(sub(b, l), sub(b, l)));
         let r_in = r_lo * (1.0 - 1e-12);
         if da2.max(db2) < r_in * r_in || point_segment_distance(l, a, b) > r_hi * (1.0 + 1e-12) {
             return false;
+        }
+        // Then the wedge: an arc spanning less than π lies in the intersection of the
+        // half-planes left of its first ray and right of its last; a segment with both ends
+        // strictly beyond one of the two lines misses it. The slack, 1e-9 of the farther end's
+        // distance, is far above the rounding of the cross products.
+        if let Some((d_lo, d_hi)) = reach.wedge {
+            let (ua, ub) = (sub(a, l), sub(b, l));
+            let slack = 1e-9 * da2.max(db2).sqrt();
+            if (cross(d_lo, ua) < -slack && cross(d_lo, ub) < -slack)
+                || (cross(d_hi, ua) > slack && cross(d_hi, ub) > slack)
+            {
+                return false;
+            }
         }
         let u = sub(b, a);
         let len = u[0].hypot(u[1]);
@@ -177,6 +205,15 @@ impl SpiralArc {
     }
 }
 
+/// What the spiral test needs of an arc before looking at edges: its smallest and largest
+/// distance to the centre and, when its angular span is below π, the unit directions of the
+/// rays at `psi_lo` and `psi_hi`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Reach {
+    pub radii: (f64, f64),
+    pub wedge: Option<(P, P)>,
+}
+
 /// Checks primitives guided by one landmark against its free space.
 #[derive(Clone, Copy, Debug)]
 pub struct Validator<'a> {
@@ -216,11 +253,11 @@ impl Validator<'_> {
                     return true;
                 }
                 let arc = SpiralArc::of_segment(seg, l, self.fov.bound(sign));
-                let radii = arc.radii();
-                let (lo, hi) = arc.bounding_box(radii);
+                let reach = arc.reach();
+                let (lo, hi) = arc.bounding_box(reach.radii);
                 !self
                     .space
-                    .any_edge_in_box(lo, hi, |c, d| arc.meets_segment_in(c, d, radii))
+                    .any_edge_in_box(lo, hi, |c, d| arc.meets_segment_in(c, d, &reach))
             }
         }
     }
