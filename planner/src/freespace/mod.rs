@@ -137,6 +137,11 @@ impl FreeSpace {
         inside(p, &self.edges)
     }
 
+    /// The number of pieces (connected components) of the free space.
+    pub fn pieces(&self) -> usize {
+        self.piece_edges.len()
+    }
+
     /// The piece (connected component) of the free space containing `p`, if any.
     pub fn component(&self, p: P) -> Option<usize> {
         if !self.contains(p) {

@@ -45,6 +45,9 @@ pub struct Edge {
 pub struct Roadmap {
     pub nodes: Vec<Node>,
     pub edges: Vec<Edge>,
+    /// Tolerance within which the free space's boundary was simplified for the Voronoi
+    /// diagram, metres ([`voronoi::INPUT_TOLERANCE`], or [`voronoi::FALLBACK_TOLERANCE`]).
+    pub input_tolerance: f64,
 }
 
 /// Edge-weight inputs: μ, γ and the backward fraction of the synthesis path between two node
@@ -55,12 +58,23 @@ pub struct Weighting<'a> {
     pub backward: &'a dyn Fn(P, P) -> f64,
 }
 
-impl Roadmap {
-    /// The GVG of `space`, pruned to it and weighted.
-    pub fn build(space: &FreeSpace, w: &Weighting<'_>) -> Result<Roadmap, String> {
-        let vedges = voronoi::primary_edges(&voronoi::simplified_boundary(&space.region))?;
+/// The GVG of a free space pruned to it, before weighting: nodes and chords `(a, b, clearance)`.
+struct Gvg {
+    nodes: Vec<Node>,
+    chords: Vec<(usize, usize, f64)>,
+}
+
+impl Gvg {
+    /// The diagram of `space`'s boundary simplified within `tolerance`, pruned to `space`: a
+    /// chord is kept when its end points are inside and its exact clearance is positive.
+    fn of(space: &FreeSpace, tolerance: f64) -> Result<Gvg, String> {
+        let vedges =
+            voronoi::primary_edges(&voronoi::simplified_boundary(&space.region, tolerance))?;
         let mut index: HashMap<usize, usize> = HashMap::new();
-        let mut map = Roadmap::default();
+        let mut gvg = Gvg {
+            nodes: Vec::new(),
+            chords: Vec::new(),
+        };
         let mut inside: HashMap<usize, bool> = HashMap::new();
         let mut vertex_clearance: HashMap<usize, f64> = HashMap::new();
         for e in vedges {
@@ -84,14 +98,70 @@ impl Roadmap {
             if clearance <= 0.0 {
                 continue;
             }
-            let mut node = |(i, p): (usize, P), c: f64, map: &mut Roadmap| {
+            let mut node = |(i, p): (usize, P), c: f64, nodes: &mut Vec<Node>| {
                 *index.entry(i).or_insert_with(|| {
-                    map.nodes.push(Node { p, clearance: c });
-                    map.nodes.len() - 1
+                    nodes.push(Node { p, clearance: c });
+                    nodes.len() - 1
                 })
             };
-            let a = node(e.a, ends[0], &mut map);
-            let b = node(e.b, ends[1], &mut map);
+            let a = node(e.a, ends[0], &mut gvg.nodes);
+            let b = node(e.b, ends[1], &mut gvg.nodes);
+            gvg.chords.push((a, b, clearance));
+        }
+        Ok(gvg)
+    }
+
+    /// Whether every piece of `space` holds roadmap nodes and they form one component, as the
+    /// GVG of a connected region does.
+    fn keeps_pieces_whole(&self, space: &FreeSpace) -> bool {
+        let mut parent: Vec<usize> = (0..self.nodes.len()).collect();
+        fn root(parent: &mut [usize], mut i: usize) -> usize {
+            while parent[i] != i {
+                parent[i] = parent[parent[i]];
+                i = parent[i];
+            }
+            i
+        }
+        for &(a, b, _) in &self.chords {
+            let (ra, rb) = (root(&mut parent, a), root(&mut parent, b));
+            parent[ra] = rb;
+        }
+        // The root of the first node met in each piece; any other root there is a split.
+        let mut first: Vec<Option<usize>> = vec![None; space.pieces()];
+        for (i, n) in self.nodes.iter().enumerate() {
+            let Some(piece) = space.component(n.p) else {
+                return false;
+            };
+            let r = root(&mut parent, i);
+            match first[piece] {
+                None => first[piece] = Some(r),
+                Some(q) if q != r => return false,
+                Some(_) => {}
+            }
+        }
+        first.iter().all(Option::is_some)
+    }
+}
+
+impl Roadmap {
+    /// The GVG of `space`, pruned to it and weighted. Built from the boundary simplified within
+    /// [`voronoi::INPUT_TOLERANCE`]; when that roadmap errs or leaves a piece of `space`
+    /// without nodes or in several components, from the boundary simplified within
+    /// [`voronoi::FALLBACK_TOLERANCE`].
+    pub fn build(space: &FreeSpace, w: &Weighting<'_>) -> Result<Roadmap, String> {
+        let (gvg, input_tolerance) = match Gvg::of(space, voronoi::INPUT_TOLERANCE) {
+            Ok(g) if g.keeps_pieces_whole(space) => (g, voronoi::INPUT_TOLERANCE),
+            _ => (
+                Gvg::of(space, voronoi::FALLBACK_TOLERANCE)?,
+                voronoi::FALLBACK_TOLERANCE,
+            ),
+        };
+        let mut map = Roadmap {
+            nodes: gvg.nodes,
+            edges: Vec::with_capacity(gvg.chords.len()),
+            input_tolerance,
+        };
+        for (a, b, clearance) in gvg.chords {
             map.push_edge(a, b, clearance, w);
         }
         Ok(map)

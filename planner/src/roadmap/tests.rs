@@ -53,8 +53,8 @@ fn gvg_nodes_are_inside_and_equidistant_and_each_free_piece_has_one_roadmap() {
                 "{name} {k}: {} edges",
                 map.edges.len()
             );
-            // The diagram is built on the boundary simplified within INPUT_TOLERANCE.
-            let input = super::voronoi::simplified_boundary(&fs.region);
+            // The diagram is built on the boundary simplified within the map's tolerance.
+            let input = super::voronoi::simplified_boundary(&fs.region, map.input_tolerance);
             let d = |p: [f64; 2], [a, b]: &[[f64; 2]; 2]| {
                 crate::freespace::geometry::point_segment_distance(p, *a, *b)
             };
@@ -69,7 +69,7 @@ fn gvg_nodes_are_inside_and_equidistant_and_each_free_piece_has_one_roadmap() {
                 let near = input.iter().filter(|s| d(n.p, s) <= c + 1e-4).count();
                 assert!(near >= 2, "{name} {k}: node {:?} touches {near} edges", n.p);
                 assert!(
-                    (c - n.clearance).abs() <= super::voronoi::INPUT_TOLERANCE + 1e-9,
+                    (c - n.clearance).abs() <= map.input_tolerance + 1e-9,
                     "{name} {k}: node {:?}: clearance {} vs {c} to the diagram's input",
                     n.p,
                     n.clearance
@@ -128,4 +128,27 @@ fn nearest_is_the_full_sort_by_distance() {
         want.sort_by(|&i, &j| d(i).total_cmp(&d(j)));
         assert_eq!(got, want);
     }
+}
+
+#[test]
+fn a_roadmap_that_splits_a_piece_or_misses_one_is_not_whole() {
+    let s = scene("obstacles.toml");
+    let col = Collision::new(&s);
+    let fs = FreeSpace::new(&s, 0, &col);
+    let gvg = super::Gvg::of(&fs, super::voronoi::INPUT_TOLERANCE).unwrap();
+    assert!(gvg.keeps_pieces_whole(&fs));
+    // Two nodes of the same piece and no chord between them: two components in one piece.
+    let (a, b) = (gvg.nodes[0], gvg.nodes[1]);
+    assert_eq!(fs.component(a.p), fs.component(b.p));
+    let split = super::Gvg {
+        nodes: vec![a, b],
+        chords: vec![],
+    };
+    assert!(!split.keeps_pieces_whole(&fs));
+    let joined = super::Gvg {
+        nodes: vec![a, b],
+        chords: vec![(0, 1, 0.1)],
+    };
+    // Joined, but the scene's other pieces have no node.
+    assert_eq!(joined.keeps_pieces_whole(&fs), fs.pieces() == 1);
 }

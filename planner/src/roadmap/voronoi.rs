@@ -12,18 +12,27 @@ use crate::freespace::P;
 pub const SCALE: f64 = 1e5;
 
 /// Tolerance of the diagram's input, metres. The free space's curved pieces are fine polygons
-/// (24-gons at obstacle corners, 96-gons for the range circles): runs of short, nearly
-/// collinear sides that cost the segment Voronoi diagram most of its time (each segment site
-/// costs about 15 µs, mostly in exact predicates) and give the GVG nothing but spokes. The
+/// (24-gons at obstacle corners, 96-gons for the range circles): runs of short sides turning by
+/// a few degrees, whose triples of nearly collinear segments are where the segment Voronoi
+/// diagram spends its time (its floating-point circle predicates give up on them and redo
+/// them in exact arithmetic, about 5 µs each) and which give the GVG nothing but spokes. The
 /// rings are simplified by Ramer–Douglas–Peucker within this tolerance before the diagram is
-/// built, which moves the diagram by at most about as much; the roadmap's edges and
-/// clearances are still checked exactly against the unsimplified free space.
-pub const INPUT_TOLERANCE: f64 = 0.01;
+/// built (a 90° corner of a 0.25–0.35 m robot becomes two or three chords), which moves the
+/// diagram by at most about as much; the roadmap's edges and clearances are still checked
+/// exactly against the unsimplified free space. When the coarse input splits the roadmap of a
+/// piece of the free space, the roadmap is rebuilt from the input simplified within
+/// [`FALLBACK_TOLERANCE`] ([`super::Roadmap::build`]).
+pub const INPUT_TOLERANCE: f64 = 0.05;
 
-/// The boundary segments of `region` with every ring simplified within [`INPUT_TOLERANCE`]
+/// Tolerance of the fallback input, metres: the one used when the coarse input's roadmap
+/// leaves a piece of the free space in several components (the GVG of a connected region is
+/// connected).
+pub const FALLBACK_TOLERANCE: f64 = 0.01;
+
+/// The boundary segments of `region` with every ring simplified within `tolerance` metres
 /// (Ramer–Douglas–Peucker, geo's `Simplify`).
-pub fn simplified_boundary(region: &MultiPolygon<f64>) -> Vec<[P; 2]> {
-    crate::freespace::boundary(&region.simplify(INPUT_TOLERANCE))
+pub fn simplified_boundary(region: &MultiPolygon<f64>, tolerance: f64) -> Vec<[P; 2]> {
+    crate::freespace::boundary(&region.simplify(tolerance))
 }
 
 /// A finite primary Voronoi edge, as the chord between its two vertices (metres), with the

@@ -208,10 +208,12 @@ fn the_planner_finds_a_path_whenever_the_lattice_does() {
 /// Scenes the 2000-scene run found the planner missing, each fixed: a switching region whose
 /// grid points all fell between the 24 strided connectors (seed 855: three switches), and a
 /// goal 0.28 mm beyond the minimum range that the circumscribed 24-gon of r_min removed
-/// (seed 1612; the minimum-range disc is now a 96-gon).
+/// (seed 1612; the minimum-range disc is now a 96-gon), and a roadmap split in two by the
+/// 5 cm simplification of the Voronoi diagram's input (seed 1984: the build falls back to the
+/// 1 cm input for that landmark).
 #[test]
 fn the_scenes_the_planner_once_missed_are_solved_and_pass_the_checker() {
-    for seed in [855, 1612] {
+    for seed in [855, 1612, 1984] {
         let rs = random_scene(seed);
         let world = World::from_scene(&rs.scene);
         let plan = plan(&rs);
