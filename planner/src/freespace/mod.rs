@@ -9,7 +9,7 @@
 //! Units: world frame, metres, radians.
 
 pub mod geometry;
-mod shapes;
+pub(crate) mod shapes;
 pub mod validity;
 
 use geo::{BooleanOps, MultiPolygon};

@@ -58,9 +58,20 @@ pub(crate) fn shrunk_bounds(b: &Bounds, r: f64) -> Option<Polygon<f64>> {
 
 /// A polygon containing the obstacle dilated by the disc of radius `r` (the Minkowski sum):
 /// the obstacle, a rectangle of half-width r along each edge and a circumscribed
-/// [`CORNER_SIDES`]-gon at each vertex.
+/// [`CORNER_SIDES`]-gon at each vertex. A convex obstacle gets its offset polygon with
+/// circumscribed corners instead ([`convex_dilated`]), built directly: no boolean operation,
+/// the same margin, and no notches where the rectangles meet the corner polygons.
 pub(crate) fn dilated(o: &Obstacle, r: f64) -> MultiPolygon<f64> {
     let v = &o.polygon;
+    match convex_dilated(v, r) {
+        Some(hull) => MultiPolygon(vec![hull]),
+        None => union_dilated(v, r),
+    }
+}
+
+/// The union of `v`, a rectangle of half-width `r` along each edge and a circumscribed
+/// [`CORNER_SIDES`]-gon at each vertex.
+fn union_dilated(v: &[P], r: f64) -> MultiPolygon<f64> {
     let mut parts: Vec<Polygon<f64>> = vec![polygon(v)];
     for i in 0..v.len() {
         let (a, b) = (v[i], v[(i + 1) % v.len()]);
@@ -76,6 +87,51 @@ pub(crate) fn dilated(o: &Obstacle, r: f64) -> MultiPolygon<f64> {
         parts.push(disc_outer(a, r, CORNER_SIDES));
     }
     geo::unary_union(parts.iter())
+}
+
+/// For a convex `v` (its area is its hull's to 1e-12), its offset by `r` with circumscribed
+/// corners: along each edge the edge moved out by r, and round each vertex, from one edge's
+/// normal to the next's (the outer angle θ), the polygon whose k = ⌈θ / (2π / CORNER_SIDES)⌉
+/// faces are tangent to the circle of radius r at equal steps of θ / k, both normals included.
+/// It holds the disc-swept set and exceeds it by at most r (1 / cos(θ / 2k) − 1) ≤
+/// r (1 / cos(π / CORNER_SIDES) − 1), the union construction's margin. `None` when `v` is not
+/// convex.
+pub(crate) fn convex_dilated(v: &[P], r: f64) -> Option<Polygon<f64>> {
+    use geo::{Area, ConvexHull};
+    let outline = polygon(v);
+    let area = outline.unsigned_area();
+    if area.is_nan() || area <= 0.0 || outline.convex_hull().unsigned_area() > area * (1.0 + 1e-12)
+    {
+        return None;
+    }
+    // Counter-clockwise vertices without the closing repeat or repeated points.
+    let mut ring: Vec<P> = outline.exterior().coords().map(|c| [c.x, c.y]).collect();
+    ring.pop();
+    ring.dedup();
+    let n = ring.len();
+    // The outward normal direction (an angle) of the edge from vertex i to i + 1.
+    let normal = |i: usize| {
+        let d = sub(ring[(i + 1) % n], ring[i]);
+        (-d[0]).atan2(d[1])
+    };
+    let step = TAU / CORNER_SIDES as f64;
+    let mut out: Vec<P> = Vec::with_capacity(n * (CORNER_SIDES / 2 + 2));
+    for (i, &c) in ring.iter().enumerate() {
+        let from = normal((i + n - 1) % n);
+        let turn = (normal(i) - from).rem_euclid(TAU);
+        let at = |a: f64, radius: f64| [c[0] + radius * a.cos(), c[1] + radius * a.sin()];
+        out.push(at(from, r));
+        let k = (turn / step).ceil() as usize;
+        if k > 0 {
+            let h = turn / k as f64;
+            let reach = r / (h / 2.0).cos();
+            for j in 0..k {
+                out.push(at(from + h * (j as f64 + 0.5), reach));
+            }
+            out.push(at(from + turn, r));
+        }
+    }
+    Some(polygon(&out))
 }
 
 /// The angular sector about `c` between headings `from` and `to` (counter-clockwise,

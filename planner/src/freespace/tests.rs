@@ -402,3 +402,64 @@ fn spiral_bounding_box_holds_the_arc() {
         }
     }
 }
+
+#[test]
+fn a_convex_obstacle_dilates_to_an_offset_polygon_that_holds_the_swept_disc_within_the_margin() {
+    use super::geometry::segment_segment_distance;
+    use super::shapes::{CORNER_SIDES, convex_dilated};
+    use geo::coordinate_position::CoordinatePosition;
+    use geo::{ConvexHull, Coord, MultiPoint, Point, coordinate_position::CoordPos};
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    for _ in 0..300 {
+        let n = rng.random_range(3..9);
+        let pts: Vec<Point<f64>> = (0..n)
+            .map(|_| Point::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)))
+            .collect();
+        let hull = MultiPoint(pts).convex_hull();
+        let v: Vec<P> = hull
+            .exterior()
+            .coords()
+            .skip(1)
+            .map(|c| [c.x, c.y])
+            .collect();
+        let r = rng.random_range(0.05..0.5);
+        let dilated = convex_dilated(&v, r).expect("a convex hull is convex");
+        let ring: Vec<[P; 2]> = (0..v.len()).map(|i| [v[i], v[(i + 1) % v.len()]]).collect();
+        // The obstacle is inside, and every edge of the offset polygon keeps at least r from
+        // it: the polygon holds the disc-swept set.
+        for c in &v {
+            let at = dilated.coordinate_position(&Coord { x: c[0], y: c[1] });
+            assert_eq!(at, CoordPos::Inside);
+        }
+        for l in dilated.exterior().lines() {
+            let (a, b) = ([l.start.x, l.start.y], [l.end.x, l.end.y]);
+            let d = ring
+                .iter()
+                .map(|[c, e]| segment_segment_distance(a, b, *c, *e))
+                .fold(f64::INFINITY, f64::min);
+            assert!(d >= r * (1.0 - 1e-12), "edge {a:?}–{b:?} at {d} < {r}");
+        }
+        // And its vertices lie within the circumscribed polygon's radius of the obstacle.
+        let reach = r / (std::f64::consts::PI / CORNER_SIDES as f64).cos();
+        for Coord { x, y } in dilated.exterior().coords() {
+            let d = ring
+                .iter()
+                .map(|[a, b]| point_segment_distance([*x, *y], *a, *b))
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                d <= reach * (1.0 + 1e-12),
+                "vertex {x}, {y} at {d} > {reach}"
+            );
+        }
+    }
+    // A concave obstacle keeps the union construction.
+    let l_shape = [
+        [0.0, 0.0],
+        [2.0, 0.0],
+        [2.0, 1.0],
+        [1.0, 1.0],
+        [1.0, 2.0],
+        [0.0, 2.0],
+    ];
+    assert!(convex_dilated(&l_shape, 0.3).is_none());
+}
