@@ -14,11 +14,11 @@ STAMP_PKGS := $(VENV)/.vigil-packages
 STAMP_EXT  := $(VENV)/.vigil-extension
 
 # Debian packages for the build, the tests and the demo (a bare Debian 12 needs every one of them):
-# the Python that makes the venv, a C/C++ compiler for the libapriltag layout probe and the ViSP
-# shim, libpython for the pyo3 test binaries, libapriltag and ViSP, and Mesa's EGL/OSMesa for
-# headless MuJoCo rendering.
+# the Python that makes the venv, a C/C++ compiler for the libapriltag layout probe, the ViSP
+# shim and the planner's Voronoi diagram, libpython for the pyo3 test binaries, libapriltag, ViSP
+# and Boost.Polygon's headers, and Mesa's EGL/OSMesa for headless MuJoCo rendering.
 APT_PACKAGES := python3 python3-venv python3-dev libpython3.11-dev build-essential pkg-config git \
-	ca-certificates libapriltag-dev libvisp-dev visp-images-data \
+	ca-certificates libapriltag-dev libvisp-dev visp-images-data libboost-dev \
 	libegl1 libegl-mesa0 libgl1 libgl1-mesa-dri libopengl0 libosmesa6
 # The pinned PyPI packages are listed once, in tools/pyproject.toml: [project] dependencies (what
 # vigil needs at run time) and the `dev` extra (what `make test` needs). The `bench` extra is

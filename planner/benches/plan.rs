@@ -5,6 +5,9 @@
 //! `[query]` is snapped to the nearest lattice heading that keeps a landmark in view (the
 //! positions of these scenes already lie on the grid) and both planners answer the snapped query.
 //!
+//! A third group, `voronoi`, times the roadmaps' segment Voronoi diagram on each scene's first
+//! free space: Boost.Polygon, which the planner uses, against `boostvoronoi`, its Rust port.
+//!
 //! After criterion's report (build and query groups; the lattice is too slow for repeated
 //! sampling), it prints a table: median build and query times of repeated runs, one timed lattice
 //! solve per scene, the ratios lattice / query and lattice / (build + query), and the two
@@ -140,6 +143,36 @@ fn main() {
                     case.planner
                         .plan(black_box(case.start), black_box(case.goal), &case.options)
                         .unwrap()
+                })
+            });
+        }
+        group.finish();
+    }
+    {
+        // The roadmaps' segment Voronoi diagram on each scene's first free space, its input
+        // simplified as the build simplifies it: Boost.Polygon (what the planner uses) against
+        // boostvoronoi, the Rust port of the same algorithm, on the same snapped segments.
+        use boostvoronoi::prelude::{Builder, Diagram};
+        use vigil_planner::roadmap::voronoi::{
+            INPUT_TOLERANCE, diagram_edges, simplified_boundary, snapped,
+        };
+        let mut group = c.benchmark_group("voronoi");
+        group.sample_size(20);
+        group.warm_up_time(Duration::from_millis(300));
+        group.measurement_time(Duration::from_secs(1));
+        for case in &cases {
+            let region = &case.planner.free_spaces()[0].region;
+            let input = snapped(&simplified_boundary(region, INPUT_TOLERANCE));
+            group.bench_function(BenchmarkId::new("boost_polygon", case.label), |b| {
+                b.iter(|| diagram_edges(black_box(&input)).unwrap())
+            });
+            group.bench_function(BenchmarkId::new("boostvoronoi", case.label), |b| {
+                b.iter(|| {
+                    let d: Diagram = Builder::<i32>::default()
+                        .with_segments(black_box(&input).iter())
+                        .and_then(|b| b.build())
+                        .unwrap();
+                    d.edges().len()
                 })
             });
         }

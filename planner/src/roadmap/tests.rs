@@ -1,6 +1,8 @@
 //! The GVG against its definition: nodes inside the free space, equidistant from at least two
 //! boundary pieces, and one roadmap component per free-space component that it reaches.
 
+use std::collections::HashMap;
+
 use super::{Roadmap, Weighting};
 use crate::freespace::{Collision, FreeSpace};
 use crate::scene::Scene;
@@ -151,4 +153,85 @@ fn a_roadmap_that_splits_a_piece_or_misses_one_is_not_whole() {
     };
     // Joined, but the scene's other pieces have no node.
     assert_eq!(joined.keeps_pieces_whole(&fs), fs.pieces() == 1);
+}
+
+/// The finite primary edges of the diagram by the Rust port of Boost.Polygon's algorithm,
+/// selected as `voronoi::diagram_edges` selects Boost.Polygon's.
+fn port_edges(input: &[[i32; 4]]) -> Vec<super::voronoi::VEdge> {
+    use boostvoronoi::prelude::{Builder, Diagram};
+    let diagram: Diagram = Builder::<i32>::default()
+        .with_segments(input.iter())
+        .and_then(|b| b.build())
+        .expect("the port builds the diagram");
+    let mut out = Vec::new();
+    for edge in diagram.edges() {
+        let id = edge.id();
+        let Ok(twin) = edge.twin() else { continue };
+        if twin.usize() < id.usize() || !edge.is_primary() {
+            continue;
+        }
+        let (Some(v0), Ok(Some(v1))) = (edge.vertex0(), diagram.edge_get_vertex1(id)) else {
+            continue;
+        };
+        let (Ok(p0), Ok(p1)) = (diagram.vertex(v0), diagram.vertex(v1)) else {
+            continue;
+        };
+        out.push(super::voronoi::VEdge {
+            a: (v0.usize(), [p0.x(), p0.y()]),
+            b: (v1.usize(), [p1.x(), p1.y()]),
+        });
+    }
+    out
+}
+
+#[test]
+fn boost_polygon_and_its_rust_port_give_the_same_diagram() {
+    use super::voronoi::{diagram_edges, simplified_boundary, snapped};
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../datasets/scenes");
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    let (mut diagrams, mut edges) = (0, 0);
+    for file in &files {
+        let s = Scene::from_file(file).unwrap();
+        let col = Collision::new(&s);
+        for k in 0..s.landmarks.len() {
+            let fs = FreeSpace::new(&s, k, &col);
+            for tolerance in [0.0, 0.01, 0.05] {
+                let input = snapped(&simplified_boundary(&fs.region, tolerance));
+                let (cpp, port) = (diagram_edges(&input).unwrap(), port_edges(&input));
+                let what = format!("{} landmark {k} at {tolerance} m", file.display());
+                assert_eq!(cpp.len(), port.len(), "{what}: edge counts");
+                // The same chords (vertex numbering may differ: the port short-cuts a few
+                // degenerate events), within 1e-6 units (10 pm).
+                let close =
+                    |u: [f64; 2], v: [f64; 2]| (u[0] - v[0]).abs().max((u[1] - v[1]).abs()) <= 1e-6;
+                let mut unmatched: Vec<&super::voronoi::VEdge> = port.iter().collect();
+                for c in &cpp {
+                    let at = unmatched.iter().position(|p| {
+                        (close(c.a.1, p.a.1) && close(c.b.1, p.b.1))
+                            || (close(c.a.1, p.b.1) && close(c.b.1, p.a.1))
+                    });
+                    let Some(i) = at else {
+                        panic!("{what}: {:?}–{:?} has no twin in the port", c.a.1, c.b.1)
+                    };
+                    unmatched.swap_remove(i);
+                }
+                // A vertex index names one point (roadmap nodes are merged by index).
+                let mut at: HashMap<usize, [f64; 2]> = HashMap::new();
+                for (i, p) in cpp.iter().flat_map(|e| [e.a, e.b]) {
+                    assert_eq!(*at.entry(i).or_insert(p), p, "{what}: vertex {i}");
+                }
+                diagrams += 1;
+                edges += cpp.len();
+            }
+        }
+    }
+    assert!(
+        diagrams >= 40 && edges > 5000,
+        "{diagrams} diagrams, {edges} edges"
+    );
 }

@@ -1,9 +1,13 @@
-//! The segment Voronoi diagram of a free space's boundary by `boostvoronoi` (Fortune's sweep on
-//! integer input): coordinates are scaled to [`SCALE`] units per metre and snapped; snapped
-//! segments that would cross or overlap another (the library needs segments that meet at most at
-//! their end points) are left out, which only thins the diagram, never the validity tests.
+//! The segment Voronoi diagram of a free space's boundary by Boost.Polygon (Fortune's sweep on
+//! integer input, lazy then exact predicates; `cpp/voronoi.cpp`, Debian's libboost-dev):
+//! coordinates are scaled to [`SCALE`] units per metre and snapped; snapped segments that would
+//! cross or overlap another (the library needs segments that meet at most at their end points)
+//! are left out, which only thins the diagram, never the validity tests. The Rust port of the
+//! same algorithm (`boostvoronoi`) cross-checks it in the tests and is its baseline in the
+//! benchmark: Boost.Polygon is about 1.6 times faster on these inputs.
 
-use boostvoronoi::prelude::{Builder, Diagram};
+use std::ffi::{c_int, c_void};
+
 use geo::{MultiPolygon, Simplify};
 
 use crate::freespace::P;
@@ -82,8 +86,50 @@ fn conflict(s: &Seg, t: &Seg) -> bool {
         || (o4 == 0 && on_box(t, ends_s[1].0, ends_s[1].1))
 }
 
-/// The finite primary edges of the Voronoi diagram of `segments` (metres), each once.
-pub fn primary_edges(segments: &[[P; 2]]) -> Result<Vec<VEdge>, String> {
+unsafe extern "C" {
+    fn vigil_segment_voronoi(
+        coords: *const i32,
+        n: usize,
+        sink: extern "C" fn(*mut c_void, usize, f64, f64, usize, f64, f64),
+        ctx: *mut c_void,
+    ) -> c_int;
+}
+
+/// Collects the C++ side's edges, in diagram units, into the `Vec<VEdge>` behind `ctx`.
+extern "C" fn collect(ctx: *mut c_void, a: usize, ax: f64, ay: f64, b: usize, bx: f64, by: f64) {
+    // SAFETY: `ctx` is the `&mut Vec<VEdge>` that `diagram_edges` passes, alive for the call.
+    let out = unsafe { &mut *(ctx as *mut Vec<VEdge>) };
+    out.push(VEdge {
+        a: (a, [ax, ay]),
+        b: (b, [bx, by]),
+    });
+}
+
+/// The finite primary edges of the diagram of snapped, non-crossing segments, in diagram units.
+pub fn diagram_edges(segments: &[[i32; 4]]) -> Result<Vec<VEdge>, String> {
+    let mut out: Vec<VEdge> = Vec::new();
+    // SAFETY: `segments` is `n` contiguous `[i32; 4]`, read as that many (x0, y0, x1, y1);
+    // `collect` only pushes onto `out`, which outlives the call.
+    let status = unsafe {
+        vigil_segment_voronoi(
+            segments.as_ptr().cast(),
+            segments.len(),
+            collect,
+            (&mut out as *mut Vec<VEdge>).cast(),
+        )
+    };
+    if status != 0 {
+        return Err(format!(
+            "segment Voronoi diagram failed (Boost.Polygon threw) on {} segments",
+            segments.len()
+        ));
+    }
+    Ok(out)
+}
+
+/// `segments` (metres) snapped to the diagram's integer units, without the zero-length ones and
+/// without those that would cross or overlap an earlier one.
+pub fn snapped(segments: &[[P; 2]]) -> Vec<[i32; 4]> {
     let snap = |v: f64| (v * SCALE).round() as i64;
     let mut kept: Vec<Seg> = Vec::with_capacity(segments.len());
     for [a, b] in segments {
@@ -96,31 +142,18 @@ pub fn primary_edges(segments: &[[P; 2]]) -> Result<Vec<VEdge>, String> {
         }
         kept.push(s);
     }
-    let input: Vec<[i32; 4]> = kept
-        .iter()
+    kept.iter()
         .map(|s| [s[0] as i32, s[1] as i32, s[2] as i32, s[3] as i32])
-        .collect();
-    let diagram: Diagram = Builder::<i32>::default()
-        .with_segments(input.iter())
-        .and_then(|b| b.build())
-        .map_err(|e| format!("segment Voronoi diagram failed: {e:?}"))?;
-    let mut out = Vec::new();
-    for edge in diagram.edges() {
-        let id = edge.id();
-        let Ok(twin) = edge.twin() else { continue };
-        if twin.usize() < id.usize() || !edge.is_primary() {
-            continue;
+        .collect()
+}
+
+/// The finite primary edges of the Voronoi diagram of `segments` (metres), each once.
+pub fn primary_edges(segments: &[[P; 2]]) -> Result<Vec<VEdge>, String> {
+    let mut edges = diagram_edges(&snapped(segments))?;
+    for e in &mut edges {
+        for v in [&mut e.a.1, &mut e.b.1] {
+            *v = [v[0] / SCALE, v[1] / SCALE];
         }
-        let (Some(v0), Ok(Some(v1))) = (edge.vertex0(), diagram.edge_get_vertex1(id)) else {
-            continue;
-        };
-        let (Ok(p0), Ok(p1)) = (diagram.vertex(v0), diagram.vertex(v1)) else {
-            continue;
-        };
-        out.push(VEdge {
-            a: (v0.usize(), [p0.x() / SCALE, p0.y() / SCALE]),
-            b: (v1.usize(), [p1.x() / SCALE, p1.y() / SCALE]),
-        });
     }
-    Ok(out)
+    Ok(edges)
 }
