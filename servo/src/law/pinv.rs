@@ -13,6 +13,22 @@ pub const SINGULAR_THRESHOLD: f64 = 1e-6;
 pub fn pinv_apply(l: &mut [f64], e: &mut [f64]) -> Vector6<f64> {
     let m = e.len();
     debug_assert_eq!(l.len(), 6 * m);
+    // The usual sizes (4 and 8 points) with m a constant: the same operations as for any other
+    // m (the same numbers bit for bit), with the loops' trip counts known to the compiler.
+    match m {
+        8 => householder(l, e, 8),
+        16 => householder(l, e, 16),
+        _ => householder(l, e, m),
+    }
+    solve_triangular(l, e, m)
+}
+
+/// Householder QR of `l` (m×6, column-major) in place, with `e ← Qᵀe`; R in the upper
+/// triangle, each reflector's α on the diagonal. Inlined so that a constant `m` specialises
+/// it.
+#[inline(always)]
+fn householder(l: &mut [f64], e: &mut [f64], m: usize) {
+    let (l, e) = (&mut l[..6 * m], &mut e[..m]);
     let steps = m.min(6);
     for k in 0..steps {
         let (head, tail) = l.split_at_mut((k + 1) * m);
@@ -24,10 +40,12 @@ pub fn pinv_apply(l: &mut [f64], e: &mut [f64]) -> Vector6<f64> {
         // v = x − α e₁ with α = −sign(x₀)‖x‖ (no cancellation), stored in col[k..].
         let alpha = if col[k] > 0.0 { -norm } else { norm };
         col[k] -= alpha;
-        let vv: f64 = col[k..].iter().map(|x| x * x).sum();
+        // ‖v‖² = ‖x‖² − 2αx₀ + α² = −2α·v₀ (α² = ‖x‖²), so H y = y − v (vᵀy) · 2/‖v‖²
+        // with 2/‖v‖² = −1/(α v₀): one division per reflector, off the dot products' path.
+        let scale = -1.0 / (alpha * col[k]);
         let reflect = |y: &mut [f64]| {
             let dot: f64 = col[k..].iter().zip(&y[k..]).map(|(a, b)| a * b).sum();
-            let f = 2.0 * dot / vv;
+            let f = dot * scale;
             for (yi, vi) in y[k..].iter_mut().zip(&col[k..]) {
                 *yi -= f * vi;
             }
@@ -38,6 +56,11 @@ pub fn pinv_apply(l: &mut [f64], e: &mut [f64]) -> Vector6<f64> {
         reflect(e);
         col[k] = alpha;
     }
+}
+
+/// `R⁺(Qᵀe)` from the factorisation [`householder`] left in `l` and `e`.
+fn solve_triangular(l: &[f64], e: &[f64], m: usize) -> Vector6<f64> {
+    let steps = m.min(6);
     let mut r = Matrix6::zeros();
     let mut y = Vector6::zeros();
     for i in 0..steps {
