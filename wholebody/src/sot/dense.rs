@@ -169,7 +169,17 @@ pub(super) fn tr_product(
     ld: usize,
     out: &mut [f64],
 ) {
-    for j in 0..q {
+    let mut j = 0;
+    while j + 2 <= q {
+        let (y0, y1) = (
+            &y[j * ld..j * ld + rows],
+            &y[(j + 1) * ld..(j + 1) * ld + rows],
+        );
+        let (o0, o1) = out[j * p..(j + 2) * p].split_at_mut(p);
+        dots2(x, ld, 0..p, [y0, y1], 1.0, [o0, o1]);
+        j += 2;
+    }
+    if j < q {
         let yj = &y[j * ld..j * ld + rows];
         dots(x, ld, 0..p, yj, 1.0, &mut out[j * p..(j + 1) * p]);
     }
@@ -178,7 +188,19 @@ pub(super) fn tr_product(
 /// `out = s·XᵀX` (p×p, column-major, exactly symmetric: the lower triangle computed as
 /// [`tr_product`] does, then mirrored) for X (rows×p, leading dimension `ld`, in `x`).
 pub(super) fn gram(x: &[f64], p: usize, rows: usize, ld: usize, s: f64, out: &mut [f64]) {
-    for j in 0..p {
+    // Columns j and j + 1 together over rows j… (entry (j, j + 1) of the upper triangle is
+    // computed too, then overwritten by its mirror, the same number).
+    let mut j = 0;
+    while j + 2 <= p {
+        let (x0, x1) = (
+            &x[j * ld..j * ld + rows],
+            &x[(j + 1) * ld..(j + 1) * ld + rows],
+        );
+        let (o0, o1) = out[j * p..(j + 2) * p].split_at_mut(p);
+        dots2(x, ld, j..p, [x0, x1], s, [o0, o1]);
+        j += 2;
+    }
+    if j < p {
         let xj = &x[j * ld..j * ld + rows];
         dots(x, ld, j..p, xj, s, &mut out[j * p..(j + 1) * p]);
     }
@@ -227,6 +249,120 @@ fn dots_baseline(
             total += a * b;
         }
         out[i] = s * total;
+    }
+}
+
+/// [`dots`] for two vectors `y[0]`, `y[1]` (of the same length) into `out[0]`, `out[1]`: the
+/// same sums, two columns of the result per pass over X (the AVX2 build shares each load of
+/// X between both).
+fn dots2(
+    x: &[f64],
+    ld: usize,
+    range: std::ops::Range<usize>,
+    y: [&[f64]; 2],
+    s: f64,
+    out: [&mut [f64]; 2],
+) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            unsafe { dots2_avx2(x, ld, range, y, s, out) };
+            return;
+        }
+    }
+    let [o0, o1] = out;
+    dots_baseline(x, ld, range.clone(), y[0], s, o0);
+    dots_baseline(x, ld, range, y[1], s, o1);
+}
+
+/// [`dots2`] with 256-bit vectors: four columns of X against both vectors per pass (eight
+/// accumulators), the four sums of each vector reduced together in the order of
+/// [`dots_baseline`] (`(s₀ + s₂) + (s₁ + s₃)`, then the leftover rows in order).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn dots2_avx2(
+    x: &[f64],
+    ld: usize,
+    range: std::ops::Range<usize>,
+    y: [&[f64]; 2],
+    s: f64,
+    out: [&mut [f64]; 2],
+) {
+    use std::arch::x86_64::{
+        __m256d, _mm256_add_pd, _mm256_hadd_pd, _mm256_loadu_pd, _mm256_mul_pd,
+        _mm256_permute2f128_pd, _mm256_permute4x64_pd, _mm256_set_pd, _mm256_set1_pd,
+        _mm256_setzero_pd, _mm256_storeu_pd,
+    };
+    let rows = y[0].len();
+    assert_eq!(y[1].len(), rows);
+    let body = rows - rows % 4;
+    let [o0, o1] = out;
+    if range.is_empty() {
+        return;
+    }
+    // Every column read lies inside x, every entry written inside out.
+    assert!((range.end - 1) * ld + rows <= x.len());
+    assert!(range.end <= o0.len() && range.end <= o1.len());
+    let (xp, y0, y1) = (x.as_ptr(), y[0].as_ptr(), y[1].as_ptr());
+    let sv = _mm256_set1_pd(s);
+    // The totals of four accumulators (lanes: that column's four partial sums) as one vector,
+    // the leftover rows added in order.
+    let finish = |a: [__m256d; 4], c: [usize; 4], yp: *const f64| -> __m256d {
+        // v = (a₀[0] + a₀[2], a₀[1] + a₀[3], a₁[0] + a₁[2], a₁[1] + a₁[3]), w the same for a₂, a₃;
+        // hadd(v, w) = (t₀, t₂, t₁, t₃), permuted to (t₀, t₁, t₂, t₃).
+        let v = _mm256_add_pd(
+            _mm256_permute2f128_pd::<0x20>(a[0], a[1]),
+            _mm256_permute2f128_pd::<0x31>(a[0], a[1]),
+        );
+        let w = _mm256_add_pd(
+            _mm256_permute2f128_pd::<0x20>(a[2], a[3]),
+            _mm256_permute2f128_pd::<0x31>(a[2], a[3]),
+        );
+        let mut total = _mm256_permute4x64_pd::<0b11_01_10_00>(_mm256_hadd_pd(v, w));
+        for r in body..rows {
+            // SAFETY: columns c < range.end at rows < `rows` (the assertion), y[r] for r < rows.
+            unsafe {
+                let xs = _mm256_set_pd(
+                    *xp.add(c[3] + r),
+                    *xp.add(c[2] + r),
+                    *xp.add(c[1] + r),
+                    *xp.add(c[0] + r),
+                );
+                total = _mm256_add_pd(total, _mm256_mul_pd(xs, _mm256_set1_pd(*yp.add(r))));
+            }
+        }
+        _mm256_mul_pd(sv, total)
+    };
+    let mut i = range.start;
+    while i + 4 <= range.end {
+        let c = [i * ld, (i + 1) * ld, (i + 2) * ld, (i + 3) * ld];
+        let mut a = [_mm256_setzero_pd(); 4];
+        let mut b = [_mm256_setzero_pd(); 4];
+        let mut r = 0;
+        while r < body {
+            // SAFETY: as above (r + 4 ≤ body ≤ rows).
+            unsafe {
+                let (u, v) = (_mm256_loadu_pd(y0.add(r)), _mm256_loadu_pd(y1.add(r)));
+                for k in 0..4 {
+                    let xk = _mm256_loadu_pd(xp.add(c[k] + r));
+                    a[k] = _mm256_add_pd(a[k], _mm256_mul_pd(xk, u));
+                    b[k] = _mm256_add_pd(b[k], _mm256_mul_pd(xk, v));
+                }
+            }
+            r += 4;
+        }
+        let (t0, t1) = (finish(a, c, y0), finish(b, c, y1));
+        // SAFETY: i + 4 ≤ range.end ≤ the lengths of o0 and o1.
+        unsafe {
+            _mm256_storeu_pd(o0.as_mut_ptr().add(i), t0);
+            _mm256_storeu_pd(o1.as_mut_ptr().add(i), t1);
+        }
+        i += 4;
+    }
+    if i < range.end {
+        dots_avx2(x, ld, i..range.end, y[0], s, o0);
+        dots_avx2(x, ld, i..range.end, y[1], s, o1);
     }
 }
 
@@ -502,6 +638,9 @@ mod tests {
             (15, 7, 1, 15),
             (3, 5, 2, 3),
             (24, 6, 6, 24),
+            (23, 9, 5, 23),
+            (36, 17, 8, 36),
+            (1, 4, 3, 2),
         ] {
             let x = DMatrix::from_fn(ld, p, |i, j| ((i * 7 + j * 3) as f64 * 0.31).sin());
             let y = DMatrix::from_fn(ld, q, |i, j| ((i * 5 + j * 11) as f64 * 0.17).cos());
@@ -523,6 +662,41 @@ mod tests {
             dots(x.as_slice(), ld, 0..p, y0, 1.5, &mut fast);
             dots_baseline(x.as_slice(), ld, 0..p, y0, 1.5, &mut slow);
             assert_eq!(fast, slow, "dots, {rows}×{p}");
+            // The two-column products and Gram matrix, bit for bit as one column at a time by
+            // the baseline build.
+            let mut slow = vec![0.0; p * q];
+            for (j, o) in slow.chunks_exact_mut(p).enumerate() {
+                dots_baseline(
+                    x.as_slice(),
+                    ld,
+                    0..p,
+                    &y.as_slice()[j * ld..j * ld + rows],
+                    1.0,
+                    o,
+                );
+            }
+            assert_eq!(got.as_slice(), &slow[..], "tr_product, {rows}×{p}ᵀ·{q}");
+            let mut slow = vec![0.0; p * p];
+            for j in 0..p {
+                let xj = &x.as_slice()[j * ld..j * ld + rows];
+                dots_baseline(
+                    x.as_slice(),
+                    ld,
+                    j..p,
+                    xj,
+                    1.0,
+                    &mut slow[j * p..(j + 1) * p],
+                );
+            }
+            for j in 0..p {
+                for i in j..p {
+                    assert_eq!(
+                        g[(i, j)].to_bits(),
+                        slow[i + j * p].to_bits(),
+                        "gram {rows}×{p}"
+                    );
+                }
+            }
         }
     }
 }

@@ -472,7 +472,20 @@ fn gather_dense(
     let jac = w.jac.as_slice();
     let jac_t = &mut w.jac_t[..n * m];
     if m >= 4 {
-        for (c, column) in jac.chunks_exact(m).enumerate() {
+        // Four columns of J at a time: each row of Jᵀ gets four contiguous entries per store.
+        let blocks = n / 4;
+        for b in 0..blocks {
+            let c = 4 * b;
+            let columns = &jac[c * m..(c + 4) * m];
+            let (c0, rest) = columns.split_at(m);
+            let (c1, rest) = rest.split_at(m);
+            let (c2, c3) = rest.split_at(m);
+            for (r, row) in jac_t.chunks_exact_mut(n).enumerate() {
+                row[c..c + 4].copy_from_slice(&[c0[r], c1[r], c2[r], c3[r]]);
+            }
+        }
+        for c in 4 * blocks..n {
+            let column = &jac[c * m..(c + 1) * m];
             for (row, &x) in jac_t.chunks_exact_mut(n).zip(column) {
                 row[c] = x;
             }
