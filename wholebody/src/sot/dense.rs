@@ -136,6 +136,130 @@ kernel! {
 }
 
 kernel! {
+    /// `Jᵀ` (n×m, column-major: row r of J becomes column r) of J (m×n, column-major in
+    /// `jac`), for m ≥ 1: four columns of J at a time, so that each row of Jᵀ gets four
+    /// contiguous entries per store.
+    fn transpose / transpose_baseline(jac: &[f64], m: usize, n: usize, jac_t: &mut [f64]) {
+        let blocks = n / 4;
+        for b in 0..blocks {
+            let c = 4 * b;
+            let columns = &jac[c * m..(c + 4) * m];
+            let (c0, rest) = columns.split_at(m);
+            let (c1, rest) = rest.split_at(m);
+            let (c2, c3) = rest.split_at(m);
+            for (r, row) in jac_t[..n * m].chunks_exact_mut(n).enumerate() {
+                row[c..c + 4].copy_from_slice(&[c0[r], c1[r], c2[r], c3[r]]);
+            }
+        }
+        for c in 4 * blocks..n {
+            let column = &jac[c * m..(c + 1) * m];
+            for (row, &x) in jac_t[..n * m].chunks_exact_mut(n).zip(column) {
+                row[c] = x;
+            }
+        }
+    }
+}
+
+/// For the rows `active` of a level (columns `r` of Jᵀ, length n, in `jac_t`):
+/// `residual[k] = −gain·error[r_k] − J_{r_k}·q̇`; returns `max_k ‖J_{r_k}‖²` (0 if none). The
+/// dot products are [`dot`]'s sums; the AVX2 build runs them in one 256-bit accumulator whose
+/// lanes are [`dot`]'s four, reduced in its order (bit for bit the same, tested).
+#[allow(clippy::too_many_arguments)]
+pub(super) fn scales_and_residuals(
+    jac_t: &[f64],
+    n: usize,
+    active: &[usize],
+    qdot: &[f64],
+    gain: f64,
+    error: &[f64],
+    residual: &mut [f64],
+) -> f64 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            return unsafe {
+                scales_and_residuals_avx2(jac_t, n, active, qdot, gain, error, residual)
+            };
+        }
+    }
+    scales_and_residuals_baseline(jac_t, n, active, qdot, gain, error, residual)
+}
+
+/// [`scales_and_residuals`] for the baseline target.
+pub(super) fn scales_and_residuals_baseline(
+    jac_t: &[f64],
+    n: usize,
+    active: &[usize],
+    qdot: &[f64],
+    gain: f64,
+    error: &[f64],
+    residual: &mut [f64],
+) -> f64 {
+    let mut scale = 0.0_f64;
+    for (k, &r) in active.iter().enumerate() {
+        let row = &jac_t[r * n..(r + 1) * n];
+        scale = scale.max(dot(row, row));
+        residual[k] = -gain * error[r] - dot(row, qdot);
+    }
+    scale
+}
+
+/// [`scales_and_residuals`] with 256-bit vectors: both dot products of a row in one pass.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn scales_and_residuals_avx2(
+    jac_t: &[f64],
+    n: usize,
+    active: &[usize],
+    qdot: &[f64],
+    gain: f64,
+    error: &[f64],
+    residual: &mut [f64],
+) -> f64 {
+    use std::arch::x86_64::{
+        __m256d, _mm_add_sd, _mm_cvtsd_f64, _mm_unpackhi_pd, _mm256_add_pd, _mm256_castpd256_pd128,
+        _mm256_extractf128_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_setzero_pd,
+    };
+    let body = n - n % 4;
+    let q = &qdot[..n];
+    // (acc₀ + acc₁) + (acc₂ + acc₃), as `dot` adds its four sums.
+    let reduce = |acc: __m256d| -> f64 {
+        let (lo, hi) = (_mm256_castpd256_pd128(acc), _mm256_extractf128_pd::<1>(acc));
+        let a = _mm_add_sd(lo, _mm_unpackhi_pd(lo, lo));
+        let b = _mm_add_sd(hi, _mm_unpackhi_pd(hi, hi));
+        _mm_cvtsd_f64(_mm_add_sd(a, b))
+    };
+    let mut scale = 0.0_f64;
+    for (k, &r) in active.iter().enumerate() {
+        let row = &jac_t[r * n..(r + 1) * n];
+        let (mut squares, mut products) = (_mm256_setzero_pd(), _mm256_setzero_pd());
+        let mut i = 0;
+        while i < body {
+            // SAFETY: i + 4 ≤ body ≤ n = row.len() = q.len().
+            unsafe {
+                let x = _mm256_loadu_pd(row.as_ptr().add(i));
+                let y = _mm256_loadu_pd(q.as_ptr().add(i));
+                squares = _mm256_add_pd(squares, _mm256_mul_pd(x, x));
+                products = _mm256_add_pd(products, _mm256_mul_pd(x, y));
+            }
+            i += 4;
+        }
+        // `dot`'s tail: the leftover products summed in order from the empty sum's value (as
+        // `Iterator::sum` does), added last.
+        let zero: f64 = std::iter::empty::<f64>().sum();
+        let (mut ts, mut tp) = (zero, zero);
+        for j in body..n {
+            ts += row[j] * row[j];
+            tp += row[j] * q[j];
+        }
+        scale = scale.max(reduce(squares) + ts);
+        residual[k] = -gain * error[r] - (reduce(products) + tp);
+    }
+    scale
+}
+
+kernel! {
     /// `y ← y + A x` for A (rows×k, column-major with leading dimension `ld` ≥ rows, in `a`),
     /// `x` of length k and `y` of length rows.
     fn add_product / add_product_baseline(a: &[f64], ld: usize, x: &[f64], y: &mut [f64]) {
@@ -290,9 +414,10 @@ fn dots2_avx2(
     out: [&mut [f64]; 2],
 ) {
     use std::arch::x86_64::{
-        __m256d, _mm256_add_pd, _mm256_hadd_pd, _mm256_loadu_pd, _mm256_mul_pd,
-        _mm256_permute2f128_pd, _mm256_permute4x64_pd, _mm256_set_pd, _mm256_set1_pd,
-        _mm256_setzero_pd, _mm256_storeu_pd,
+        __m256d, _mm_add_pd, _mm_add_sd, _mm_cvtsd_f64, _mm_unpackhi_pd, _mm256_add_pd,
+        _mm256_castpd256_pd128, _mm256_extractf128_pd, _mm256_hadd_pd, _mm256_loadu_pd,
+        _mm256_mul_pd, _mm256_permute2f128_pd, _mm256_permute4x64_pd, _mm256_set_pd,
+        _mm256_set1_pd, _mm256_setzero_pd, _mm256_storeu_pd,
     };
     let rows = y[0].len();
     assert_eq!(y[1].len(), rows);
@@ -360,9 +485,34 @@ fn dots2_avx2(
         }
         i += 4;
     }
-    if i < range.end {
-        dots_avx2(x, ld, i..range.end, y[0], s, o0);
-        dots_avx2(x, ld, i..range.end, y[1], s, o1);
+    // The last columns (fewer than four) one at a time against both vectors, each total as
+    // `dots_avx2` forms it: (s₀ + s₂) + (s₁ + s₃), then the leftover rows in order.
+    let single = |acc: __m256d, c: usize, yp: *const f64| -> f64 {
+        let (lo, hi) = (_mm256_castpd256_pd128(acc), _mm256_extractf128_pd::<1>(acc));
+        let pair = _mm_add_pd(lo, hi);
+        let mut total = _mm_cvtsd_f64(_mm_add_sd(pair, _mm_unpackhi_pd(pair, pair)));
+        for r in body..rows {
+            // SAFETY: as above (r < rows).
+            total += unsafe { *xp.add(c + r) * *yp.add(r) };
+        }
+        total
+    };
+    while i < range.end {
+        let c = i * ld;
+        let (mut a, mut b) = (_mm256_setzero_pd(), _mm256_setzero_pd());
+        let mut r = 0;
+        while r < body {
+            // SAFETY: as above (r + 4 ≤ body ≤ rows).
+            unsafe {
+                let xk = _mm256_loadu_pd(xp.add(c + r));
+                a = _mm256_add_pd(a, _mm256_mul_pd(xk, _mm256_loadu_pd(y0.add(r))));
+                b = _mm256_add_pd(b, _mm256_mul_pd(xk, _mm256_loadu_pd(y1.add(r))));
+            }
+            r += 4;
+        }
+        o0[i] = s * single(a, c, y0);
+        o1[i] = s * single(b, c, y1);
+        i += 1;
     }
 }
 
@@ -594,6 +744,41 @@ mod tests {
             subtract_product(m.as_slice(), n, &b, &mut p1);
             subtract_product_baseline(m.as_slice(), n, &b, &mut p2);
             assert_eq!(p1, p2, "subtract_product, n = {n}");
+        }
+    }
+
+    #[test]
+    fn transpose_and_residuals_match_their_definition_and_baseline_build() {
+        for (m, n) in [(15, 36), (16, 36), (4, 37), (4, 7), (5, 3), (1, 9)] {
+            let jac: Vec<f64> = (0..m * n).map(|i| (0.37 * i as f64).sin()).collect();
+            let (mut fast, mut slow) = (vec![0.0; n * m], vec![0.0; n * m]);
+            transpose(&jac, m, n, &mut fast);
+            transpose_baseline(&jac, m, n, &mut slow);
+            assert_eq!(fast, slow, "transpose {m}×{n}");
+            for r in 0..m {
+                for c in 0..n {
+                    assert_eq!(fast[r * n + c], jac[c * m + r], "transpose {m}×{n}");
+                }
+            }
+            let qdot: Vec<f64> = (0..n).map(|i| (0.11 * i as f64).cos()).collect();
+            let error: Vec<f64> = (0..m).map(|i| 0.1 * i as f64 - 0.3).collect();
+            let active: Vec<usize> = (0..m).filter(|r| r % 3 != 1).collect();
+            let (mut r1, mut r2) = (vec![0.0; m], vec![0.0; m]);
+            let s1 = scales_and_residuals(&fast, n, &active, &qdot, 2.0, &error, &mut r1);
+            let s2 = scales_and_residuals_baseline(&fast, n, &active, &qdot, 2.0, &error, &mut r2);
+            assert_eq!(
+                (s1.to_bits(), &r1),
+                (s2.to_bits(), &r2),
+                "residuals {m}×{n}"
+            );
+            let mut scale = 0.0_f64;
+            for (k, &r) in active.iter().enumerate() {
+                let row = &fast[r * n..(r + 1) * n];
+                let jq: f64 = row.iter().zip(&qdot).map(|(a, b)| a * b).sum();
+                scale = scale.max(row.iter().map(|x| x * x).sum());
+                assert!((r1[k] - (-2.0 * error[r] - jq)).abs() < 1e-13);
+            }
+            assert!((s1 - scale).abs() < 1e-13 * scale.max(1.0));
         }
     }
 

@@ -1,6 +1,6 @@
 //! [`Level`]s of tasks and the [`Stack`] that solves them (see the module documentation).
 
-use super::dense::{self, dot};
+use super::dense;
 use super::factor::PivotedCholesky;
 use super::projector::Projector;
 use super::{SotError, Task};
@@ -472,24 +472,7 @@ fn gather_dense(
     let jac = w.jac.as_slice();
     let jac_t = &mut w.jac_t[..n * m];
     if m >= 4 {
-        // Four columns of J at a time: each row of Jᵀ gets four contiguous entries per store.
-        let blocks = n / 4;
-        for b in 0..blocks {
-            let c = 4 * b;
-            let columns = &jac[c * m..(c + 4) * m];
-            let (c0, rest) = columns.split_at(m);
-            let (c1, rest) = rest.split_at(m);
-            let (c2, c3) = rest.split_at(m);
-            for (r, row) in jac_t.chunks_exact_mut(n).enumerate() {
-                row[c..c + 4].copy_from_slice(&[c0[r], c1[r], c2[r], c3[r]]);
-            }
-        }
-        for c in 4 * blocks..n {
-            let column = &jac[c * m..(c + 1) * m];
-            for (row, &x) in jac_t.chunks_exact_mut(n).zip(column) {
-                row[c] = x;
-            }
-        }
+        dense::transpose(jac, m, n, jac_t);
     } else {
         for (r, row) in jac_t.chunks_exact_mut(n).enumerate() {
             for (x, c) in row.iter_mut().zip(0..n) {
@@ -504,18 +487,20 @@ fn gather_dense(
             .any(|x| x.to_bits() << 1 != 0)
     }));
     let a = w.active.len();
-    w.scale = w.active.iter().fold(0.0, |s, &r| {
-        let row = &w.jac_t[r * n..(r + 1) * n];
-        s.max(dot(row, row))
-    });
+    // The scale and the residuals from the rows in place (the same numbers as after packing).
+    w.scale = dense::scales_and_residuals(
+        &w.jac_t,
+        n,
+        &w.active,
+        qdot.as_slice(),
+        gain,
+        w.error.as_slice(),
+        &mut w.residual,
+    );
     if a < m {
         for (k, &r) in w.active.iter().enumerate() {
             w.jac_t.copy_within(r * n..(r + 1) * n, k * n);
         }
-    }
-    for (k, &r) in w.active.iter().enumerate() {
-        let jq = dot(&w.jac_t[k * n..(k + 1) * n], qdot.as_slice());
-        w.residual[k] = -gain * w.error[r] - jq;
     }
     if a == 0 {
         return 0;
