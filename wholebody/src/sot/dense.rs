@@ -135,27 +135,91 @@ kernel! {
     }
 }
 
-kernel! {
-    /// `Jᵀ` (n×m, column-major: row r of J becomes column r) of J (m×n, column-major in
-    /// `jac`), for m ≥ 1: four columns of J at a time, so that each row of Jᵀ gets four
-    /// contiguous entries per store.
-    fn transpose / transpose_baseline(jac: &[f64], m: usize, n: usize, jac_t: &mut [f64]) {
-        let blocks = n / 4;
-        for b in 0..blocks {
-            let c = 4 * b;
-            let columns = &jac[c * m..(c + 4) * m];
-            let (c0, rest) = columns.split_at(m);
-            let (c1, rest) = rest.split_at(m);
-            let (c2, c3) = rest.split_at(m);
-            for (r, row) in jac_t[..n * m].chunks_exact_mut(n).enumerate() {
-                row[c..c + 4].copy_from_slice(&[c0[r], c1[r], c2[r], c3[r]]);
+/// `Jᵀ` (n×m, column-major: row r of J becomes column r) of J (m×n, column-major in `jac`):
+/// the AVX2 build moves 4×4 blocks through registers (four loads, eight shuffles, four
+/// stores), the baseline four columns of J at a time, so that each row of Jᵀ gets four
+/// contiguous entries per store. A copy: both give the same matrix (tested).
+pub(super) fn transpose(jac: &[f64], m: usize, n: usize, jac_t: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            unsafe { transpose_avx2(jac, m, n, jac_t) };
+            return;
+        }
+    }
+    transpose_baseline(jac, m, n, jac_t);
+}
+
+/// [`transpose`] for the baseline target.
+pub(super) fn transpose_baseline(jac: &[f64], m: usize, n: usize, jac_t: &mut [f64]) {
+    let blocks = n / 4;
+    for b in 0..blocks {
+        let c = 4 * b;
+        let columns = &jac[c * m..(c + 4) * m];
+        let (c0, rest) = columns.split_at(m);
+        let (c1, rest) = rest.split_at(m);
+        let (c2, c3) = rest.split_at(m);
+        for (r, row) in jac_t[..n * m].chunks_exact_mut(n).enumerate() {
+            row[c..c + 4].copy_from_slice(&[c0[r], c1[r], c2[r], c3[r]]);
+        }
+    }
+    for c in 4 * blocks..n {
+        let column = &jac[c * m..(c + 1) * m];
+        for (row, &x) in jac_t[..n * m].chunks_exact_mut(n).zip(column) {
+            row[c] = x;
+        }
+    }
+}
+
+/// [`transpose`] with 256-bit vectors: 4×4 blocks, the rows and columns left over entry by
+/// entry.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn transpose_avx2(jac: &[f64], m: usize, n: usize, jac_t: &mut [f64]) {
+    use std::arch::x86_64::{
+        _mm256_loadu_pd, _mm256_permute2f128_pd, _mm256_storeu_pd, _mm256_unpackhi_pd,
+        _mm256_unpacklo_pd,
+    };
+    let (jac, jac_t) = (&jac[..m * n], &mut jac_t[..n * m]);
+    let (cb, rb) = (n - n % 4, m - m % 4);
+    let (src, dst) = (jac.as_ptr(), jac_t.as_mut_ptr());
+    for c in (0..cb).step_by(4) {
+        for r in (0..rb).step_by(4) {
+            // SAFETY: columns c..c + 4 < n at rows r..r + 4 ≤ m of the m×n `jac`, and rows
+            // c..c + 4 of columns r..r + 4 < m of the n×m `jac_t` (both lengths checked above).
+            unsafe {
+                let a0 = _mm256_loadu_pd(src.add(c * m + r));
+                let a1 = _mm256_loadu_pd(src.add((c + 1) * m + r));
+                let a2 = _mm256_loadu_pd(src.add((c + 2) * m + r));
+                let a3 = _mm256_loadu_pd(src.add((c + 3) * m + r));
+                // (a0[0], a1[0], a0[2], a1[2]), (a0[1], a1[1], a0[3], a1[3]), the same for a2, a3.
+                let (t0, t1) = (_mm256_unpacklo_pd(a0, a1), _mm256_unpackhi_pd(a0, a1));
+                let (t2, t3) = (_mm256_unpacklo_pd(a2, a3), _mm256_unpackhi_pd(a2, a3));
+                _mm256_storeu_pd(dst.add(r * n + c), _mm256_permute2f128_pd::<0x20>(t0, t2));
+                _mm256_storeu_pd(
+                    dst.add((r + 1) * n + c),
+                    _mm256_permute2f128_pd::<0x20>(t1, t3),
+                );
+                _mm256_storeu_pd(
+                    dst.add((r + 2) * n + c),
+                    _mm256_permute2f128_pd::<0x31>(t0, t2),
+                );
+                _mm256_storeu_pd(
+                    dst.add((r + 3) * n + c),
+                    _mm256_permute2f128_pd::<0x31>(t1, t3),
+                );
             }
         }
-        for c in 4 * blocks..n {
-            let column = &jac[c * m..(c + 1) * m];
-            for (row, &x) in jac_t[..n * m].chunks_exact_mut(n).zip(column) {
-                row[c] = x;
+        for r in rb..m {
+            for k in c..c + 4 {
+                jac_t[r * n + k] = jac[k * m + r];
             }
+        }
+    }
+    for c in cb..n {
+        for r in 0..m {
+            jac_t[r * n + c] = jac[c * m + r];
         }
     }
 }
@@ -164,7 +228,6 @@ kernel! {
 /// `residual[k] = −gain·error[r_k] − J_{r_k}·q̇`; returns `max_k ‖J_{r_k}‖²` (0 if none). The
 /// dot products are [`dot`]'s sums; the AVX2 build runs them in one 256-bit accumulator whose
 /// lanes are [`dot`]'s four, reduced in its order (bit for bit the same, tested).
-#[allow(clippy::too_many_arguments)]
 pub(super) fn scales_and_residuals(
     jac_t: &[f64],
     n: usize,
@@ -749,7 +812,16 @@ mod tests {
 
     #[test]
     fn transpose_and_residuals_match_their_definition_and_baseline_build() {
-        for (m, n) in [(15, 36), (16, 36), (4, 37), (4, 7), (5, 3), (1, 9)] {
+        for (m, n) in [
+            (15, 36),
+            (16, 36),
+            (4, 37),
+            (8, 8),
+            (4, 7),
+            (5, 3),
+            (1, 9),
+            (7, 38),
+        ] {
             let jac: Vec<f64> = (0..m * n).map(|i| (0.37 * i as f64).sin()).collect();
             let (mut fast, mut slow) = (vec![0.0; n * m], vec![0.0; n * m]);
             transpose(&jac, m, n, &mut fast);
