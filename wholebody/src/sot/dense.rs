@@ -18,6 +18,7 @@
 
 use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
 use faer::{MatMut, MatRef, Par};
+use nalgebra::DMatrixViewMut;
 
 /// Defines a kernel `fn $name` that runs its body compiled with AVX2 when the CPU supports it,
 /// and for the baseline target otherwise; `$baseline` is the body alone (the baseline build,
@@ -320,6 +321,31 @@ fn scales_and_residuals_avx2(
         residual[k] = -gain * error[r] - (reduce(products) + tp);
     }
     scale
+}
+
+kernel! {
+    /// `J = L·C` for L (k×6, column-major in `l`) and C (6×n, column-major in `c`), written
+    /// into `jac` (k×n, any column stride, contiguous columns): each entry summed over L's
+    /// columns in order, `((L_r0 C_0j + L_r1 C_1j) + …) + L_r5 C_5j`, four rows at a time in
+    /// the AVX2 build. A gaze task's `L_s·J_c`: faer's product spends more on its set-up than
+    /// on the 6k·n multiplications.
+    fn times_six / times_six_baseline(l: &[f64], c: &[f64], jac: &mut DMatrixViewMut<'_, f64>) {
+        let k = jac.nrows();
+        let l = &l[..6 * k];
+        let (l0, rest) = l.split_at(k);
+        let (l1, rest) = rest.split_at(k);
+        let (l2, rest) = rest.split_at(k);
+        let (l3, rest) = rest.split_at(k);
+        let (l4, l5) = rest.split_at(k);
+        for (mut column, cj) in jac.column_iter_mut().zip(c.chunks_exact(6)) {
+            let out = &mut column.as_mut_slice()[..k];
+            for r in 0..k {
+                out[r] = ((((l0[r] * cj[0] + l1[r] * cj[1]) + l2[r] * cj[2]) + l3[r] * cj[3])
+                    + l4[r] * cj[4])
+                    + l5[r] * cj[5];
+            }
+        }
+    }
 }
 
 kernel! {
@@ -851,6 +877,23 @@ mod tests {
                 assert!((r1[k] - (-2.0 * error[r] - jq)).abs() < 1e-13);
             }
             assert!((s1 - scale).abs() < 1e-13 * scale.max(1.0));
+        }
+    }
+
+    #[test]
+    fn times_six_matches_nalgebra_and_its_baseline_build() {
+        for (k, n) in [(2, 36), (16, 36), (5, 3), (1, 1)] {
+            let l = DMatrix::from_fn(k, 6, |i, j| ((i * 6 + j) as f64 * 0.23).sin());
+            let c = DMatrix::from_fn(6, n, |i, j| ((i + 7 * j) as f64 * 0.19).cos());
+            let expected = &l * &c;
+            // Inside a taller matrix, as a task's rows of a level.
+            let (mut fast, mut slow) = (DMatrix::zeros(k + 3, n), DMatrix::zeros(k + 3, n));
+            times_six(l.as_slice(), c.as_slice(), &mut fast.rows_mut(1, k));
+            times_six_baseline(l.as_slice(), c.as_slice(), &mut slow.rows_mut(1, k));
+            assert_eq!(fast, slow, "both builds, {k}×{n}");
+            assert!((fast.rows(1, k) - &expected).amax() < 1e-14, "{k}×{n}");
+            assert_eq!(fast.row(0).amax(), 0.0);
+            assert_eq!(fast.rows(k + 1, 2).amax(), 0.0);
         }
     }
 

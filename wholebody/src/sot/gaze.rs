@@ -5,8 +5,6 @@
 use super::{SotError, Task};
 use crate::kinematics::camera_jacobian;
 use crate::model::{Data, Frame, Model};
-use faer::linalg::matmul::matmul;
-use faer::{Accum, MatMut, MatRef, Par};
 use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut, DVector, DVectorViewMut, Matrix6xX};
 
 /// A visual task of dimension k on camera `camera`: error `e = s − s*` (k features, in the
@@ -26,7 +24,6 @@ pub struct GazeTask {
     interaction: DMatrix<f64>,
     error: DVector<f64>,
     camera_jac: Matrix6xX<f64>,
-    product: DMatrix<f64>,
 }
 
 impl GazeTask {
@@ -52,7 +49,6 @@ impl GazeTask {
             interaction: DMatrix::zeros(dim, 6),
             error: DVector::zeros(dim),
             camera_jac: Matrix6xX::zeros(model.nv),
-            product: DMatrix::zeros(dim, model.nv),
         })
     }
 
@@ -145,19 +141,12 @@ impl Task for GazeTask {
                 source,
             }
         })?;
-        // J = L_s · J_c into a contiguous buffer by faer's matrix product (k×6 by 6×nv), then
-        // copied into the stack's rows.
-        let k = self.error.len();
-        let n = self.camera_jac.ncols();
-        matmul(
-            MatMut::from_column_major_slice_mut(self.product.as_mut_slice(), k, n),
-            Accum::Replace,
-            MatRef::from_column_major_slice(self.interaction.as_slice(), k, 6),
-            MatRef::from_column_major_slice(self.camera_jac.as_slice(), 6, n),
-            1.0,
-            Par::Seq,
+        // J = L_s · J_c (k×6 by 6×nv) straight into the stack's rows.
+        super::dense::times_six(
+            self.interaction.as_slice(),
+            self.camera_jac.as_slice(),
+            &mut jac,
         );
-        super::tasks::copy_rows(&mut jac, self.product.as_slice(), k);
         Ok(())
     }
 }
