@@ -18,6 +18,7 @@
 
 use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
 use faer::{MatMut, MatRef, Par};
+use nalgebra::DMatrixViewMut;
 
 /// Defines a kernel `fn $name` that runs its body compiled with AVX2 when the CPU supports it,
 /// and for the baseline target otherwise; `$baseline` is the body alone (the baseline build,
@@ -135,6 +136,218 @@ kernel! {
     }
 }
 
+/// `Jᵀ` (n×m, column-major: row r of J becomes column r) of J (m×n, column-major in `jac`):
+/// the AVX2 build moves 4×4 blocks through registers (four loads, eight shuffles, four
+/// stores), the baseline four columns of J at a time, so that each row of Jᵀ gets four
+/// contiguous entries per store. A copy: both give the same matrix (tested).
+pub(super) fn transpose(jac: &[f64], m: usize, n: usize, jac_t: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            unsafe { transpose_avx2(jac, m, n, jac_t) };
+            return;
+        }
+    }
+    transpose_baseline(jac, m, n, jac_t);
+}
+
+/// [`transpose`] for the baseline target.
+pub(super) fn transpose_baseline(jac: &[f64], m: usize, n: usize, jac_t: &mut [f64]) {
+    let blocks = n / 4;
+    for b in 0..blocks {
+        let c = 4 * b;
+        let columns = &jac[c * m..(c + 4) * m];
+        let (c0, rest) = columns.split_at(m);
+        let (c1, rest) = rest.split_at(m);
+        let (c2, c3) = rest.split_at(m);
+        for (r, row) in jac_t[..n * m].chunks_exact_mut(n).enumerate() {
+            row[c..c + 4].copy_from_slice(&[c0[r], c1[r], c2[r], c3[r]]);
+        }
+    }
+    for c in 4 * blocks..n {
+        let column = &jac[c * m..(c + 1) * m];
+        for (row, &x) in jac_t[..n * m].chunks_exact_mut(n).zip(column) {
+            row[c] = x;
+        }
+    }
+}
+
+/// [`transpose`] with 256-bit vectors: 4×4 blocks, the rows and columns left over entry by
+/// entry.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn transpose_avx2(jac: &[f64], m: usize, n: usize, jac_t: &mut [f64]) {
+    use std::arch::x86_64::{
+        _mm256_loadu_pd, _mm256_permute2f128_pd, _mm256_storeu_pd, _mm256_unpackhi_pd,
+        _mm256_unpacklo_pd,
+    };
+    let (jac, jac_t) = (&jac[..m * n], &mut jac_t[..n * m]);
+    let (cb, rb) = (n - n % 4, m - m % 4);
+    let (src, dst) = (jac.as_ptr(), jac_t.as_mut_ptr());
+    for c in (0..cb).step_by(4) {
+        for r in (0..rb).step_by(4) {
+            // SAFETY: columns c..c + 4 < n at rows r..r + 4 ≤ m of the m×n `jac`, and rows
+            // c..c + 4 of columns r..r + 4 < m of the n×m `jac_t` (both lengths checked above).
+            unsafe {
+                let a0 = _mm256_loadu_pd(src.add(c * m + r));
+                let a1 = _mm256_loadu_pd(src.add((c + 1) * m + r));
+                let a2 = _mm256_loadu_pd(src.add((c + 2) * m + r));
+                let a3 = _mm256_loadu_pd(src.add((c + 3) * m + r));
+                // (a0[0], a1[0], a0[2], a1[2]), (a0[1], a1[1], a0[3], a1[3]), the same for a2, a3.
+                let (t0, t1) = (_mm256_unpacklo_pd(a0, a1), _mm256_unpackhi_pd(a0, a1));
+                let (t2, t3) = (_mm256_unpacklo_pd(a2, a3), _mm256_unpackhi_pd(a2, a3));
+                _mm256_storeu_pd(dst.add(r * n + c), _mm256_permute2f128_pd::<0x20>(t0, t2));
+                _mm256_storeu_pd(
+                    dst.add((r + 1) * n + c),
+                    _mm256_permute2f128_pd::<0x20>(t1, t3),
+                );
+                _mm256_storeu_pd(
+                    dst.add((r + 2) * n + c),
+                    _mm256_permute2f128_pd::<0x31>(t0, t2),
+                );
+                _mm256_storeu_pd(
+                    dst.add((r + 3) * n + c),
+                    _mm256_permute2f128_pd::<0x31>(t1, t3),
+                );
+            }
+        }
+        for r in rb..m {
+            for k in c..c + 4 {
+                jac_t[r * n + k] = jac[k * m + r];
+            }
+        }
+    }
+    for c in cb..n {
+        for r in 0..m {
+            jac_t[r * n + c] = jac[c * m + r];
+        }
+    }
+}
+
+/// For the rows `active` of a level (columns `r` of Jᵀ, length n, in `jac_t`):
+/// `residual[k] = −gain·error[r_k] − J_{r_k}·q̇`; returns `max_k ‖J_{r_k}‖²` (0 if none). The
+/// dot products are [`dot`]'s sums; the AVX2 build runs them in one 256-bit accumulator whose
+/// lanes are [`dot`]'s four, reduced in its order (bit for bit the same, tested).
+pub(super) fn scales_and_residuals(
+    jac_t: &[f64],
+    n: usize,
+    active: &[usize],
+    qdot: &[f64],
+    gain: f64,
+    error: &[f64],
+    residual: &mut [f64],
+) -> f64 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            return unsafe {
+                scales_and_residuals_avx2(jac_t, n, active, qdot, gain, error, residual)
+            };
+        }
+    }
+    scales_and_residuals_baseline(jac_t, n, active, qdot, gain, error, residual)
+}
+
+/// [`scales_and_residuals`] for the baseline target.
+pub(super) fn scales_and_residuals_baseline(
+    jac_t: &[f64],
+    n: usize,
+    active: &[usize],
+    qdot: &[f64],
+    gain: f64,
+    error: &[f64],
+    residual: &mut [f64],
+) -> f64 {
+    let mut scale = 0.0_f64;
+    for (k, &r) in active.iter().enumerate() {
+        let row = &jac_t[r * n..(r + 1) * n];
+        scale = scale.max(dot(row, row));
+        residual[k] = -gain * error[r] - dot(row, qdot);
+    }
+    scale
+}
+
+/// [`scales_and_residuals`] with 256-bit vectors: both dot products of a row in one pass.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn scales_and_residuals_avx2(
+    jac_t: &[f64],
+    n: usize,
+    active: &[usize],
+    qdot: &[f64],
+    gain: f64,
+    error: &[f64],
+    residual: &mut [f64],
+) -> f64 {
+    use std::arch::x86_64::{
+        __m256d, _mm_add_sd, _mm_cvtsd_f64, _mm_unpackhi_pd, _mm256_add_pd, _mm256_castpd256_pd128,
+        _mm256_extractf128_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_setzero_pd,
+    };
+    let body = n - n % 4;
+    let q = &qdot[..n];
+    // (acc₀ + acc₁) + (acc₂ + acc₃), as `dot` adds its four sums.
+    let reduce = |acc: __m256d| -> f64 {
+        let (lo, hi) = (_mm256_castpd256_pd128(acc), _mm256_extractf128_pd::<1>(acc));
+        let a = _mm_add_sd(lo, _mm_unpackhi_pd(lo, lo));
+        let b = _mm_add_sd(hi, _mm_unpackhi_pd(hi, hi));
+        _mm_cvtsd_f64(_mm_add_sd(a, b))
+    };
+    let mut scale = 0.0_f64;
+    for (k, &r) in active.iter().enumerate() {
+        let row = &jac_t[r * n..(r + 1) * n];
+        let (mut squares, mut products) = (_mm256_setzero_pd(), _mm256_setzero_pd());
+        let mut i = 0;
+        while i < body {
+            // SAFETY: i + 4 ≤ body ≤ n = row.len() = q.len().
+            unsafe {
+                let x = _mm256_loadu_pd(row.as_ptr().add(i));
+                let y = _mm256_loadu_pd(q.as_ptr().add(i));
+                squares = _mm256_add_pd(squares, _mm256_mul_pd(x, x));
+                products = _mm256_add_pd(products, _mm256_mul_pd(x, y));
+            }
+            i += 4;
+        }
+        // `dot`'s tail: the leftover products summed in order from the empty sum's value (as
+        // `Iterator::sum` does), added last.
+        let zero: f64 = std::iter::empty::<f64>().sum();
+        let (mut ts, mut tp) = (zero, zero);
+        for j in body..n {
+            ts += row[j] * row[j];
+            tp += row[j] * q[j];
+        }
+        scale = scale.max(reduce(squares) + ts);
+        residual[k] = -gain * error[r] - (reduce(products) + tp);
+    }
+    scale
+}
+
+kernel! {
+    /// `J = L·C` for L (k×6, column-major in `l`) and C (6×n, column-major in `c`), written
+    /// into `jac` (k×n, any column stride, contiguous columns): each entry summed over L's
+    /// columns in order, `((L_r0 C_0j + L_r1 C_1j) + …) + L_r5 C_5j`, four rows at a time in
+    /// the AVX2 build. A gaze task's `L_s·J_c`: faer's product spends more on its set-up than
+    /// on the 6k·n multiplications.
+    fn times_six / times_six_baseline(l: &[f64], c: &[f64], jac: &mut DMatrixViewMut<'_, f64>) {
+        let k = jac.nrows();
+        let l = &l[..6 * k];
+        let (l0, rest) = l.split_at(k);
+        let (l1, rest) = rest.split_at(k);
+        let (l2, rest) = rest.split_at(k);
+        let (l3, rest) = rest.split_at(k);
+        let (l4, l5) = rest.split_at(k);
+        for (mut column, cj) in jac.column_iter_mut().zip(c.chunks_exact(6)) {
+            let out = &mut column.as_mut_slice()[..k];
+            for r in 0..k {
+                out[r] = ((((l0[r] * cj[0] + l1[r] * cj[1]) + l2[r] * cj[2]) + l3[r] * cj[3])
+                    + l4[r] * cj[4])
+                    + l5[r] * cj[5];
+            }
+        }
+    }
+}
+
 kernel! {
     /// `y ← y + A x` for A (rows×k, column-major with leading dimension `ld` ≥ rows, in `a`),
     /// `x` of length k and `y` of length rows.
@@ -169,7 +382,17 @@ pub(super) fn tr_product(
     ld: usize,
     out: &mut [f64],
 ) {
-    for j in 0..q {
+    let mut j = 0;
+    while j + 2 <= q {
+        let (y0, y1) = (
+            &y[j * ld..j * ld + rows],
+            &y[(j + 1) * ld..(j + 1) * ld + rows],
+        );
+        let (o0, o1) = out[j * p..(j + 2) * p].split_at_mut(p);
+        dots2(x, ld, 0..p, [y0, y1], 1.0, [o0, o1]);
+        j += 2;
+    }
+    if j < q {
         let yj = &y[j * ld..j * ld + rows];
         dots(x, ld, 0..p, yj, 1.0, &mut out[j * p..(j + 1) * p]);
     }
@@ -178,7 +401,19 @@ pub(super) fn tr_product(
 /// `out = s·XᵀX` (p×p, column-major, exactly symmetric: the lower triangle computed as
 /// [`tr_product`] does, then mirrored) for X (rows×p, leading dimension `ld`, in `x`).
 pub(super) fn gram(x: &[f64], p: usize, rows: usize, ld: usize, s: f64, out: &mut [f64]) {
-    for j in 0..p {
+    // Columns j and j + 1 together over rows j… (entry (j, j + 1) of the upper triangle is
+    // computed too, then overwritten by its mirror, the same number).
+    let mut j = 0;
+    while j + 2 <= p {
+        let (x0, x1) = (
+            &x[j * ld..j * ld + rows],
+            &x[(j + 1) * ld..(j + 1) * ld + rows],
+        );
+        let (o0, o1) = out[j * p..(j + 2) * p].split_at_mut(p);
+        dots2(x, ld, j..p, [x0, x1], s, [o0, o1]);
+        j += 2;
+    }
+    if j < p {
         let xj = &x[j * ld..j * ld + rows];
         dots(x, ld, j..p, xj, s, &mut out[j * p..(j + 1) * p]);
     }
@@ -227,6 +462,146 @@ fn dots_baseline(
             total += a * b;
         }
         out[i] = s * total;
+    }
+}
+
+/// [`dots`] for two vectors `y[0]`, `y[1]` (of the same length) into `out[0]`, `out[1]`: the
+/// same sums, two columns of the result per pass over X (the AVX2 build shares each load of
+/// X between both).
+fn dots2(
+    x: &[f64],
+    ld: usize,
+    range: std::ops::Range<usize>,
+    y: [&[f64]; 2],
+    s: f64,
+    out: [&mut [f64]; 2],
+) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            unsafe { dots2_avx2(x, ld, range, y, s, out) };
+            return;
+        }
+    }
+    let [o0, o1] = out;
+    dots_baseline(x, ld, range.clone(), y[0], s, o0);
+    dots_baseline(x, ld, range, y[1], s, o1);
+}
+
+/// [`dots2`] with 256-bit vectors: four columns of X against both vectors per pass (eight
+/// accumulators), the four sums of each vector reduced together in the order of
+/// [`dots_baseline`] (`(s₀ + s₂) + (s₁ + s₃)`, then the leftover rows in order).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn dots2_avx2(
+    x: &[f64],
+    ld: usize,
+    range: std::ops::Range<usize>,
+    y: [&[f64]; 2],
+    s: f64,
+    out: [&mut [f64]; 2],
+) {
+    use std::arch::x86_64::{
+        __m256d, _mm_add_pd, _mm_add_sd, _mm_cvtsd_f64, _mm_unpackhi_pd, _mm256_add_pd,
+        _mm256_castpd256_pd128, _mm256_extractf128_pd, _mm256_hadd_pd, _mm256_loadu_pd,
+        _mm256_mul_pd, _mm256_permute2f128_pd, _mm256_permute4x64_pd, _mm256_set_pd,
+        _mm256_set1_pd, _mm256_setzero_pd, _mm256_storeu_pd,
+    };
+    let rows = y[0].len();
+    assert_eq!(y[1].len(), rows);
+    let body = rows - rows % 4;
+    let [o0, o1] = out;
+    if range.is_empty() {
+        return;
+    }
+    // Every column read lies inside x, every entry written inside out.
+    assert!((range.end - 1) * ld + rows <= x.len());
+    assert!(range.end <= o0.len() && range.end <= o1.len());
+    let (xp, y0, y1) = (x.as_ptr(), y[0].as_ptr(), y[1].as_ptr());
+    let sv = _mm256_set1_pd(s);
+    // The totals of four accumulators (lanes: that column's four partial sums) as one vector,
+    // the leftover rows added in order.
+    let finish = |a: [__m256d; 4], c: [usize; 4], yp: *const f64| -> __m256d {
+        // v = (a₀[0] + a₀[2], a₀[1] + a₀[3], a₁[0] + a₁[2], a₁[1] + a₁[3]), w the same for a₂, a₃;
+        // hadd(v, w) = (t₀, t₂, t₁, t₃), permuted to (t₀, t₁, t₂, t₃).
+        let v = _mm256_add_pd(
+            _mm256_permute2f128_pd::<0x20>(a[0], a[1]),
+            _mm256_permute2f128_pd::<0x31>(a[0], a[1]),
+        );
+        let w = _mm256_add_pd(
+            _mm256_permute2f128_pd::<0x20>(a[2], a[3]),
+            _mm256_permute2f128_pd::<0x31>(a[2], a[3]),
+        );
+        let mut total = _mm256_permute4x64_pd::<0b11_01_10_00>(_mm256_hadd_pd(v, w));
+        for r in body..rows {
+            // SAFETY: columns c < range.end at rows < `rows` (the assertion), y[r] for r < rows.
+            unsafe {
+                let xs = _mm256_set_pd(
+                    *xp.add(c[3] + r),
+                    *xp.add(c[2] + r),
+                    *xp.add(c[1] + r),
+                    *xp.add(c[0] + r),
+                );
+                total = _mm256_add_pd(total, _mm256_mul_pd(xs, _mm256_set1_pd(*yp.add(r))));
+            }
+        }
+        _mm256_mul_pd(sv, total)
+    };
+    let mut i = range.start;
+    while i + 4 <= range.end {
+        let c = [i * ld, (i + 1) * ld, (i + 2) * ld, (i + 3) * ld];
+        let mut a = [_mm256_setzero_pd(); 4];
+        let mut b = [_mm256_setzero_pd(); 4];
+        let mut r = 0;
+        while r < body {
+            // SAFETY: as above (r + 4 ≤ body ≤ rows).
+            unsafe {
+                let (u, v) = (_mm256_loadu_pd(y0.add(r)), _mm256_loadu_pd(y1.add(r)));
+                for k in 0..4 {
+                    let xk = _mm256_loadu_pd(xp.add(c[k] + r));
+                    a[k] = _mm256_add_pd(a[k], _mm256_mul_pd(xk, u));
+                    b[k] = _mm256_add_pd(b[k], _mm256_mul_pd(xk, v));
+                }
+            }
+            r += 4;
+        }
+        let (t0, t1) = (finish(a, c, y0), finish(b, c, y1));
+        // SAFETY: i + 4 ≤ range.end ≤ the lengths of o0 and o1.
+        unsafe {
+            _mm256_storeu_pd(o0.as_mut_ptr().add(i), t0);
+            _mm256_storeu_pd(o1.as_mut_ptr().add(i), t1);
+        }
+        i += 4;
+    }
+    // The last columns (fewer than four) one at a time against both vectors, each total as
+    // `dots_avx2` forms it: (s₀ + s₂) + (s₁ + s₃), then the leftover rows in order.
+    let single = |acc: __m256d, c: usize, yp: *const f64| -> f64 {
+        let (lo, hi) = (_mm256_castpd256_pd128(acc), _mm256_extractf128_pd::<1>(acc));
+        let pair = _mm_add_pd(lo, hi);
+        let mut total = _mm_cvtsd_f64(_mm_add_sd(pair, _mm_unpackhi_pd(pair, pair)));
+        for r in body..rows {
+            // SAFETY: as above (r < rows).
+            total += unsafe { *xp.add(c + r) * *yp.add(r) };
+        }
+        total
+    };
+    while i < range.end {
+        let c = i * ld;
+        let (mut a, mut b) = (_mm256_setzero_pd(), _mm256_setzero_pd());
+        let mut r = 0;
+        while r < body {
+            // SAFETY: as above (r + 4 ≤ body ≤ rows).
+            unsafe {
+                let xk = _mm256_loadu_pd(xp.add(c + r));
+                a = _mm256_add_pd(a, _mm256_mul_pd(xk, _mm256_loadu_pd(y0.add(r))));
+                b = _mm256_add_pd(b, _mm256_mul_pd(xk, _mm256_loadu_pd(y1.add(r))));
+            }
+            r += 4;
+        }
+        o0[i] = s * single(a, c, y0);
+        o1[i] = s * single(b, c, y1);
+        i += 1;
     }
 }
 
@@ -462,6 +837,67 @@ mod tests {
     }
 
     #[test]
+    fn transpose_and_residuals_match_their_definition_and_baseline_build() {
+        for (m, n) in [
+            (15, 36),
+            (16, 36),
+            (4, 37),
+            (8, 8),
+            (4, 7),
+            (5, 3),
+            (1, 9),
+            (7, 38),
+        ] {
+            let jac: Vec<f64> = (0..m * n).map(|i| (0.37 * i as f64).sin()).collect();
+            let (mut fast, mut slow) = (vec![0.0; n * m], vec![0.0; n * m]);
+            transpose(&jac, m, n, &mut fast);
+            transpose_baseline(&jac, m, n, &mut slow);
+            assert_eq!(fast, slow, "transpose {m}×{n}");
+            for r in 0..m {
+                for c in 0..n {
+                    assert_eq!(fast[r * n + c], jac[c * m + r], "transpose {m}×{n}");
+                }
+            }
+            let qdot: Vec<f64> = (0..n).map(|i| (0.11 * i as f64).cos()).collect();
+            let error: Vec<f64> = (0..m).map(|i| 0.1 * i as f64 - 0.3).collect();
+            let active: Vec<usize> = (0..m).filter(|r| r % 3 != 1).collect();
+            let (mut r1, mut r2) = (vec![0.0; m], vec![0.0; m]);
+            let s1 = scales_and_residuals(&fast, n, &active, &qdot, 2.0, &error, &mut r1);
+            let s2 = scales_and_residuals_baseline(&fast, n, &active, &qdot, 2.0, &error, &mut r2);
+            assert_eq!(
+                (s1.to_bits(), &r1),
+                (s2.to_bits(), &r2),
+                "residuals {m}×{n}"
+            );
+            let mut scale = 0.0_f64;
+            for (k, &r) in active.iter().enumerate() {
+                let row = &fast[r * n..(r + 1) * n];
+                let jq: f64 = row.iter().zip(&qdot).map(|(a, b)| a * b).sum();
+                scale = scale.max(row.iter().map(|x| x * x).sum());
+                assert!((r1[k] - (-2.0 * error[r] - jq)).abs() < 1e-13);
+            }
+            assert!((s1 - scale).abs() < 1e-13 * scale.max(1.0));
+        }
+    }
+
+    #[test]
+    fn times_six_matches_nalgebra_and_its_baseline_build() {
+        for (k, n) in [(2, 36), (16, 36), (5, 3), (1, 1)] {
+            let l = DMatrix::from_fn(k, 6, |i, j| ((i * 6 + j) as f64 * 0.23).sin());
+            let c = DMatrix::from_fn(6, n, |i, j| ((i + 7 * j) as f64 * 0.19).cos());
+            let expected = &l * &c;
+            // Inside a taller matrix, as a task's rows of a level.
+            let (mut fast, mut slow) = (DMatrix::zeros(k + 3, n), DMatrix::zeros(k + 3, n));
+            times_six(l.as_slice(), c.as_slice(), &mut fast.rows_mut(1, k));
+            times_six_baseline(l.as_slice(), c.as_slice(), &mut slow.rows_mut(1, k));
+            assert_eq!(fast, slow, "both builds, {k}×{n}");
+            assert!((fast.rows(1, k) - &expected).amax() < 1e-14, "{k}×{n}");
+            assert_eq!(fast.row(0).amax(), 0.0);
+            assert_eq!(fast.rows(k + 1, 2).amax(), 0.0);
+        }
+    }
+
+    #[test]
     fn not_positive_definite_is_an_error() {
         let mut m = spd(5, 9).as_slice().to_vec();
         m[2 + 2 * 5] = -1.0;
@@ -502,6 +938,9 @@ mod tests {
             (15, 7, 1, 15),
             (3, 5, 2, 3),
             (24, 6, 6, 24),
+            (23, 9, 5, 23),
+            (36, 17, 8, 36),
+            (1, 4, 3, 2),
         ] {
             let x = DMatrix::from_fn(ld, p, |i, j| ((i * 7 + j * 3) as f64 * 0.31).sin());
             let y = DMatrix::from_fn(ld, q, |i, j| ((i * 5 + j * 11) as f64 * 0.17).cos());
@@ -523,6 +962,41 @@ mod tests {
             dots(x.as_slice(), ld, 0..p, y0, 1.5, &mut fast);
             dots_baseline(x.as_slice(), ld, 0..p, y0, 1.5, &mut slow);
             assert_eq!(fast, slow, "dots, {rows}×{p}");
+            // The two-column products and Gram matrix, bit for bit as one column at a time by
+            // the baseline build.
+            let mut slow = vec![0.0; p * q];
+            for (j, o) in slow.chunks_exact_mut(p).enumerate() {
+                dots_baseline(
+                    x.as_slice(),
+                    ld,
+                    0..p,
+                    &y.as_slice()[j * ld..j * ld + rows],
+                    1.0,
+                    o,
+                );
+            }
+            assert_eq!(got.as_slice(), &slow[..], "tr_product, {rows}×{p}ᵀ·{q}");
+            let mut slow = vec![0.0; p * p];
+            for j in 0..p {
+                let xj = &x.as_slice()[j * ld..j * ld + rows];
+                dots_baseline(
+                    x.as_slice(),
+                    ld,
+                    j..p,
+                    xj,
+                    1.0,
+                    &mut slow[j * p..(j + 1) * p],
+                );
+            }
+            for j in 0..p {
+                for i in j..p {
+                    assert_eq!(
+                        g[(i, j)].to_bits(),
+                        slow[i + j * p].to_bits(),
+                        "gram {rows}×{p}"
+                    );
+                }
+            }
         }
     }
 }
