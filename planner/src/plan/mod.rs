@@ -572,17 +572,21 @@ impl Planner {
         })
     }
 
-    fn components(&self, p: P, guides: &[usize]) -> String {
-        let parts: Vec<String> = guides
-            .iter()
-            .map(|&k| {
-                let c = self.spaces[k]
-                    .component(p)
-                    .map_or("?".into(), |c| c.to_string());
-                format!("{} piece {c}", self.scene.landmarks[k].name)
-            })
-            .collect();
-        parts.join(", ")
+    /// Why the search found no chain from the start (guided by `gs`) to the goal (`gg`).
+    fn unconnected(&self, ps: P, gs: &[usize], pg: P, gg: &[usize]) -> String {
+        let pieces = |p: P, guides: &[usize]| -> Vec<(usize, Option<usize>)> {
+            guides
+                .iter()
+                .map(|&k| (k, self.spaces[k].component(p)))
+                .collect()
+        };
+        let (start, goal) = (pieces(ps, gs), pieces(pg, gg));
+        no_path_reason(
+            &start,
+            &goal,
+            |k| self.scene.landmarks[k].name.as_str(),
+            |k| self.roadmaps[k].input_tolerance,
+        )
     }
 
     fn no_path(&self, reason: String, stats: PlanStats) -> Plan {
@@ -668,11 +672,7 @@ impl Planner {
         let found = graph::cheapest(&self.graph, &at);
         stats.search_ms = ms(t);
         let Some((_, hops)) = found else {
-            let reason = format!(
-                "start and goal lie in different components of the landmarks' free spaces, joined through the switching regions: start in {}; goal in {}",
-                self.components(ps, &gs),
-                self.components(pg, &gg)
-            );
+            let reason = self.unconnected(ps, &gs, pg, &gg);
             stats.query_ms = ms(t0);
             return Ok(self.no_path(reason, stats));
         };
@@ -852,6 +852,43 @@ pub(super) fn switch_rotation(k: usize, from: Pose, l: usize, to: Pose) -> Vec<P
         landmark,
     };
     vec![rot(from, mid, k), rot(mid, to, l)]
+}
+
+/// The no-path reason for start and goal seen in the (landmark, piece of its free space) pairs
+/// `start` and `goal` (`None`: the point lies on no piece). When they share a piece, the free
+/// spaces do connect them and the roadmap of that piece is what is split (its Voronoi input
+/// was simplified within `tolerance(k)` metres); otherwise they lie in different components.
+fn no_path_reason<'a>(
+    start: &[(usize, Option<usize>)],
+    goal: &[(usize, Option<usize>)],
+    name: impl Fn(usize) -> &'a str,
+    tolerance: impl Fn(usize) -> f64,
+) -> String {
+    let shared = start
+        .iter()
+        .find(|&&(k, c)| c.is_some() && goal.contains(&(k, c)));
+    if let Some(&(k, Some(c))) = shared {
+        return format!(
+            "start and goal lie in the same piece of {}'s free space (piece {c}), but its roadmap does not connect them there: the Voronoi graph of that piece is split (input simplified within {} m)",
+            name(k),
+            tolerance(k)
+        );
+    }
+    let list = |pairs: &[(usize, Option<usize>)]| -> String {
+        pairs
+            .iter()
+            .map(|&(k, c)| {
+                let c = c.map_or("?".into(), |c| c.to_string());
+                format!("{} piece {c}", name(k))
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    format!(
+        "start and goal lie in different components of the landmarks' free spaces, joined through the switching regions: start in {}; goal in {}",
+        list(start),
+        list(goal)
+    )
 }
 
 #[cfg(test)]

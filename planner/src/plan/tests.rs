@@ -215,3 +215,35 @@ fn shortcuts_never_raise_the_cost_and_a_zero_time_limit_is_reported() {
     };
     assert!(reason.contains("time limit"), "{reason}");
 }
+
+#[test]
+fn a_split_roadmap_inside_one_piece_is_named_as_such() {
+    let names = ["l0", "l1"];
+    let name = |k: usize| names[k];
+    let tolerance = |_| 0.01;
+    // Shared (landmark, piece): the roadmap is what is split.
+    let reason = super::no_path_reason(
+        &[(0, Some(0)), (1, Some(2))],
+        &[(0, Some(0))],
+        name,
+        tolerance,
+    );
+    assert!(
+        reason.starts_with("start and goal lie in the same piece of l0's free space (piece 0)")
+            && reason.contains("roadmap does not connect them")
+            && reason.contains("0.01 m"),
+        "{reason}"
+    );
+    // Different pieces, or an unknown one on both sides: different components.
+    for (start, goal) in [
+        (vec![(0, Some(0))], vec![(0, Some(1))]),
+        (vec![(0, None)], vec![(0, None)]),
+        (vec![(0, Some(1))], vec![(1, Some(1))]),
+    ] {
+        let reason = super::no_path_reason(&start, &goal, name, tolerance);
+        assert!(
+            reason.starts_with("start and goal lie in different components"),
+            "{reason}"
+        );
+    }
+}
