@@ -7,17 +7,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from servo_oracle import point_interaction
 
 from vigil import servo
-
-
-def numpy_interaction(xy: np.ndarray, z: np.ndarray) -> np.ndarray:
-    """The 2×6 rows of each point, stacked (written out independently of the crate)."""
-    rows = []
-    for (x, y), d in zip(xy, z, strict=True):
-        rows.append([-1 / d, 0, x / d, x * y, -(1 + x * x), y])
-        rows.append([0, -1 / d, y / d, 1 + y * y, -x * y, -x])
-    return np.array(rows)
 
 
 def random_set(rng: np.random.Generator, n: int):
@@ -34,7 +26,7 @@ def test_the_interaction_matrix_is_the_point_formula():
         z = rng.uniform(0.3, 4.0, n)
         got = servo.interaction_matrix(xy, z)
         assert got.shape == (2 * n, 6) and got.dtype == np.float64
-        worst = max(worst, np.abs(got - numpy_interaction(xy, z)).max())
+        worst = max(worst, np.abs(got - point_interaction(xy, z)).max())
     assert worst < 1e-14, worst
 
 
@@ -73,7 +65,7 @@ def test_the_velocity_is_the_ibvs_law(law: str, inverse: str):
         n = int(rng.integers(3, 9))
         s, s_star, z, z_star = random_set(rng, n)
         gain = float(rng.uniform(0.1, 3.0))
-        Lc, Ld = numpy_interaction(s, z), numpy_interaction(s_star, z_star)
+        Lc, Ld = point_interaction(s, z), point_interaction(s_star, z_star)
         L = {"current": Lc, "desired": Ld, "mean": (Lc + Ld) / 2}[law]
         e = (s - s_star).ravel()
         inv = np.linalg.pinv(L, rcond=1e-6) if inverse == "pinv" else L.T
@@ -90,13 +82,13 @@ def test_three_points_give_the_exact_exponential_decay():
     s_star = np.zeros((3, 2)) + [[0.0, 0.0], [-0.25, 0.1], [0.05, -0.2]]
     z = np.array([1.0, 1.5, 2.0])
     v = servo.velocity(s, s_star, z, z, 0.8)
-    L = numpy_interaction(s, z)
+    L = point_interaction(s, z)
     np.testing.assert_allclose(L @ v, -0.8 * (s - s_star).ravel(), atol=1e-12)
 
 
 def test_lists_are_accepted():
     got = servo.interaction_matrix([[0.1, 0.2]], [2.0])
-    np.testing.assert_allclose(got, numpy_interaction(np.array([[0.1, 0.2]]), np.array([2.0])))
+    np.testing.assert_allclose(got, point_interaction(np.array([[0.1, 0.2]]), np.array([2.0])))
 
 
 @pytest.mark.parametrize(

@@ -15,6 +15,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 import pytest
+from servo_oracle import point_interaction
 
 from vigil.video import probe
 
@@ -56,18 +57,10 @@ def pose(x, y, z, rx, ry, rz) -> np.ndarray:
     return m
 
 
-def interaction(s: np.ndarray, z: np.ndarray) -> np.ndarray:
-    rows = []
-    for (x, y), d in zip(s, z, strict=True):
-        rows.append([-1 / d, 0, x / d, x * y, -(1 + x * x), y])
-        rows.append([0, -1 / d, y / d, 1 + y * y, -x * y, -x])
-    return np.array(rows)
-
-
 def law(f: dict, gain: float, which: str, inverse: str) -> np.ndarray:
     s, s_star = np.array(f["s"]), np.array(f["s_star"])
-    lc = interaction(s, np.array(f["depths"]))
-    ld = interaction(s_star, np.array(f["depths_star"]))
+    lc = point_interaction(s, np.array(f["depths"]))
+    ld = point_interaction(s_star, np.array(f["depths_star"]))
     lhat = {"current": lc, "desired": ld, "mean": 0.5 * (lc + ld)}[which]
     e = (s - s_star).reshape(-1)
     inv = np.linalg.pinv(lhat, rcond=1e-6) if inverse == "pinv" else lhat.T
