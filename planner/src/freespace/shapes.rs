@@ -118,10 +118,12 @@ pub(crate) fn convex_dilated(v: &[P], r: f64) -> Option<Polygon<f64>> {
     let mut out: Vec<P> = Vec::with_capacity(n * (CORNER_SIDES / 2 + 2));
     for (i, &c) in ring.iter().enumerate() {
         let from = normal((i + n - 1) % n);
-        let turn = (normal(i) - from).rem_euclid(TAU);
+        // The outer angle, signed in (−π, π]: a vertex that the convexity test let through
+        // with a rounding-sized reflex turn (≤ 0) gets no corner, not a loop all around it.
+        let turn = (normal(i) - from + PI).rem_euclid(TAU) - PI;
         let at = |a: f64, radius: f64| [c[0] + radius * a.cos(), c[1] + radius * a.sin()];
         out.push(at(from, r));
-        let k = (turn / step).ceil() as usize;
+        let k = (turn.max(0.0) / step).ceil() as usize;
         if k > 0 {
             let h = turn / k as f64;
             let reach = r / (h / 2.0).cos();

@@ -463,3 +463,26 @@ fn a_convex_obstacle_dilates_to_an_offset_polygon_that_holds_the_swept_disc_with
     ];
     assert!(convex_dilated(&l_shape, 0.3).is_none());
 }
+
+#[test]
+fn a_nearly_straight_vertex_adds_no_corner_loop_to_the_offset_polygon() {
+    use super::shapes::convex_dilated;
+    use geo::{Area, Validation};
+    // A square with a vertex on its bottom edge, pushed inward or outward by 1e-14 or exactly
+    // on it: convex to rounding, so offset directly; the vertex turns by at most ±1e-14.
+    for bump in [-1e-14, 0.0, 1e-14] {
+        let v = [[0.0, 0.0], [1.0, bump], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]];
+        let r = 0.25;
+        let dilated = convex_dilated(&v, r).expect("convex to rounding");
+        assert!(dilated.is_valid(), "bump {bump}: {dilated:?}");
+        // The rounded square's area, to the corners' margin (no loop about the middle vertex).
+        let exact = 4.0 + 4.0 * 2.0 * r + std::f64::consts::PI * r * r;
+        let area = dilated.unsigned_area();
+        assert!(
+            (area - exact).abs() < 0.01 * exact,
+            "bump {bump}: area {area}, expected ≈ {exact}"
+        );
+        let n = dilated.exterior().0.len();
+        assert!(n < 4 * 16, "bump {bump}: {n} vertices");
+    }
+}
