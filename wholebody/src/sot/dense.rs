@@ -9,6 +9,15 @@
 //! the same operations in the same order (no fused multiply-add, no reassociation), so they
 //! give the same results bit for bit (tested against each kernel's `_baseline` twin).
 //!
+//! Orders up to 16 (the solver's levels: 2, 6, 8, 15 in the benchmark) take a fixed-size path
+//! in [`cholesky`] and [`inverse_norm2`]: the size a const generic chosen by a match on n, the
+//! matrix copied into columns of a multiple of four rows on the stack, the groups of four
+//! rows of a column kept in registers across all its updates. Each entry takes the same
+//! operations in the same order as in the general loop (tested bit for bit for n = 1..=20,
+//! errors included); the set-up per column, not the arithmetic, was the cost. Per call
+//! (callgrind, AVX2 build): Cholesky 15×15 1.85k instructions against 4.2k for the loop, 8×8
+//! 0.56k; `‖L⁻¹‖²_F` 15×15 2.3k against 6.8k, 8×8 0.77k.
+//!
 //! The products `XᵀY` and Gram matrices `XᵀX` of columns of length 36 ([`tr_product`],
 //! [`gram`]) are dot products blocked four at a time with explicit AVX2 vectors: a 15×15 Gram
 //! matrix 0.56 µs against faer's 0.84–0.92 µs, 8×8 0.19 against 0.30, 2×2 0.03 against 0.18
@@ -53,27 +62,170 @@ macro_rules! kernel {
 kernel! {
     /// `M = LLᵀ` in place for the n×n symmetric matrix in `m` (column-major, leading dimension
     /// n): the lower triangle is read and overwritten by L, the strict upper triangle is not
-    /// touched. `Err` if a pivot is not positive (M not numerically positive definite, or NaN).
+    /// touched. `Err` if a pivot is not positive (M not numerically positive definite, or NaN),
+    /// with the columns before it factored and its own column updated but not scaled. n ≤ 16
+    /// runs [`cholesky_small`], larger n [`cholesky_general`]: the same operations in the same
+    /// order (tested bit for bit).
     fn cholesky / cholesky_baseline(m: &mut [f64], n: usize) -> Result<(), ()> {
-        // Left-looking: column j takes the updates of the columns before it, then is scaled.
-        for j in 0..n {
-            let (done, rest) = m.split_at_mut(j * n);
-            let column = &mut rest[j..n];
-            // column −= L[j.., ..j] · L[j, ..j]ᵀ, four columns of L at a time.
-            axpy_columns(&done[j..], n, j, |k| done[j + k * n], column);
-            let pivot = column[0];
-            if pivot.is_nan() || pivot <= 0.0 {
-                return Err(());
-            }
-            let s = pivot.sqrt();
-            column[0] = s;
-            let scale = 1.0 / s;
-            for x in &mut column[1..] {
-                *x *= scale;
+        match n {
+            1 => cholesky_small::<1, 4>(m),
+            2 => cholesky_small::<2, 4>(m),
+            3 => cholesky_small::<3, 4>(m),
+            4 => cholesky_small::<4, 4>(m),
+            5 => cholesky_small::<5, 8>(m),
+            6 => cholesky_small::<6, 8>(m),
+            7 => cholesky_small::<7, 8>(m),
+            8 => cholesky_small::<8, 8>(m),
+            9 => cholesky_small::<9, 12>(m),
+            10 => cholesky_small::<10, 12>(m),
+            11 => cholesky_small::<11, 12>(m),
+            12 => cholesky_small::<12, 12>(m),
+            13 => cholesky_small::<13, 16>(m),
+            14 => cholesky_small::<14, 16>(m),
+            15 => cholesky_small::<15, 16>(m),
+            16 => cholesky_small::<16, 16>(m),
+            _ => cholesky_general(m, n),
+        }
+    }
+}
+
+/// [`cholesky`]'s loop for any n. Left-looking: column j takes the updates of the columns
+/// before it ([`axpy_columns`]), then is scaled.
+#[inline(always)]
+fn cholesky_general(m: &mut [f64], n: usize) -> Result<(), ()> {
+    for j in 0..n {
+        let (done, rest) = m.split_at_mut(j * n);
+        let column = &mut rest[j..n];
+        // column −= L[j.., ..j] · L[j, ..j]ᵀ, four columns of L at a time.
+        axpy_columns(&done[j..], n, j, |k| done[j + k * n], column);
+        let pivot = column[0];
+        if pivot.is_nan() || pivot <= 0.0 {
+            return Err(());
+        }
+        let s = pivot.sqrt();
+        column[0] = s;
+        let scale = 1.0 / s;
+        for x in &mut column[1..] {
+            *x *= scale;
+        }
+    }
+    Ok(())
+}
+
+/// [`cholesky_general`] for n = N ≤ R ≤ 16 (R a multiple of 4): M is copied into columns of R
+/// rows (the rows from N on are padding, computed and dropped), each column is updated as
+/// groups of four rows held in registers across all its updates ([`cholesky_column`]), and
+/// the lower triangles of the columns are copied back. Each entry of L takes the same
+/// operations in the same order as in [`cholesky_general`].
+#[inline(always)]
+fn cholesky_small<const N: usize, const R: usize>(m: &mut [f64]) -> Result<(), ()> {
+    let m = &mut m[..N * N];
+    let mut a: [[f64; R]; N] = std::array::from_fn(|j| {
+        let mut column = [0.0; R];
+        column[..N].copy_from_slice(&m[j * N..(j + 1) * N]);
+        column
+    });
+    let mut result = Ok(());
+    for j in 0..N {
+        // Column j from the group of rows that holds its diagonal entry.
+        let step = match j / 4 {
+            0 => cholesky_column::<R, 0>(&mut a, j),
+            1 => cholesky_column::<R, 1>(&mut a, j),
+            2 => cholesky_column::<R, 2>(&mut a, j),
+            _ => cholesky_column::<R, 3>(&mut a, j),
+        };
+        if step.is_err() {
+            result = Err(());
+            break;
+        }
+    }
+    // Rows j.. of each column j (those above, in the group of the diagonal, hold values of
+    // no use; the columns after an error are as they were).
+    for (j, (column, m_j)) in a.iter().zip(m.chunks_exact_mut(N)).enumerate() {
+        for (i, (x, &y)) in m_j.iter_mut().zip(column).enumerate() {
+            if i >= j {
+                *x = y;
             }
         }
-        Ok(())
     }
+    result
+}
+
+/// Column j (with `j / 4 = G0`) of [`cholesky_small`]: its row groups G0.. (rows 4·G0.. of R)
+/// take the updates of the columns before it, four at a time then one at a time, as
+/// [`axpy_columns`] does, then are scaled. The rows of group G0 above j are computed too (the
+/// strict upper triangle's values, not copied back).
+// Indexed loops over the groups: the iterator forms (`enumerate().take().skip()`) compiled to
+// slower code (15.1k instructions a solve in the 7 calls, against 4.3k).
+#[allow(clippy::needless_range_loop)]
+#[inline(always)]
+fn cholesky_column<const R: usize, const G0: usize>(
+    a: &mut [[f64; R]],
+    j: usize,
+) -> Result<(), ()> {
+    let (done, rest) = a.split_at_mut(j);
+    let column = &mut rest[0];
+    let mut y = [[0.0; 4]; 4];
+    for g in G0..R / 4 {
+        y[g] = group(column, g);
+    }
+    let mut k = 0;
+    while k + 4 <= j {
+        let (c0, c1, c2, c3) = (&done[k], &done[k + 1], &done[k + 2], &done[k + 3]);
+        let (s0, s1, s2, s3) = (c0[j], c1[j], c2[j], c3[j]);
+        for (g, yg) in y.iter_mut().enumerate().take(R / 4).skip(G0) {
+            for (l, t) in yg.iter_mut().enumerate() {
+                let i = 4 * g + l;
+                *t -= ((s0 * c0[i] + s1 * c1[i]) + s2 * c2[i]) + s3 * c3[i];
+            }
+        }
+        k += 4;
+    }
+    while k < j {
+        let c = &done[k];
+        let s = c[j];
+        for (g, yg) in y.iter_mut().enumerate().take(R / 4).skip(G0) {
+            for (l, t) in yg.iter_mut().enumerate() {
+                *t -= s * c[4 * g + l];
+            }
+        }
+        k += 1;
+    }
+    // The updated column, as an error leaves it.
+    for g in G0..R / 4 {
+        set_group(column, g, y[g]);
+    }
+    let pivot = column[j];
+    if pivot.is_nan() || pivot <= 0.0 {
+        return Err(());
+    }
+    let s = pivot.sqrt();
+    let scale = 1.0 / s;
+    for g in G0..R / 4 {
+        set_group(column, g, y[g].map(|x| x * scale));
+    }
+    column[j] = s;
+    Ok(())
+}
+
+/// `e_l` among four rows (a table, so that the compiler treats the four rows alike).
+const UNIT: [[f64; 4]; 4] = [
+    [1.0, 0.0, 0.0, 0.0],
+    [0.0, 1.0, 0.0, 0.0],
+    [0.0, 0.0, 1.0, 0.0],
+    [0.0, 0.0, 0.0, 1.0],
+];
+
+/// Rows 4g..4g + 4 of a column.
+#[inline(always)]
+fn group<const R: usize>(column: &[f64; R], g: usize) -> [f64; 4] {
+    column[4 * g..4 * g + 4].try_into().unwrap()
+}
+
+/// Rows 4g..4g + 4 of a column set to `v`.
+#[inline(always)]
+fn set_group<const R: usize>(column: &mut [f64; R], g: usize, v: [f64; 4]) {
+    column[4 * g..4 * g + 4].copy_from_slice(&v);
 }
 
 kernel! {
@@ -117,23 +269,119 @@ kernel! {
     /// `‖L⁻¹‖²_F` for the r×r lower-triangular `l` (column-major; its upper triangle is not
     /// read), from the upper-triangular `X = L⁻ᵀ` built column by column in `scratch` (length
     /// ≥ r²; it holds X, r×r column-major with zeros below the diagonal, on return):
-    /// `X_j = (e_j − Σ_{k<j} L_jk X_k) / L_jj`, where `X_k` is zero below row k.
+    /// `X_j = (e_j − Σ_{k<j} L_jk X_k) / L_jj`, where `X_k` is zero below row k. r ≤ 16 runs
+    /// [`inverse_norm2_small`], larger r [`inverse_norm2_general`]: the same operations in the
+    /// same order (tested bit for bit).
     fn inverse_norm2 / inverse_norm2_baseline(l: &[f64], r: usize, scratch: &mut [f64]) -> f64 {
-        let mut total = 0.0;
-        for j in 0..r {
-            let (done, rest) = scratch.split_at_mut(j * r);
-            rest[..r].fill(0.0);
-            let column = &mut rest[..=j];
-            column[j] = 1.0;
-            axpy_columns(done, r, j, |k| l[j + k * r], column);
-            let scale = 1.0 / l[j + j * r];
-            for x in column.iter_mut() {
-                *x *= scale;
-                total += *x * *x;
+        match r {
+            1 => inverse_norm2_small::<1, 4>(l, scratch),
+            2 => inverse_norm2_small::<2, 4>(l, scratch),
+            3 => inverse_norm2_small::<3, 4>(l, scratch),
+            4 => inverse_norm2_small::<4, 4>(l, scratch),
+            5 => inverse_norm2_small::<5, 8>(l, scratch),
+            6 => inverse_norm2_small::<6, 8>(l, scratch),
+            7 => inverse_norm2_small::<7, 8>(l, scratch),
+            8 => inverse_norm2_small::<8, 8>(l, scratch),
+            9 => inverse_norm2_small::<9, 12>(l, scratch),
+            10 => inverse_norm2_small::<10, 12>(l, scratch),
+            11 => inverse_norm2_small::<11, 12>(l, scratch),
+            12 => inverse_norm2_small::<12, 12>(l, scratch),
+            13 => inverse_norm2_small::<13, 16>(l, scratch),
+            14 => inverse_norm2_small::<14, 16>(l, scratch),
+            15 => inverse_norm2_small::<15, 16>(l, scratch),
+            16 => inverse_norm2_small::<16, 16>(l, scratch),
+            _ => inverse_norm2_general(l, r, scratch),
+        }
+    }
+}
+
+/// [`inverse_norm2`]'s loop for any r: column j of X is `e_j` updated by [`axpy_columns`]
+/// (over rows 0..=j), then scaled, its squares added to the total in row order.
+#[inline(always)]
+fn inverse_norm2_general(l: &[f64], r: usize, scratch: &mut [f64]) -> f64 {
+    let mut total = 0.0;
+    for j in 0..r {
+        let (done, rest) = scratch.split_at_mut(j * r);
+        rest[..r].fill(0.0);
+        let column = &mut rest[..=j];
+        column[j] = 1.0;
+        axpy_columns(done, r, j, |k| l[j + k * r], column);
+        let scale = 1.0 / l[j + j * r];
+        for x in column.iter_mut() {
+            *x *= scale;
+            total += *x * *x;
+        }
+    }
+    total
+}
+
+/// [`inverse_norm2_general`] for r = N ≤ R ≤ 16 (R a multiple of 4): X is built in columns of
+/// R rows (zero from row j + 1 of column j on), each column as groups of four rows held in
+/// registers across all its updates ([`inverse_column`]), then copied into `scratch` while the
+/// total sums the squares of rows 0..=j of each column j in the same order as the loop.
+#[inline(always)]
+fn inverse_norm2_small<const N: usize, const R: usize>(l: &[f64], scratch: &mut [f64]) -> f64 {
+    let l = l[..N * N].as_chunks::<N>().0;
+    let scratch = &mut scratch[..N * N];
+    let mut x = [[0.0; R]; N];
+    for j in 0..N {
+        // Column j down to the group of rows that holds its diagonal entry.
+        match j / 4 {
+            0 => inverse_column::<N, R, 1>(l, &mut x, j),
+            1 => inverse_column::<N, R, 2>(l, &mut x, j),
+            2 => inverse_column::<N, R, 3>(l, &mut x, j),
+            _ => inverse_column::<N, R, 4>(l, &mut x, j),
+        }
+    }
+    let mut total = 0.0;
+    for (j, (column, s_j)) in x.iter().zip(scratch.chunks_exact_mut(N)).enumerate() {
+        s_j.copy_from_slice(&column[..N]);
+        for x in &column[..=j] {
+            total += x * x;
+        }
+    }
+    total
+}
+
+/// Column j (with `j / 4 + 1 = G`) of [`inverse_norm2_small`]: its row groups 0..G start as
+/// `e_j`, take the updates of the columns before it as [`axpy_columns`] does (rows past j
+/// included, then set back to zero) and are scaled.
+#[inline(always)]
+fn inverse_column<const N: usize, const R: usize, const G: usize>(
+    l: &[[f64; N]],
+    x: &mut [[f64; R]],
+    j: usize,
+) {
+    let (done, rest) = x.split_at_mut(j);
+    let column = &mut rest[0];
+    let lane = j % 4;
+    let mut y = [[0.0; 4]; 4];
+    y[G - 1] = UNIT[lane];
+    let (quads, singles) = done.as_chunks::<4>();
+    for (q, [c0, c1, c2, c3]) in quads.iter().enumerate() {
+        let k = 4 * q;
+        let (s0, s1, s2, s3) = (l[k][j], l[k + 1][j], l[k + 2][j], l[k + 3][j]);
+        for (g, yg) in y.iter_mut().enumerate().take(G) {
+            for (r, t) in yg.iter_mut().enumerate() {
+                let i = 4 * g + r;
+                *t -= ((s0 * c0[i] + s1 * c1[i]) + s2 * c2[i]) + s3 * c3[i];
             }
         }
-        total
     }
+    for (k, c) in singles.iter().enumerate() {
+        let s = l[4 * quads.len() + k][j];
+        for (g, yg) in y.iter_mut().enumerate().take(G) {
+            for (r, t) in yg.iter_mut().enumerate() {
+                *t -= s * c[4 * g + r];
+            }
+        }
+    }
+    let scale = 1.0 / l[j][j];
+    for (g, yg) in y.iter().enumerate().take(G) {
+        set_group(column, g, yg.map(|x| x * scale));
+    }
+    // Rows past j set back to zero.
+    column[j + 1..4 * G].fill(0.0);
 }
 
 /// `Jᵀ` (n×m, column-major: row r of J becomes column r) of J (m×n, column-major in `jac`):
@@ -894,6 +1142,70 @@ mod tests {
             assert!((fast.rows(1, k) - &expected).amax() < 1e-14, "{k}×{n}");
             assert_eq!(fast.row(0).amax(), 0.0);
             assert_eq!(fast.rows(k + 1, 2).amax(), 0.0);
+        }
+    }
+
+    /// The bits of a slice's entries.
+    fn bits(x: &[f64]) -> Vec<u64> {
+        x.iter().map(|v| v.to_bits()).collect()
+    }
+
+    #[test]
+    fn the_small_paths_agree_with_the_general_loops_bit_for_bit() {
+        // Every n of the fixed-size paths and a few past them: a positive definite matrix, then
+        // one whose pivot c is zero or NaN (an error at column c), each with a strict upper
+        // triangle of NaNs and infinities that must stay as it is.
+        for n in 1..=20 {
+            let spd = spd(n, 100 + n as u64);
+            let mut cases = vec![(spd.as_slice().to_vec(), None)];
+            for c in 0..n {
+                for bad in [0.0, f64::NAN] {
+                    let mut m = spd.as_slice().to_vec();
+                    m[c + c * n] = bad;
+                    cases.push((m, Some(c)));
+                }
+            }
+            for (mut m, error) in cases {
+                for j in 0..n {
+                    for i in 0..j {
+                        m[i + j * n] = [f64::NAN, f64::INFINITY, -0.0][(i + j) % 3];
+                    }
+                }
+                let (mut fast, mut base, mut slow) = (m.clone(), m.clone(), m.clone());
+                let result = cholesky(&mut fast, n);
+                assert_eq!(result, cholesky_baseline(&mut base, n), "n = {n}");
+                assert_eq!(result, cholesky_general(&mut slow, n), "n = {n}");
+                assert_eq!(result.is_err(), error.is_some(), "n = {n}");
+                assert_eq!(bits(&fast), bits(&slow), "cholesky, n = {n}, {error:?}");
+                assert_eq!(bits(&base), bits(&slow), "cholesky, n = {n}, {error:?}");
+                if let Some(c) = error {
+                    // The error at column c: the columns after it as they were.
+                    assert_eq!(bits(&fast[(c + 1) * n..]), bits(&m[(c + 1) * n..]));
+                    continue;
+                }
+                // ‖L⁻¹‖²_F of the factor, then of factors with a zero, negative or NaN diagonal
+                // entry; the scratch longer than n², its tail untouched.
+                let mut factors = vec![fast.clone()];
+                for (c, bad) in [(0, 0.0), (n / 2, -0.5), (n - 1, f64::NAN), (n / 3, 0.0)] {
+                    let mut l = fast.clone();
+                    l[c + c * n] = bad;
+                    factors.push(l);
+                }
+                for l in factors {
+                    let mut scratch = [vec![7.0; n * n + 3], vec![7.0; n * n + 3], vec![]];
+                    scratch[2] = scratch[0].clone();
+                    let norms = [
+                        inverse_norm2(&l, n, &mut scratch[0]),
+                        inverse_norm2_baseline(&l, n, &mut scratch[1]),
+                        inverse_norm2_general(&l, n, &mut scratch[2]),
+                    ];
+                    for k in 0..2 {
+                        assert_eq!(norms[k].to_bits(), norms[2].to_bits(), "‖L⁻¹‖², n = {n}");
+                        assert_eq!(bits(&scratch[k]), bits(&scratch[2]), "L⁻ᵀ, n = {n}");
+                    }
+                    assert_eq!(scratch[0][n * n..], [7.0; 3]);
+                }
+            }
         }
     }
 
