@@ -15,8 +15,8 @@
 //! rows of a column kept in registers across all its updates. Each entry takes the same
 //! operations in the same order as in the general loop (tested bit for bit for n = 1..=20,
 //! errors included); the set-up per column, not the arithmetic, was the cost. Per call
-//! (callgrind, AVX2 build): Cholesky 15×15 1.85k instructions against 4.2k for the loop, 8×8
-//! 0.56k; `‖L⁻¹‖²_F` 15×15 2.3k against 6.8k, 8×8 0.77k.
+//! (callgrind, AVX2 build): Cholesky 15×15 1.67k instructions against 4.2k for the loop, 8×8
+//! 0.61k; `‖L⁻¹‖²_F` 15×15 2.07k against 6.8k, 8×8 0.67k.
 //!
 //! The products `XᵀY` and Gram matrices `XᵀX` of columns of length 36 ([`tr_product`],
 //! [`gram`]) are dot products blocked four at a time with explicit AVX2 vectors: a 15×15 Gram
@@ -139,14 +139,13 @@ fn cholesky_small<const N: usize, const R: usize>(m: &mut [f64]) -> Result<(), (
             break;
         }
     }
-    // Rows j.. of each column j (those above, in the group of the diagonal, hold values of
-    // no use; the columns after an error are as they were).
-    for (j, (column, m_j)) in a.iter().zip(m.chunks_exact_mut(N)).enumerate() {
-        for (i, (x, &y)) in m_j.iter_mut().zip(column).enumerate() {
-            if i >= j {
-                *x = y;
-            }
-        }
+    // The rows above j in the group of the diagonal of each column j (values of no use) given
+    // back their values, then the columns copied whole (the rows of the groups before it were
+    // not written; the columns after an error are as they were).
+    for (j, (column, m_j)) in a.iter_mut().zip(m.chunks_exact_mut(N)).enumerate() {
+        let top = 4 * (j / 4);
+        column[top..j].copy_from_slice(&m_j[top..j]);
+        m_j.copy_from_slice(&column[..N]);
     }
     result
 }
@@ -344,8 +343,8 @@ fn inverse_norm2_small<const N: usize, const R: usize>(l: &[f64], scratch: &mut 
 }
 
 /// Column j (with `j / 4 + 1 = G`) of [`inverse_norm2_small`]: its row groups 0..G start as
-/// `e_j`, take the updates of the columns before it as [`axpy_columns`] does (rows past j
-/// included, then set back to zero) and are scaled.
+/// `e_j`, take the updates of the columns before it as [`axpy_columns`] does and are scaled
+/// (the rows of group G − 1 past j too, then set back to zero).
 #[inline(always)]
 fn inverse_column<const N: usize, const R: usize, const G: usize>(
     l: &[[f64; N]],
@@ -380,8 +379,12 @@ fn inverse_column<const N: usize, const R: usize, const G: usize>(
     for (g, yg) in y.iter().enumerate().take(G) {
         set_group(column, g, yg.map(|x| x * scale));
     }
-    // Rows past j set back to zero.
-    column[j + 1..4 * G].fill(0.0);
+    // Rows past j (in its group) set back to zero, one at a time (`fill` calls memset).
+    for i in 1..4 {
+        if lane + i < 4 {
+            column[j + i] = 0.0;
+        }
+    }
 }
 
 /// `Jᵀ` (n×m, column-major: row r of J becomes column r) of J (m×n, column-major in `jac`):
