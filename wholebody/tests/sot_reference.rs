@@ -12,7 +12,7 @@ use nalgebra::{DMatrix, DMatrixViewMut, DVector, DVectorViewMut, UnitQuaternion}
 use sot_common::{MODEL, eq7_svd, feed_gaze, four_levels, project, scene};
 use vigil_wholebody::kinematics::forward_kinematics;
 use vigil_wholebody::model::JointKind;
-use vigil_wholebody::sot::{Level, PostureTask, SolveMode, SotError, Stack, Task};
+use vigil_wholebody::sot::{GazeTask, Level, PostureTask, SolveMode, SotError, Stack, Task};
 use vigil_wholebody::{Data, Model};
 
 /// A small deterministic generator (xorshift).
@@ -113,7 +113,11 @@ fn each_level_keeps_the_velocities_of_the_levels_above_it() {
     at_random_configurations(|model, data, full, qdot| {
         // The same stack without the levels between `top` and the last one: levels 0..=top
         // must see the same J q̇ (the last level is solved without a projector, so it stays
-        // last in both).
+        // last in both). The gaze level is replayed through its camera too, so that both
+        // stacks solve it in the camera's velocity space.
+        let gaze = full.task_mut::<GazeTask>(1, 0).unwrap();
+        let through = Some((gaze.interaction().clone(), gaze.camera()));
+        assert_eq!(full.camera_space(1), Some(through.as_ref().unwrap().1));
         for top in 0..2 {
             let levels: Vec<Level> = (0..=top)
                 .chain([3])
@@ -122,6 +126,7 @@ fn each_level_keeps_the_velocities_of_the_levels_above_it() {
                     let rows = Replay {
                         jac: full.jacobian(i).clone(),
                         error: full.error(i).clone(),
+                        camera: if i == 1 { through.clone() } else { None },
                     };
                     Level::new(vec![Box::new(rows)], level.gain, level.damping)
                 })
@@ -144,6 +149,8 @@ fn each_level_keeps_the_velocities_of_the_levels_above_it() {
 struct Replay {
     jac: DMatrix<f64>,
     error: DVector<f64>,
+    /// The interaction matrix and camera of a replayed gaze level (`jac` = L·J_c).
+    camera: Option<(DMatrix<f64>, usize)>,
 }
 
 impl Task for Replay {
@@ -174,6 +181,17 @@ impl Task for Replay {
         jac.copy_from(&self.jac);
         Ok(())
     }
+
+    fn camera_interaction(
+        &self,
+        _: &Model,
+        _: &Data,
+        mut interaction: DMatrixViewMut<'_, f64>,
+    ) -> Option<usize> {
+        let (l, camera) = self.camera.as_ref()?;
+        interaction.copy_from(l);
+        Some(*camera)
+    }
 }
 
 #[test]
@@ -194,6 +212,7 @@ fn levels_with_a_singular_value_near_the_rank_threshold_match_the_svd() {
         let rows = Replay {
             jac,
             error: DVector::from_vec(vec![0.1, -0.2]),
+            camera: None,
         };
         let levels = vec![
             Level::new(vec![Box::new(rows)], 1.0, 1e-4),

@@ -615,6 +615,29 @@ kernel! {
     }
 }
 
+kernel! {
+    /// `out = X C` (rows×cols, column-major) for X (rows×6, column-major with leading
+    /// dimension `rows`, in `x`) and C (6×cols, column-major, in `c`): a camera space's
+    /// vectors lifted to the velocity space. Each entry sums its six products in order.
+    fn times_six_columns / times_six_columns_baseline(
+        x: &[f64],
+        rows: usize,
+        c: &[f64],
+        cols: usize,
+        out: &mut [f64],
+    ) {
+        let (x0, x1, x2) = (&x[..rows], &x[rows..2 * rows], &x[2 * rows..3 * rows]);
+        let (x3, x4, x5) = (&x[3 * rows..4 * rows], &x[4 * rows..5 * rows], &x[5 * rows..6 * rows]);
+        for (o, cj) in out[..rows * cols].chunks_exact_mut(rows).zip(c.chunks_exact(6)) {
+            for i in 0..rows {
+                o[i] = ((((x0[i] * cj[0] + x1[i] * cj[1]) + x2[i] * cj[2]) + x3[i] * cj[3])
+                    + x4[i] * cj[4])
+                    + x5[i] * cj[5];
+            }
+        }
+    }
+}
+
 /// `out = XᵀY` (p×q, column-major) for X (rows×p, column-major with leading dimension `ld`,
 /// in `x`) and Y (rows×q, leading dimension `ld`, in `y`). Each entry is a dot product over
 /// the rows summed in four lanes (rows ≡ l mod 4 in lane l), the lanes added as
@@ -1145,6 +1168,21 @@ mod tests {
             assert!((fast.rows(1, k) - &expected).amax() < 1e-14, "{k}×{n}");
             assert_eq!(fast.row(0).amax(), 0.0);
             assert_eq!(fast.rows(k + 1, 2).amax(), 0.0);
+        }
+    }
+
+    #[test]
+    fn times_six_columns_matches_nalgebra_and_its_baseline_build() {
+        for (rows, cols) in [(36, 6), (36, 1), (37, 4), (3, 2)] {
+            let x = DMatrix::from_fn(rows, 6, |i, j| ((i * 6 + j) as f64 * 0.31).sin());
+            let c = DMatrix::from_fn(6, cols, |i, j| ((i + 5 * j) as f64 * 0.17).cos());
+            let expected = &x * &c;
+            let (mut fast, mut slow) = (vec![0.0; rows * cols], vec![1.0; rows * cols]);
+            times_six_columns(x.as_slice(), rows, c.as_slice(), cols, &mut fast);
+            times_six_columns_baseline(x.as_slice(), rows, c.as_slice(), cols, &mut slow);
+            assert_eq!(bits(&fast), bits(&slow), "both builds, {rows}×{cols}");
+            let got = DMatrix::from_column_slice(rows, cols, &fast);
+            assert!((got - &expected).amax() < 1e-14, "{rows}×{cols}");
         }
     }
 

@@ -149,4 +149,14 @@ impl Task for GazeTask {
         );
         Ok(())
     }
+
+    fn camera_interaction(
+        &self,
+        _: &Model,
+        _: &Data,
+        mut interaction: DMatrixViewMut<'_, f64>,
+    ) -> Option<usize> {
+        interaction.copy_from(&self.interaction);
+        Some(self.camera)
+    }
 }

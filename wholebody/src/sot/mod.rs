@@ -34,6 +34,7 @@
 //! the camera velocity screw in its optical frame from
 //! [`camera_jacobian`](crate::kinematics::camera_jacobian).
 
+mod camera_space;
 mod dense;
 mod error;
 mod factor;

@@ -1,5 +1,6 @@
 //! [`Level`]s of tasks and the [`Stack`] that solves them (see the module documentation).
 
+use super::camera_space::{self, CameraSpace};
 use super::dense;
 use super::factor::PivotedCholesky;
 use super::projector::Projector;
@@ -9,7 +10,7 @@ use faer::diag::DiagMut;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::evd::{ComputeEigenvectors, self_adjoint_evd, self_adjoint_evd_scratch};
 use faer::{MatMut, MatRef, Par};
-use nalgebra::{DMatrix, DMatrixView, DVector, DVectorView};
+use nalgebra::{DMatrix, DMatrixView, DVector, DVectorView, DVectorViewMut, Matrix6xX};
 use std::any::Any;
 
 /// Singular values of `J̃` below this fraction of the largest one count as zero (rank decision
@@ -82,6 +83,15 @@ struct Workspace {
     columns: Vec<Option<usize>>,
     /// Whether the last solve treated the level as a selection (`jac` is then not filled).
     selected: bool,
+    /// The interaction matrix L (m×6) of a level whose tasks all look through one camera
+    /// ([`Task::camera_interaction`]).
+    interaction: DMatrix<f64>,
+    /// The camera whose velocity space the last solve solved the level in (`jac` is then not
+    /// filled; J = L·F with F in `camera_jac`), if any.
+    camera: Option<usize>,
+    camera_jac: Matrix6xX<f64>,
+    /// The level's basis lifted from the camera space (n×r).
+    lifted: Vec<f64>,
     /// The coordinates selected by the active rows of a selection level.
     selected_columns: Vec<usize>,
     /// Indices of the active rows of `jac`.
@@ -122,6 +132,10 @@ impl Workspace {
             error: DVector::zeros(m),
             columns: vec![None; m],
             selected: false,
+            interaction: DMatrix::zeros(m, camera_space::DIM),
+            camera: None,
+            camera_jac: Matrix6xX::zeros(n),
+            lifted: vec![0.0; n * m],
             selected_columns: Vec::with_capacity(m),
             active: Vec::with_capacity(m),
             scale: 0.0,
@@ -146,6 +160,9 @@ pub struct Stack {
     workspaces: Vec<Workspace>,
     projector: Projector,
     step: DVector<f64>,
+    /// The step of a level solved in a camera space, before it is lifted.
+    camera_step: [f64; camera_space::DIM],
+    space: CameraSpace,
     complement: Complement,
     mode: SolveMode,
     /// The first level holding a task with one-sided bounds, if any: a pass after the first
@@ -227,6 +244,8 @@ impl Stack {
             workspaces,
             projector: Projector::new(model.nv, capacity, width),
             step: DVector::zeros(model.nv),
+            camera_step: [0.0; camera_space::DIM],
+            space: CameraSpace::new(model.nv),
             complement: Complement::new(model.nv),
             mode: SolveMode::default(),
             bound_level,
@@ -260,6 +279,9 @@ impl Stack {
     /// The stacked Jacobian of level `level` at the last [`solve`](Stack::solve) (m×nv).
     pub fn jacobian(&self, level: usize) -> DMatrix<f64> {
         let w = &self.workspaces[level];
+        if w.camera.is_some() {
+            return &w.interaction * &w.camera_jac;
+        }
         if !w.selected {
             return w.jac.clone();
         }
@@ -270,6 +292,13 @@ impl Stack {
             }
         }
         jac
+    }
+
+    /// The camera in whose 6-D velocity space the last [`solve`](Stack::solve) solved level
+    /// `level`, if it did (a level of gaze tasks on one camera whose velocity the levels above
+    /// leave free; see [`Task::camera_interaction`]).
+    pub fn camera_space(&self, level: usize) -> Option<usize> {
+        self.workspaces[level].camera
     }
 
     /// The stacked error of level `level` at the last [`solve`](Stack::solve).
@@ -338,6 +367,7 @@ impl Stack {
             qdot.copy_from(&self.resume_qdot);
             self.projector.truncate(self.resume_rank);
         }
+        self.space.invalidate();
         let last = self.levels.len().saturating_sub(1);
         for (i, (level, w)) in self.levels.iter_mut().zip(&mut self.workspaces).enumerate() {
             if i < start {
@@ -350,16 +380,42 @@ impl Stack {
             let mut row = 0;
             // A level whose tasks all select velocity coordinates (posture, joint limits) is
             // read off the projector; the reference path always forms the products.
+            // A level of gaze tasks on one camera is solved in the camera's velocity space.
             let mut selected = self.mode == SolveMode::Fast;
+            let (mut through, mut camera) = (self.mode == SolveMode::Fast, None);
             for task in &mut level.tasks {
                 let m = task.dim();
                 task.error(model, data, w.error.rows_mut(row, m))?;
                 selected &= task.selection(model, data, &mut w.columns[row..row + m]);
+                if through {
+                    let c = task.camera_interaction(model, data, w.interaction.rows_mut(row, m));
+                    through = c.is_some() && (camera.is_none() || camera == c);
+                    camera = c;
+                }
                 row += m;
             }
             w.selected = selected;
+            w.camera = None;
+            if let (false, true, Some(c)) = (selected, through, camera) {
+                let usable = self
+                    .space
+                    .prepare(model, data, c, &mut self.projector)
+                    .map_err(|source| SotError::Model {
+                        task: level.tasks[0].name().to_string(),
+                        source,
+                    })?;
+                if usable {
+                    w.camera = camera;
+                    w.camera_jac.copy_from(self.space.jacobian());
+                }
+            }
+            let reduced = w.camera.is_some();
+            // The length of the rows the level is factored over (d ≤ 6 in a camera space).
+            let ne = if reduced { self.space.dim() } else { n };
             let a = if selected {
                 gather_selection(w, qdot, level.gain)
+            } else if reduced {
+                gather_camera(w, &mut self.space, qdot, level.gain)
             } else {
                 let mut row = 0;
                 for task in &mut level.tasks {
@@ -398,31 +454,93 @@ impl Stack {
             }
             if i == last && k2 > 0.0 {
                 // No projector needed: (J̃J̃ᵀ + k²I) y = residual by Cholesky, step = J̃ᵀ y.
+                if reduced {
+                    fill_gram(&w.projected_t[..ne * a], ne, &mut w.gram[..a * a]);
+                }
                 damped_solve(w, a, k2).map_err(|()| SotError::Decomposition { level: i })?;
-                self.step.fill(0.0);
-                let step = self.step.as_mut_slice();
-                dense::add_product(&w.projected_t, n, &w.coefficients[..a], step);
-                self.projector.add_applied(step, qdot.as_mut_slice());
+                let step = if reduced {
+                    &mut self.camera_step[..]
+                } else {
+                    self.step.as_mut_slice()
+                };
+                step.fill(0.0);
+                dense::add_product(&w.projected_t, ne, &w.coefficients[..a], step);
+                if reduced {
+                    self.space
+                        .lift(&self.camera_step, 1, self.step.as_mut_slice());
+                }
+                self.projector
+                    .add_applied(self.step.as_slice(), qdot.as_mut_slice());
                 break;
             }
             // Rows in the span of the levels above: nothing left to act on (see SPAN_TOLERANCE).
-            let largest = (0..a).fold(0.0_f64, |m, d| m.max(w.gram[d + d * a]));
-            if largest <= SPAN_TOLERANCE * SPAN_TOLERANCE * w.scale {
+            let largest = if reduced {
+                w.projected_t[..ne * a]
+                    .chunks_exact(ne.max(1))
+                    .map(|c| c.iter().map(|x| x * x).sum::<f64>())
+                    .fold(0.0_f64, f64::max)
+            } else {
+                (0..a).fold(0.0_f64, |m, d| m.max(w.gram[d + d * a]))
+            };
+            // (In a camera space `scale` is an upper bound: the exact one is formed only if
+            // the level may be skipped.)
+            let span = SPAN_TOLERANCE * SPAN_TOLERANCE;
+            if ne == 0
+                || (largest <= span * w.scale
+                    && (!reduced
+                        || largest <= span * self.space.scale(w.interaction.as_slice(), &w.active)))
+            {
                 continue;
+            }
+            if reduced
+                && self.space.whole(
+                    &w.projected_t,
+                    a,
+                    &w.residual,
+                    TAU,
+                    k2,
+                    &mut self.camera_step,
+                )
+            {
+                // The level takes every camera velocity still free: its basis is QN.
+                w.rank = ne;
+                self.space
+                    .lift(&self.camera_step, 1, self.step.as_mut_slice());
+                self.projector
+                    .add_applied(self.step.as_slice(), qdot.as_mut_slice());
+                if i == last {
+                    break;
+                }
+                let identity = &mut w.left[..ne * ne];
+                identity.fill(0.0);
+                for d in 0..ne {
+                    identity[d + d * ne] = 1.0;
+                }
+                self.space.lift(&w.left, ne, &mut w.lifted);
+                self.projector.push(&w.lifted, ne);
+                self.space.deflate(&w.left, ne, self.projector.rank());
+                continue;
+            }
+            if reduced {
+                fill_gram(&w.projected_t[..ne * a], ne, &mut w.gram[..a * a]);
             }
             let pivoted = match self.mode {
                 SolveMode::Fast => {
-                    pivoted(w, n, a, k2).map_err(|()| SotError::Decomposition { level: i })?
+                    pivoted(w, ne, a, k2).map_err(|()| SotError::Decomposition { level: i })?
                 }
                 SolveMode::Reference => None,
             };
+            let step = if reduced {
+                &mut self.camera_step[..]
+            } else {
+                self.step.as_mut_slice()
+            };
             if let Some(rank) = pivoted {
                 w.rank = rank;
-                self.step.fill(0.0);
-                let step = self.step.as_mut_slice();
-                dense::add_product(&w.left, n, &w.coefficients[..rank], step);
+                step.fill(0.0);
+                dense::add_product(&w.left, ne, &w.coefficients[..rank], step);
             } else {
-                decompose(w, n, a).map_err(|()| SotError::Decomposition { level: i })?;
+                decompose(w, ne, a).map_err(|()| SotError::Decomposition { level: i })?;
                 w.rank = a;
                 let largest = w.singular[..a].iter().fold(0.0_f64, |m, &s| m.max(s));
                 // step = J̃ᵀ(J̃J̃ᵀ + k²I)⁻¹ residual = U diag(σ/(σ² + k²)) Vᵀ residual
@@ -439,9 +557,13 @@ impl Stack {
                         projection / s
                     };
                 }
-                let left = DMatrixView::from_slice(&w.left[..n * a], n, a);
+                let left = DMatrixView::from_slice(&w.left[..ne * a], ne, a);
                 let coefficients = DVectorView::from_slice(&w.coefficients[..a], a);
-                self.step.gemv(1.0, &left, &coefficients, 0.0);
+                DVectorViewMut::from_slice(step, ne).gemv(1.0, &left, &coefficients, 0.0);
+            }
+            if reduced {
+                self.space
+                    .lift(&self.camera_step, 1, self.step.as_mut_slice());
             }
             self.projector
                 .add_applied(self.step.as_slice(), qdot.as_mut_slice());
@@ -449,7 +571,13 @@ impl Stack {
                 break;
             }
             // P −= J̃⁺J̃ = U Uᵀ (U's columns from the eigendecomposition are zero below tolerance)
-            self.projector.push(&w.left, w.rank);
+            if reduced {
+                self.space.lift(&w.left, w.rank, &mut w.lifted);
+                self.projector.push(&w.lifted, w.rank);
+                self.space.deflate(&w.left, w.rank, self.projector.rank());
+            } else {
+                self.projector.push(&w.left, w.rank);
+            }
         }
         Ok(())
     }
@@ -507,6 +635,40 @@ fn gather_dense(
     }
     projector.apply_columns(&w.jac_t[..n * a], a, &mut w.projected_t[..n * a]);
     fill_gram(&w.projected_t[..n * a], n, &mut w.gram[..a * a]);
+    a
+}
+
+/// The same for a level solved in the camera space `space` (made current for it): the active
+/// rows are the non-zero rows of its interaction matrix (with the camera's velocity certified
+/// reachable, `L_k F` is non-zero exactly then), and `J̃ᵀ` is replaced by the reduced rows `Kᵀ`
+/// (d×a; the Gram matrix is `KKᵀ`, formed by the caller if needed, see [`camera_space`]).
+fn gather_camera(
+    w: &mut Workspace,
+    space: &mut CameraSpace,
+    qdot: &DVector<f64>,
+    gain: f64,
+) -> usize {
+    let m = w.error.len();
+    let l = w.interaction.as_slice();
+    w.active.clear();
+    w.active.extend(
+        (0..m).filter(|&r| (0..camera_space::DIM).any(|c| l[r + c * m].to_bits() << 1 != 0)),
+    );
+    let a = w.active.len();
+    if a == 0 {
+        w.scale = 0.0;
+        return 0;
+    }
+    let ne = space.dim();
+    w.scale = space.rows(
+        l,
+        &w.active,
+        w.error.as_slice(),
+        qdot.as_slice(),
+        gain,
+        &mut w.residual,
+        &mut w.projected_t[..ne * a],
+    );
     a
 }
 

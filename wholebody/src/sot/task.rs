@@ -44,6 +44,23 @@ pub trait Task: std::any::Any {
         false
     }
 
+    /// For a task whose Jacobian is `L · J_c(q)`, with `J_c` the optical-frame velocity
+    /// Jacobian of camera `c` ([`camera_jacobian`](crate::kinematics::camera_jacobian), 6×nv)
+    /// and `L` (dim×6) not depending on the velocity (an image-feature task such as
+    /// [`GazeTask`](super::GazeTask)): writes `L` into `interaction` and returns `Some(c)`.
+    /// The product must be what [`jacobian`](Task::jacobian) would write at the same
+    /// kinematics. [`Stack::solve`](super::Stack::solve) then solves a level whose tasks all
+    /// look through one camera in that camera's 6-D velocity space, shared with the levels
+    /// on the same camera right below it (`docs/sot.md`). The default returns `None`.
+    fn camera_interaction(
+        &self,
+        _model: &Model,
+        _data: &Data,
+        _interaction: DMatrixViewMut<'_, f64>,
+    ) -> Option<usize> {
+        None
+    }
+
     /// Whether the task has one-sided bounds ([`Task::enforce_bounds`]). The stack solves the
     /// levels above the first such task once per call, and only the rest again when rows are
     /// activated. The default, for an equality task, is `false`.

@@ -1,7 +1,8 @@
 //! The stack of tasks as a specification: strict priority, convergence, bad levels.
 
 use super::{
-    ComTask, FramePoseTask, JointLimitTask, Level, PostureTask, SolveMode, SotError, Stack, Task,
+    ComTask, FramePoseTask, GazeTask, JointLimitTask, Level, PostureTask, SolveMode, SotError,
+    Stack, Task,
 };
 use crate::kinematics::{com, forward_kinematics, integrate};
 use crate::model::{Data, Frame, JointKind, Model};
@@ -509,4 +510,185 @@ fn every_form_of_a_damped_selection_as_last_level_matches_the_reference_path() {
         println!("last level {which}: largest relative difference to the reference {worst:e}");
         assert!(worst < 1e-9, "last level {which}: {worst:e}");
     }
+}
+
+/// Eq. (7) by nalgebra's SVD of each projected Jacobian, with the stack's rank decisions
+/// written out (singular values below 1e-6 σ_max dropped; a level whose projected rows are
+/// all below 1e-8 of its rows skipped): the oracle of rank-deficient and undamped levels,
+/// whose Gram matrix [`eq7_dense`] cannot invert.
+fn eq7_svd(levels: &[(DMatrix<f64>, DVector<f64>, f64, f64)], n: usize) -> DVector<f64> {
+    let mut qdot = DVector::zeros(n);
+    let mut projector = DMatrix::identity(n, n);
+    for (jac, error, gain, damping) in levels {
+        let projected = jac * &projector;
+        let residual = -error * *gain - jac * &qdot;
+        let svd = projected.clone().svd(true, true);
+        let (u, v_t) = (svd.u.unwrap(), svd.v_t.unwrap());
+        let largest = svd.singular_values.max();
+        let rows = (0..jac.nrows())
+            .map(|r| jac.row(r).norm())
+            .fold(0.0, f64::max);
+        if largest <= 1e-8 * rows {
+            continue;
+        }
+        let mut step = DVector::zeros(n);
+        for (j, &s) in svd.singular_values.iter().enumerate() {
+            if s > 1e-6 * largest {
+                let v = v_t.row(j).transpose();
+                step += &v * (s / (s * s + damping * damping) * u.column(j).dot(&residual));
+                projector -= &v * v.transpose();
+            }
+        }
+        qdot += step;
+    }
+    qdot
+}
+
+/// A gaze task on the head camera with a random k×6 interaction matrix and error (the camera
+/// space does not depend on what the features are), its last `inactive` rows zero.
+fn random_gaze(model: &Model, noise: &mut Noise, k: usize, inactive: usize) -> Box<dyn Task> {
+    let camera = model.camera_id("head_camera").unwrap();
+    let mut task = GazeTask::new(model, "gaze", camera, k).unwrap();
+    let l = DMatrix::from_fn(k, 6, |r, _| {
+        if r < k - inactive {
+            noise.uniform(-2.0, 2.0)
+        } else {
+            0.0
+        }
+    });
+    let e: Vec<f64> = (0..k)
+        .map(|r| {
+            if r < k - inactive {
+                noise.uniform(-0.1, 0.1)
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    task.set_features(l.as_view(), &e).unwrap();
+    Box::new(task)
+}
+
+#[test]
+fn levels_on_one_camera_are_solved_in_its_velocity_space_with_the_same_result() {
+    let model = Model::from_json_file(MODEL).unwrap();
+    let mut data = Data::new(&model);
+    let camera = model.camera_id("head_camera").unwrap();
+    let mut noise = Noise(0x6a3e);
+    let (mut to_svd, mut to_svd_between, mut to_reference) = (0.0_f64, 0.0_f64, 0.0_f64);
+    for round in 0..40 {
+        let q = perturbed_home(&model, &mut noise, 0.3);
+        forward_kinematics(&model, &mut data, q.as_slice()).unwrap();
+        let top = feet_and_com(&model, &data, &mut || noise.uniform(-0.02, 0.02));
+        let hand = || {
+            let frame = site(&model, "left_hand");
+            let target = Isometry3::from_parts(
+                Translation3::new(0.01, 0.0, -0.01),
+                UnitQuaternion::identity(),
+            ) * data.frame_pose(frame);
+            Level::new(
+                vec![Box::new(FramePoseTask::new(&model, "hand", frame, target))],
+                2.0,
+                1e-2,
+            )
+        };
+        // Which levels must be solved in the camera space: a centering (2 rows) and a visual
+        // task (16 rows, 8 active) right below it; the same below a hand level, undamped; a
+        // hand level between them (the space rebuilt below it lacks the two velocities the
+        // centering took: not certified, the general path); a visual task of 80 rows; a
+        // camera whose pose a level above fixes entirely (the general path).
+        let (levels, expected): (Vec<Level>, Vec<bool>) = match round % 5 {
+            0 => (
+                vec![
+                    top,
+                    Level::new(vec![random_gaze(&model, &mut noise, 2, 0)], 2.0, 1e-2),
+                    Level::new(vec![random_gaze(&model, &mut noise, 16, 8)], 2.0, 1e-2),
+                    posture_level(&model),
+                ],
+                vec![false, true, true, false],
+            ),
+            1 => (
+                vec![
+                    top,
+                    hand(),
+                    Level::new(vec![random_gaze(&model, &mut noise, 2, 0)], 2.0, 0.0),
+                    Level::new(vec![random_gaze(&model, &mut noise, 8, 0)], 2.0, 0.0),
+                    posture_level(&model),
+                ],
+                vec![false, false, true, true, false],
+            ),
+            2 => (
+                vec![
+                    top,
+                    Level::new(vec![random_gaze(&model, &mut noise, 2, 0)], 2.0, 1e-2),
+                    hand(),
+                    Level::new(vec![random_gaze(&model, &mut noise, 8, 0)], 2.0, 1e-2),
+                    posture_level(&model),
+                ],
+                vec![false, true, false, false, false],
+            ),
+            3 => (
+                vec![
+                    top,
+                    Level::new(vec![random_gaze(&model, &mut noise, 80, 0)], 2.0, 1e-2),
+                    posture_level(&model),
+                ],
+                vec![false, true, false],
+            ),
+            _ => (
+                vec![
+                    top,
+                    gaze_level(&model, &data),
+                    Level::new(vec![random_gaze(&model, &mut noise, 8, 0)], 2.0, 1e-2),
+                    posture_level(&model),
+                ],
+                vec![false, false, false, false],
+            ),
+        };
+        let mut stack = Stack::new(&model, levels).unwrap();
+        let mut qdot = DVector::zeros(model.nv);
+        stack.solve(&model, &data, &mut qdot).unwrap();
+        for (i, &through) in expected.iter().enumerate() {
+            let want = through.then_some(camera);
+            assert_eq!(stack.camera_space(i), want, "round {round}, level {i}");
+        }
+        let dense: Vec<_> = stack
+            .levels()
+            .iter()
+            .enumerate()
+            .map(|(i, level)| {
+                let (jac, error) = (stack.jacobian(i).clone(), stack.error(i).clone());
+                (jac, error, level.gain, level.damping)
+            })
+            .collect();
+        let expected = eq7_svd(&dense, model.nv);
+        let difference = (&qdot - &expected).amax() / expected.amax();
+        if round % 5 == 2 {
+            to_svd_between = to_svd_between.max(difference);
+        } else {
+            to_svd = to_svd.max(difference);
+        }
+        let mut slow = DVector::zeros(model.nv);
+        stack.set_mode(SolveMode::Reference);
+        stack.solve(&model, &data, &mut slow).unwrap();
+        assert!((0..dense.len()).all(|i| stack.camera_space(i).is_none()));
+        to_reference = to_reference.max((&qdot - &slow).amax() / slow.amax());
+    }
+    println!(
+        "camera-space levels: largest relative difference {to_svd:e} to eq. (7) by SVD \
+         ({to_svd_between:e} with a hand level between the gaze levels), {to_reference:e} to \
+         the reference path"
+    );
+    // A visual level below the centering and the hand (general path) can be
+    // ill-conditioned (ε/ρ², as in tests/sot_reference.rs): both stack paths are ≈ 2e-9 from
+    // the SVD there and within 1e-11 of each other.
+    assert!(to_svd < 1e-10, "to eq. (7) by SVD: {to_svd:e}");
+    assert!(
+        to_svd_between < 1e-8,
+        "to eq. (7) by SVD: {to_svd_between:e}"
+    );
+    assert!(
+        to_reference < 1e-10,
+        "to the reference path: {to_reference:e}"
+    );
 }
