@@ -67,10 +67,11 @@ pub(super) struct CameraSpace {
     /// Q (n×6, column-major), and B = P₀Fᵀ and the first pass's Q before it.
     basis: Vec<f64>,
     work: Vec<f64>,
-    /// E = C N (6×d, column-major).
-    free: [f64; DIM * DIM],
-    /// N (6×d): an orthonormal basis of the camera velocities still free, and d.
-    frame: [f64; DIM * DIM],
+    /// E = C N (6×d, by columns; the columns from d on are zero).
+    free: [[f64; DIM]; DIM],
+    /// N (6×d, by columns; zero from d on): an orthonormal basis of the camera velocities
+    /// still free, and d.
+    frame: [[f64; DIM]; DIM],
     dim: usize,
     /// FFᵀ (6×6): `‖L_k F‖² = L_k FFᵀ L_kᵀ`, the scale of a row before projection, formed
     /// only when a level needs it ([`scale`](CameraSpace::scale)); and `‖F‖²_F`.
@@ -80,6 +81,7 @@ pub(super) struct CameraSpace {
     /// F q̇ at the current velocity.
     velocity: [f64; DIM],
     gram: [f64; DIM * DIM],
+    gram2: [f64; DIM * DIM],
     scratch: [f64; DIM * DIM],
 }
 
@@ -94,14 +96,15 @@ impl CameraSpace {
             jac_t: vec![0.0; n * DIM],
             basis: vec![0.0; n * DIM],
             work: vec![0.0; n * DIM],
-            free: [0.0; DIM * DIM],
-            frame: [0.0; DIM * DIM],
+            free: [[0.0; DIM]; DIM],
+            frame: [[0.0; DIM]; DIM],
             dim: 0,
             norms: [0.0; DIM * DIM],
             norms_ready: false,
             frobenius2: 0.0,
             velocity: [0.0; DIM],
             gram: [0.0; DIM * DIM],
+            gram2: [0.0; DIM * DIM],
             scratch: [0.0; DIM * DIM],
         }
     }
@@ -151,7 +154,7 @@ impl CameraSpace {
         // Q = B C⁻ᵀ (C⁻ᵀ is in `scratch`), then once more Q ← Q R⁻ᵀ with QᵀQ = RRᵀ;
         // FP₀ = C Qᵀ = (C R) Q′ᵀ.
         upper_product(&self.work, n, &self.scratch, &mut self.basis);
-        let r = &mut self.free;
+        let r = &mut self.gram2;
         dense::gram(&self.basis, DIM, n, n, 1.0, r);
         if dense::cholesky(r, DIM).is_err() {
             return Ok(false);
@@ -162,13 +165,13 @@ impl CameraSpace {
         }
         upper_product(&self.basis, n, &self.scratch, &mut self.work);
         std::mem::swap(&mut self.basis, &mut self.work);
-        let r = self.free;
+        let r = &self.gram2;
         // E = C R (both lower triangular; their strict upper triangles are not read), N = I.
         self.dim = DIM;
         for j in 0..DIM {
             for i in 0..DIM {
-                self.frame[i + j * DIM] = if i == j { 1.0 } else { 0.0 };
-                self.free[i + j * DIM] = if i < j {
+                self.frame[j][i] = if i == j { 1.0 } else { 0.0 };
+                self.free[j][i] = if i < j {
                     0.0
                 } else {
                     (j..=i).map(|k| c[i + k * DIM] * r[k + j * DIM]).sum()
@@ -215,8 +218,8 @@ impl CameraSpace {
             let jq: f64 = l.iter().zip(&self.velocity).map(|(a, b)| a * b).sum();
             residual[t] = -gain * error[k] - jq;
             scale = scale.max(l.iter().map(|x| x * x).sum());
-            for (c, x) in projected_t[t * d..(t + 1) * d].iter_mut().enumerate() {
-                *x = (0..DIM).map(|i| l[i] * self.free[i + c * DIM]).sum();
+            for (x, e) in projected_t[t * d..(t + 1) * d].iter_mut().zip(&self.free) {
+                *x = dot6(&l, e);
             }
         }
         scale * self.frobenius2
@@ -256,18 +259,26 @@ impl CameraSpace {
         if d == 0 || a < d {
             return false;
         }
-        // KᵀK = Σ_k K_kᵀ K_k and Kᵀρ, from the columns K_kᵀ of `projected_t`.
-        let g = &mut self.gram[..d * d];
-        g.fill(0.0);
-        step[..d].fill(0.0);
+        // KᵀK = Σ_k K_kᵀ K_k and Kᵀρ, from the columns K_kᵀ of `projected_t` (padded to 6).
+        let mut full = [[0.0; DIM]; DIM];
+        let mut rhs = [0.0; DIM];
         for (column, &rho) in projected_t[..d * a].chunks_exact(d).zip(residual) {
-            for j in 0..d {
-                step[j] += column[j] * rho;
-                for i in 0..d {
-                    g[i + j * d] += column[i] * column[j];
+            let mut k = [0.0; DIM];
+            k[..d].copy_from_slice(column);
+            for (gj, &kj) in full.iter_mut().zip(&k) {
+                for (g, &ki) in gj.iter_mut().zip(&k) {
+                    *g += ki * kj;
                 }
             }
+            for (b, &ki) in rhs.iter_mut().zip(&k) {
+                *b += ki * rho;
+            }
         }
+        let g = &mut self.gram[..d * d];
+        for (j, gj) in g.chunks_exact_mut(d).zip(&full) {
+            j.copy_from_slice(&gj[..d]);
+        }
+        step[..d].copy_from_slice(&rhs[..d]);
         let trace: f64 = (0..d).map(|i| g[i + i * d]).sum();
         let r = &mut self.scratch[..d * d];
         r.copy_from_slice(g);
@@ -300,8 +311,8 @@ impl CameraSpace {
         // Y = N X (6×cols), then out = Q Y.
         let mut y = [0.0; DIM * DIM];
         for (yc, xc) in y.chunks_exact_mut(DIM).zip(x.chunks_exact(d)).take(cols) {
-            for (k, &xk) in xc.iter().enumerate() {
-                for (t, &f) in yc.iter_mut().zip(&self.frame[k * DIM..(k + 1) * DIM]) {
+            for (nk, &xk) in self.frame.iter().zip(xc) {
+                for (t, &f) in yc.iter_mut().zip(nk) {
                     *t += f * xk;
                 }
             }
@@ -321,50 +332,46 @@ impl CameraSpace {
             self.dim = 0;
             return;
         }
-        let mut a = [0.0; DIM * DIM];
-        a[..d * r].copy_from_slice(&u[..d * r]);
+        // u's columns padded to 6 (zeros from d on, which the reflections keep).
+        let mut a = [[0.0; DIM]; DIM];
+        for (ac, uc) in a.iter_mut().zip(u[..d * r].chunks_exact(d)) {
+            ac[..d].copy_from_slice(uc);
+        }
         let mut reflectors = [[0.0; DIM]; DIM];
         for j in 0..r {
-            let x = &a[j * d + j..(j + 1) * d];
-            let norm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
-            let alpha = if x[0] > 0.0 { -norm } else { norm };
-            let v = &mut reflectors[j];
-            v.fill(0.0);
-            v[j..d].copy_from_slice(x);
-            v[j] -= alpha;
-            let vv: f64 = v[j..d].iter().map(|t| t * t).sum();
+            let mut v = [0.0; DIM];
+            v[j..].copy_from_slice(&a[j][j..]);
+            let norm = dot6(&v, &v).sqrt();
+            v[j] -= if v[j] > 0.0 { -norm } else { norm };
+            let vv = dot6(&v, &v);
             if vv == 0.0 {
                 continue;
             }
-            for t in &mut v[j..d] {
-                *t /= vv.sqrt();
+            let scale = 1.0 / vv.sqrt();
+            for t in &mut v {
+                *t *= scale;
             }
-            for c in j..r {
-                let column = &mut a[c * d..(c + 1) * d];
-                let s: f64 = (j..d).map(|i| v[i] * column[i]).sum();
-                for i in j..d {
-                    column[i] -= 2.0 * s * v[i];
-                }
+            for column in &mut a[j..r] {
+                reflect(&v, column);
             }
+            reflectors[j] = v;
         }
         // Y = H₁⋯H_r [0; I], applied from H_r down to H₁.
-        let mut y = [0.0; DIM * DIM];
-        for c in 0..rest {
-            y[r + c + c * d] = 1.0;
-        }
-        for v in reflectors[..r].iter().rev() {
-            for column in y[..d * rest].chunks_exact_mut(d) {
-                let s: f64 = (0..d).map(|i| v[i] * column[i]).sum();
-                for i in 0..d {
-                    column[i] -= 2.0 * s * v[i];
-                }
+        let mut y = [[0.0; DIM]; DIM];
+        for (c, yc) in y[..rest].iter_mut().enumerate() {
+            yc[r + c] = 1.0;
+            for v in reflectors[..r].iter().rev() {
+                reflect(v, yc);
             }
         }
         for m in [&mut self.frame, &mut self.free] {
             let old = *m;
-            for c in 0..rest {
-                for i in 0..DIM {
-                    m[i + c * DIM] = (0..d).map(|k| old[i + k * DIM] * y[k + c * d]).sum();
+            for (mc, yc) in m.iter_mut().zip(&y) {
+                *mc = [0.0; DIM];
+                for (ok, &yk) in old.iter().zip(yc) {
+                    for (t, &o) in mc.iter_mut().zip(ok) {
+                        *t += o * yk;
+                    }
                 }
             }
         }
@@ -373,7 +380,23 @@ impl CameraSpace {
 }
 
 /// `out = X U` for X (n×6, column-major in `x`) and the upper-triangular 6×6 `u` (zeros below
-/// the diagonal, as [`dense::inverse_norm2`] leaves `L⁻ᵀ`).
+/// the diagonal, as [`dense::inverse_norm2`] leaves `L⁻ᵀ`): the full product, whose zero
+/// terms leave each sum unchanged.
 fn upper_product(x: &[f64], n: usize, u: &[f64], out: &mut [f64]) {
     dense::times_six_columns(x, n, u, DIM, out);
+}
+
+/// The dot product of two 6-vectors.
+#[inline(always)]
+fn dot6(a: &[f64; DIM], b: &[f64; DIM]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// `x ← (I − 2vvᵀ) x` for the unit 6-vector v.
+#[inline(always)]
+fn reflect(v: &[f64; DIM], x: &mut [f64; DIM]) {
+    let s = 2.0 * dot6(v, x);
+    for (t, &vi) in x.iter_mut().zip(v) {
+        *t -= s * vi;
+    }
 }
