@@ -320,22 +320,28 @@ impl CameraSpace {
         dense::times_six_columns(&self.basis, n, &y, cols, out);
     }
 
-    /// After a level solved in this space pushed `QN u` (u: the first r columns of `u`, d×r,
-    /// orthonormal) onto the projector, now of rank `rank`: N and E are multiplied by an
-    /// orthonormal basis Y (d×(d − r)) of the complement of u, `Y = H₁⋯H_r [0; I]` with the
-    /// Householder reflections `H_j` of u's QR factorisation.
-    pub(super) fn deflate(&mut self, u: &[f64], r: usize, rank: usize) {
+    /// After a level solved in this space pushed `QN u` (u: the first `columns` columns of
+    /// `u`, d×columns, orthonormal or zero) onto the projector, now of rank `rank`: N and E
+    /// are multiplied by an orthonormal basis Y (d×(d − r)) of the complement of u's r
+    /// non-zero columns, `Y = H₁⋯H_r [0; I]` with the Householder reflections `H_j` of their QR
+    /// factorisation.
+    pub(super) fn deflate(&mut self, u: &[f64], columns: usize, rank: usize) {
         self.rank = rank;
         let d = self.dim;
-        let rest = d.saturating_sub(r);
+        // u's columns padded to 6 (zeros from d on, which the reflections keep), without the
+        // zero columns the eigendecomposition's fallback leaves below its threshold.
+        let mut a = [[0.0; DIM]; DIM];
+        let mut r = 0;
+        for uc in u[..d * columns].chunks_exact(d.max(1)) {
+            if r < d && uc.iter().any(|x| *x != 0.0) {
+                a[r][..d].copy_from_slice(uc);
+                r += 1;
+            }
+        }
+        let rest = d - r;
         if rest == 0 {
             self.dim = 0;
             return;
-        }
-        // u's columns padded to 6 (zeros from d on, which the reflections keep).
-        let mut a = [[0.0; DIM]; DIM];
-        for (ac, uc) in a.iter_mut().zip(u[..d * r].chunks_exact(d)) {
-            ac[..d].copy_from_slice(uc);
         }
         let mut reflectors = [[0.0; DIM]; DIM];
         for j in 0..r {
@@ -398,5 +404,53 @@ fn reflect(v: &[f64; DIM], x: &mut [f64; DIM]) {
     let s = 2.0 * dot6(v, x);
     for (t, &vi) in x.iter_mut().zip(v) {
         *t -= s * vi;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn deflating_skips_the_zero_columns_of_a_fallback_basis() {
+        let mut space = CameraSpace::new(12);
+        space.dim = DIM;
+        for j in 0..DIM {
+            space.frame[j] = std::array::from_fn(|i| if i == j { 1.0 } else { 0.0 });
+            space.free[j] = std::array::from_fn(|i| ((i + 2 * j) as f64 * 0.7).sin());
+        }
+        let before = space.free;
+        // Three columns, the middle one zero (a singular value below the threshold).
+        let (c, s) = (0.6, 0.8);
+        let mut u = vec![0.0; DIM * 3];
+        u[0] = c;
+        u[1] = s;
+        u[2 * DIM + 1] = -c;
+        u[2 * DIM] = s;
+        u[2 * DIM + 4] = 0.0;
+        space.deflate(&u, 3, 7);
+        assert_eq!((space.dim, space.rank), (4, 7));
+        let kept: Vec<[f64; DIM]> = [0, 2]
+            .iter()
+            .map(|&k| std::array::from_fn(|i| u[k * DIM + i]))
+            .collect();
+        for a in 0..4 {
+            for b in 0..4 {
+                let g = dot6(&space.frame[a], &space.frame[b]);
+                assert!(
+                    (g - if a == b { 1.0 } else { 0.0 }).abs() < 1e-15,
+                    "NᵀN ({a}, {b})"
+                );
+            }
+            for k in &kept {
+                assert!(dot6(&space.frame[a], k).abs() < 1e-15, "N ⟂ u");
+            }
+            // E = E₀N (E₀ the space before, N the new frame in the old coordinates, N₀ = I).
+            for i in 0..DIM {
+                let e: f64 = (0..DIM).map(|k| before[k][i] * space.frame[a][k]).sum();
+                assert!((space.free[a][i] - e).abs() < 1e-14, "E column {a}");
+            }
+        }
+        assert!(space.frame[4..].iter().all(|c| c.iter().all(|&x| x == 0.0)));
     }
 }

@@ -692,3 +692,61 @@ fn levels_on_one_camera_are_solved_in_its_velocity_space_with_the_same_result() 
         "to the reference path: {to_reference:e}"
     );
 }
+
+#[test]
+fn a_camera_level_with_a_singular_value_near_the_threshold_matches_the_svd() {
+    // Two rows l and l + ε·m: below the centering-like level's second singular value crossing
+    // the 1e-6 threshold the pivoted Cholesky drops it, above it keeps it, in between it
+    // cannot certify and the eigendecomposition runs (its basis has a zero column, which the
+    // camera space must not count as a direction taken). A visual level below it takes what
+    // is left.
+    let model = Model::from_json_file(MODEL).unwrap();
+    let mut data = Data::new(&model);
+    let camera = model.camera_id("head_camera").unwrap();
+    let mut noise = Noise(0x2b7c);
+    let q = perturbed_home(&model, &mut noise, 0.2);
+    forward_kinematics(&model, &mut data, q.as_slice()).unwrap();
+    let l: Vec<f64> = (0..6).map(|_| noise.uniform(-1.0, 1.0)).collect();
+    let m: Vec<f64> = (0..6).map(|_| noise.uniform(-1.0, 1.0)).collect();
+    let (mut worst, mut kept) = (0.0_f64, Vec::new());
+    for step in 0..60 {
+        let epsilon = 1e-7 * 10f64.powf(step as f64 / 20.0);
+        let mut task = GazeTask::new(&model, "pair", camera, 2).unwrap();
+        let pair = DMatrix::from_fn(2, 6, |r, c| {
+            l[c] + if r == 1 { epsilon * m[c] } else { 0.0 }
+        });
+        task.set_features(pair.as_view(), &[0.05, -0.02]).unwrap();
+        let top = feet_and_com(&model, &data, &mut || 0.0);
+        let levels = vec![
+            top,
+            Level::new(vec![Box::new(task)], 2.0, 1e-3),
+            Level::new(vec![random_gaze(&model, &mut Noise(7), 8, 0)], 2.0, 1e-2),
+            posture_level(&model),
+        ];
+        let mut stack = Stack::new(&model, levels).unwrap();
+        let mut qdot = DVector::zeros(model.nv);
+        stack.solve(&model, &data, &mut qdot).unwrap();
+        assert_eq!(stack.camera_space(1), Some(camera), "ε = {epsilon:e}");
+        let dense: Vec<_> = stack
+            .levels()
+            .iter()
+            .enumerate()
+            .map(|(i, level)| {
+                let (jac, error) = (stack.jacobian(i).clone(), stack.error(i).clone());
+                (jac, error, level.gain, level.damping)
+            })
+            .collect();
+        let svd = dense[1].0.clone().svd(false, false).singular_values;
+        kept.push(svd[1] / svd[0]);
+        let expected = eq7_svd(&dense, model.nv);
+        worst = worst.max((&qdot - &expected).amax() / expected.amax());
+    }
+    println!(
+        "pair level, σ₂/σ₁ from {:.1e} to {:.1e}: largest relative difference {worst:e} to \
+         eq. (7) by SVD",
+        kept[0],
+        kept[kept.len() - 1]
+    );
+    assert!(kept[0] < 1e-6 && kept[kept.len() - 1] > 1e-6, "{kept:?}");
+    assert!(worst < 1e-6, "{worst:e}");
+}
