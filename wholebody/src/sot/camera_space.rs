@@ -446,9 +446,9 @@ mod tests {
                 assert!(dot6(&space.frame[a], k).abs() < 1e-15, "N ⟂ u");
             }
             // E = E₀N (E₀ the space before, N the new frame in the old coordinates, N₀ = I).
-            for i in 0..DIM {
+            for (i, &got) in space.free[a].iter().enumerate() {
                 let e: f64 = (0..DIM).map(|k| before[k][i] * space.frame[a][k]).sum();
-                assert!((space.free[a][i] - e).abs() < 1e-14, "E column {a}");
+                assert!((got - e).abs() < 1e-14, "E column {a}");
             }
         }
         assert!(space.frame[4..].iter().all(|c| c.iter().all(|&x| x == 0.0)));
