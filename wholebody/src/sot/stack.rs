@@ -492,7 +492,7 @@ impl Stack {
             {
                 continue;
             }
-            if reduced
+            let whole = reduced
                 && self.space.whole(
                     &w.projected_t,
                     a,
@@ -500,66 +500,57 @@ impl Stack {
                     TAU,
                     k2,
                     &mut self.camera_step,
-                )
-            {
-                // The level takes every camera velocity still free: its basis is QN.
+                );
+            if whole {
+                // The level takes every camera velocity still free: its basis is QN (the
+                // identity in the space's coordinates), its step is in `camera_step`.
                 w.rank = ne;
-                self.space
-                    .lift(&self.camera_step, 1, self.step.as_mut_slice());
-                self.projector
-                    .add_applied(self.step.as_slice(), qdot.as_mut_slice());
-                if i == last {
-                    break;
-                }
                 let identity = &mut w.left[..ne * ne];
                 identity.fill(0.0);
                 for d in 0..ne {
                     identity[d + d * ne] = 1.0;
                 }
-                self.space.lift(&w.left, ne, &mut w.lifted);
-                self.projector.push(&w.lifted, ne);
-                self.space.deflate(&w.left, ne, self.projector.rank());
-                continue;
-            }
-            if reduced {
-                fill_gram(&w.projected_t[..ne * a], ne, &mut w.gram[..a * a]);
-            }
-            let pivoted = match self.mode {
-                SolveMode::Fast => {
-                    pivoted(w, ne, a, k2).map_err(|()| SotError::Decomposition { level: i })?
-                }
-                SolveMode::Reference => None,
-            };
-            let step = if reduced {
-                &mut self.camera_step[..]
             } else {
-                self.step.as_mut_slice()
-            };
-            if let Some(rank) = pivoted {
-                w.rank = rank;
-                step.fill(0.0);
-                dense::add_product(&w.left, ne, &w.coefficients[..rank], step);
-            } else {
-                decompose(w, ne, a).map_err(|()| SotError::Decomposition { level: i })?;
-                w.rank = a;
-                let largest = w.singular[..a].iter().fold(0.0_f64, |m, &s| m.max(s));
-                // step = J̃ᵀ(J̃J̃ᵀ + k²I)⁻¹ residual = U diag(σ/(σ² + k²)) Vᵀ residual
-                let right = DMatrixView::from_slice(&w.right[..a * a], a, a);
-                let residual = DVectorView::from_slice(&w.residual[..a], a);
-                for (j, c) in w.coefficients[..a].iter_mut().enumerate() {
-                    let s = w.singular[j];
-                    let projection = right.column(j).dot(&residual);
-                    *c = if s <= RANK_TOLERANCE * largest {
-                        0.0
-                    } else if k2 > 0.0 {
-                        projection * s / (s * s + k2)
-                    } else {
-                        projection / s
-                    };
+                if reduced {
+                    fill_gram(&w.projected_t[..ne * a], ne, &mut w.gram[..a * a]);
                 }
-                let left = DMatrixView::from_slice(&w.left[..ne * a], ne, a);
-                let coefficients = DVectorView::from_slice(&w.coefficients[..a], a);
-                DVectorViewMut::from_slice(step, ne).gemv(1.0, &left, &coefficients, 0.0);
+                let pivoted = match self.mode {
+                    SolveMode::Fast => {
+                        pivoted(w, ne, a, k2).map_err(|()| SotError::Decomposition { level: i })?
+                    }
+                    SolveMode::Reference => None,
+                };
+                let step = if reduced {
+                    &mut self.camera_step[..]
+                } else {
+                    self.step.as_mut_slice()
+                };
+                if let Some(rank) = pivoted {
+                    w.rank = rank;
+                    step.fill(0.0);
+                    dense::add_product(&w.left, ne, &w.coefficients[..rank], step);
+                } else {
+                    decompose(w, ne, a).map_err(|()| SotError::Decomposition { level: i })?;
+                    w.rank = a;
+                    let largest = w.singular[..a].iter().fold(0.0_f64, |m, &s| m.max(s));
+                    // step = J̃ᵀ(J̃J̃ᵀ + k²I)⁻¹ residual = U diag(σ/(σ² + k²)) Vᵀ residual
+                    let right = DMatrixView::from_slice(&w.right[..a * a], a, a);
+                    let residual = DVectorView::from_slice(&w.residual[..a], a);
+                    for (j, c) in w.coefficients[..a].iter_mut().enumerate() {
+                        let s = w.singular[j];
+                        let projection = right.column(j).dot(&residual);
+                        *c = if s <= RANK_TOLERANCE * largest {
+                            0.0
+                        } else if k2 > 0.0 {
+                            projection * s / (s * s + k2)
+                        } else {
+                            projection / s
+                        };
+                    }
+                    let left = DMatrixView::from_slice(&w.left[..ne * a], ne, a);
+                    let coefficients = DVectorView::from_slice(&w.coefficients[..a], a);
+                    DVectorViewMut::from_slice(step, ne).gemv(1.0, &left, &coefficients, 0.0);
+                }
             }
             if reduced {
                 self.space
