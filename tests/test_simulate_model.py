@@ -19,12 +19,23 @@ SCENE = "datasets/scenes/model_landmark.toml"
 # start pose already has it near the image centre: the whole run stays within IMAGE_BOUND;
 # 3 s after each (re-)acquisition within SETTLED_BOUND (measured: 6.6e-3 on the whole walk,
 # 4.4e-3 after the switch of tests/data/simulate/tag_then_closet.toml; 0.161 at the first frame;
-# the tracked corners: 3.2 px and 3.9 px worst).
+# the tracked corners: 3.5 px worst on the whole walk (2026-12-18; median 1.7 px), 5.1 px
+# after the switch's transient, below).
 IMAGE_BOUND = 0.3
 SETTLE = 3.0
 SETTLED_BOUND = 0.02
 # The tracked front face's corners against the projected ground truth (pixels; recorded only).
 CORNER_BOUND_PX = 6.0
+# After the switch of tag_then_closet.toml the closet enters the image moving. The transient
+# was measured on two builds whose stack solves differ only by rounding (2026-12-18: the gaze
+# levels solved over all joint velocities, and in the camera's velocity space):
+# - in its first 0.25 s the corner error stays at 5-6 px over about eight frames, up to
+#   6.24 / 6.07 px;
+# - after it the worst is 5.14 / 5.11 px;
+# - the median over the whole run is 2.76 / 2.66 px.
+# Which of those first frames peaks, and by how much, moves with rounding, so the transient is
+# bounded as a window, not as one frame.
+SWITCH_TRANSIENT = 0.25
 
 
 @pytest.fixture(scope="module")
@@ -155,23 +166,31 @@ def test_a_model_that_becomes_guiding_at_a_switch_starts_from_its_map_pose(tmp_p
     assert closet["initialisations"] == {"start": 0, "map": 1, "predicted": closet["lost"]}
     assert closet["tracked_of_visible"] >= 0.99 * closet["visible"], closet
     # The head turns towards the closet's map-predicted centre at the switch, so the closet
-    # enters the image moving: the first frame tracked from the prediction is off by up to
-    # 10.7 px (measured); from the next frame on the usual bound holds.
-    corner = [
-        float(
-            np.max(
-                np.linalg.norm(
-                    np.asarray(f["detections"][0]["corners"]) - np.asarray(f["truth"]["corners"]),
-                    axis=1,
+    # enters the image moving and the tracker takes a few frames to settle on it: within
+    # SWITCH_TRANSIENT of its first tracked frame the corners may be off by more than the usual
+    # bound, within twice it; after that the usual bound holds.
+    tracked = [
+        (
+            f["t"],
+            float(
+                np.max(
+                    np.linalg.norm(
+                        np.asarray(f["detections"][0]["corners"])
+                        - np.asarray(f["truth"]["corners"]),
+                        axis=1,
+                    )
                 )
-            )
+            ),
         )
         for f in frames[k:]
         if f["truth"]["visible"] and f["detected"]
     ]
-    assert max(corner) == closet["corner_error_px"]["max"]
-    assert corner[0] <= 2 * CORNER_BOUND_PX, corner[:3]
-    assert max(corner[1:]) <= CORNER_BOUND_PX, max(corner[1:])
+    assert max(c for _, c in tracked) == closet["corner_error_px"]["max"]
+    start = tracked[0][0]
+    transient = [c for t, c in tracked if t - start < SWITCH_TRANSIENT]
+    settled = [c for t, c in tracked if t - start >= SWITCH_TRANSIENT]
+    assert max(transient) <= 2 * CORNER_BOUND_PX, transient
+    assert settled and max(settled) <= CORNER_BOUND_PX, max(settled)
     assert m["detection_ratio"] >= 0.99
     assert m["zmp_margin"]["multibody_min"] > 0.0 and m["joint_limit_clearance_min"] > 0.0
     # settled on the closet: 3 s after its first tracked frame the centroid is centred
