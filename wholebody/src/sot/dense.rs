@@ -6,8 +6,10 @@
 //! than on the arithmetic: faer's Cholesky of a 30×30 matrix takes 1.55 µs, this loop 0.84 µs
 //! (same run). Each kernel is compiled twice — for the baseline target and with AVX2 — and
 //! picks the AVX2 version at run time when the CPU has it (no build flags). Both versions run
-//! the same operations in the same order (no fused multiply-add, no reassociation), so they
-//! give the same results bit for bit (tested against each kernel's `_baseline` twin).
+//! the same operations in the same order (no reassociation), so they give the same results
+//! bit for bit (tested against each kernel's `_baseline` twin). Fused multiply-adds appear only
+//! in the products with many right-hand sides ([`times`], [`solve_right_transposed`]), written
+//! as `mul_add` in both builds (AVX2 + FMA at run time, the exact software routine otherwise).
 //!
 //! Orders up to 16 (the solver's levels: 2, 6, 8, 15 in the benchmark) take a fixed-size path
 //! in [`cholesky`] and [`inverse_norm2`]: the size a const generic chosen by a match on n, the
@@ -21,12 +23,12 @@
 //! The products `XᵀY` and Gram matrices `XᵀX` of columns of length 36 ([`tr_product`],
 //! [`gram`]) are dot products blocked four at a time with explicit AVX2 vectors: a 15×15 Gram
 //! matrix 0.56 µs against faer's 0.84–0.92 µs, 8×8 0.19 against 0.30, 2×2 0.03 against 0.18
-//! (same runs, 2026-12-18). The products `Y − AC` and the triangular solve with many
-//! right-hand sides stay with faer, which is as fast there as the loops (36×17 by 17×8:
-//! 439 ns against 470; 36×15 solve: 591 against 640).
+//! (same runs, 2026-12-18). The products `X·T` (T triangular), `Y − X·C` and the triangular
+//! solve `X L⁻ᵀ` with many right-hand sides ([`times`], [`solve_right_transposed`]) hold a
+//! block of up to 16 rows of a result column in registers across all its terms, with fused
+//! multiply-adds: the servo benchmark's step 136.6k → 133.5k instructions against faer's
+//! product and solve (whose set-up dominates at 36×15).
 
-use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
-use faer::{MatMut, MatRef, Par};
 use nalgebra::DMatrixViewMut;
 
 /// Defines a kernel `fn $name` that runs its body compiled with AVX2 when the CPU supports it,
@@ -51,6 +53,33 @@ macro_rules! kernel {
                 }
                 if std::arch::is_x86_feature_detected!("avx2") {
                     // SAFETY: the CPU supports AVX2, checked just above.
+                    return unsafe { avx2($($arg),*) };
+                }
+            }
+            $baseline($($arg),*)
+        }
+    };
+    (
+        fma;
+        $(#[$doc:meta])*
+        fn $name:ident / $baseline:ident($($arg:ident: $ty:ty),* $(,)?) $(-> $ret:ty)? $body:block
+    ) => {
+        #[doc = concat!("[`", stringify!($name), "`] without run-time dispatch.")]
+        #[inline(always)]
+        pub(super) fn $baseline($($arg: $ty),*) $(-> $ret)? $body
+
+        $(#[$doc])*
+        pub(super) fn $name($($arg: $ty),*) $(-> $ret)? {
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx2,fma")]
+                fn avx2($($arg: $ty),*) $(-> $ret)? {
+                    $baseline($($arg),*)
+                }
+                if std::arch::is_x86_feature_detected!("avx2")
+                    && std::arch::is_x86_feature_detected!("fma")
+                {
+                    // SAFETY: the CPU supports AVX2 and FMA, checked just above.
                     return unsafe { avx2($($arg),*) };
                 }
             }
@@ -253,15 +282,6 @@ kernel! {
             head[j] = (head[j] - s) / column[j];
         }
     }
-}
-
-/// `X ← X L⁻ᵀ` for X (rows×r, column-major in `x`) and the r×r lower-triangular `l`
-/// (column-major; its upper triangle is not read), i.e. `L Xᵀ = Xᵀ`, by faer's triangular
-/// solve (faster than a loop here: it has many right-hand sides).
-pub(super) fn solve_right_transposed(l: &[f64], r: usize, x: &mut [f64], rows: usize) {
-    let l = MatRef::from_column_major_slice(&l[..r * r], r, r);
-    let xt = MatMut::from_column_major_slice_mut(&mut x[..rows * r], rows, r).transpose_mut();
-    solve_lower_triangular_in_place(l, xt, Par::Seq);
 }
 
 kernel! {
@@ -612,6 +632,146 @@ kernel! {
     /// `x` of length k and `y` of length rows.
     fn subtract_product / subtract_product_baseline(a: &[f64], ld: usize, x: &[f64], y: &mut [f64]) {
         axpy_columns(a, ld, x.len(), |k| x[k], y);
+    }
+}
+
+/// What [`times`] computes from C.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Product {
+    /// `out = X T` for the upper-triangular T (cols×cols; its entries below the diagonal are
+    /// not read).
+    Upper,
+    /// `out −= X C`.
+    Subtract,
+}
+
+kernel! {
+    fma;
+    /// `out = X T` ([`Product::Upper`]) or `out −= X C` ([`Product::Subtract`]) for X
+    /// (rows×depth, column-major with leading dimension rows, in `x`) and C (depth×cols,
+    /// column-major, in `c`; depth = cols for T). The rows are independent: each block of rows
+    /// of a column of the result is held in registers across all its terms
+    /// ([`times_block`]), which are added (or subtracted) in the order of k by fused
+    /// multiply-adds.
+    fn times / times_baseline(
+        x: &[f64],
+        rows: usize,
+        c: &[f64],
+        depth: usize,
+        cols: usize,
+        kind: Product,
+        out: &mut [f64],
+    ) {
+        let mut i = 0;
+        while i + 16 <= rows {
+            times_block::<16>(x, rows, i, c, depth, cols, kind, out);
+            i += 16;
+        }
+        while i + 4 <= rows {
+            times_block::<4>(x, rows, i, c, depth, cols, kind, out);
+            i += 4;
+        }
+        while i < rows {
+            times_block::<1>(x, rows, i, c, depth, cols, kind, out);
+            i += 1;
+        }
+    }
+}
+
+/// Rows `i0..i0 + B` of [`times`]'s result.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn times_block<const B: usize>(
+    x: &[f64],
+    rows: usize,
+    i0: usize,
+    c: &[f64],
+    depth: usize,
+    cols: usize,
+    kind: Product,
+    out: &mut [f64],
+) {
+    for j in 0..cols {
+        let cj = &c[j * depth..(j + 1) * depth];
+        let o: &mut [f64; B] = (&mut out[j * rows + i0..j * rows + i0 + B])
+            .try_into()
+            .expect("a block of B rows");
+        let mut acc = [0.0; B];
+        match kind {
+            Product::Upper => {
+                for (xk, &s) in x.chunks_exact(rows).zip(&cj[..=j]) {
+                    let xk = block::<B>(xk, i0);
+                    for t in 0..B {
+                        acc[t] = xk[t].mul_add(s, acc[t]);
+                    }
+                }
+            }
+            Product::Subtract => {
+                acc = *o;
+                for (xk, &s) in x.chunks_exact(rows).zip(cj) {
+                    let xk = block::<B>(xk, i0);
+                    for t in 0..B {
+                        acc[t] = (-xk[t]).mul_add(s, acc[t]);
+                    }
+                }
+            }
+        }
+        *o = acc;
+    }
+}
+
+/// `x[start..start + B]` as an array.
+#[inline(always)]
+fn block<const B: usize>(x: &[f64], start: usize) -> &[f64; B] {
+    x[start..start + B].try_into().expect("a block of B rows")
+}
+
+kernel! {
+    fma;
+    /// `X ← X L⁻ᵀ` for X (rows×r, column-major in `x`) and the r×r lower-triangular `l`
+    /// (column-major; its upper triangle is not read): column j of the result is
+    /// `(X_j − Σ_{k<j} L_jk Y_k) / L_jj`, the terms subtracted in the order of k by fused
+    /// multiply-adds and the division a product by `1/L_jj`; each block of rows is held in
+    /// registers across a column's terms ([`solve_right_block`]).
+    fn solve_right_transposed / solve_right_transposed_baseline(
+        l: &[f64],
+        r: usize,
+        x: &mut [f64],
+        rows: usize,
+    ) {
+        let mut i = 0;
+        while i + 16 <= rows {
+            solve_right_block::<16>(l, r, x, rows, i);
+            i += 16;
+        }
+        while i + 4 <= rows {
+            solve_right_block::<4>(l, r, x, rows, i);
+            i += 4;
+        }
+        while i < rows {
+            solve_right_block::<1>(l, r, x, rows, i);
+            i += 1;
+        }
+    }
+}
+
+/// Rows `i0..i0 + B` of [`solve_right_transposed`].
+#[inline(always)]
+fn solve_right_block<const B: usize>(l: &[f64], r: usize, x: &mut [f64], rows: usize, i0: usize) {
+    for j in 0..r {
+        let (done, rest) = x.split_at_mut(j * rows);
+        let mut acc = *block::<B>(rest, i0);
+        for (k, yk) in done.chunks_exact(rows).enumerate() {
+            let (yk, s) = (block::<B>(yk, i0), l[j + k * r]);
+            for t in 0..B {
+                acc[t] = (-yk[t]).mul_add(s, acc[t]);
+            }
+        }
+        let inverse = 1.0 / l[j + j * r];
+        for v in &mut acc {
+            *v *= inverse;
+        }
+        x[j * rows + i0..j * rows + i0 + B].copy_from_slice(&acc);
     }
 }
 
@@ -1183,6 +1343,100 @@ mod tests {
             assert_eq!(bits(&fast), bits(&slow), "both builds, {rows}×{cols}");
             let got = DMatrix::from_column_slice(rows, cols, &fast);
             assert!((got - &expected).amax() < 1e-14, "{rows}×{cols}");
+        }
+    }
+
+    #[test]
+    fn block_products_and_right_solves_match_nalgebra_and_their_baseline_build() {
+        // Row counts that exercise the 16-, 4- and 1-row blocks and their combinations.
+        for (rows, r, q) in [
+            (36, 15, 6),
+            (36, 6, 15),
+            (37, 4, 1),
+            (3, 2, 3),
+            (16, 1, 2),
+            (21, 9, 9),
+        ] {
+            let x = DMatrix::from_fn(rows, r, |i, j| ((i * 7 + j * 3) as f64 * 0.31).sin());
+            // Upper-triangular T with garbage below the diagonal, which must not be read.
+            let t = DMatrix::from_fn(r, r, |i, j| {
+                if i <= j {
+                    ((i + 5 * j) as f64 * 0.17).cos()
+                } else {
+                    f64::NAN
+                }
+            });
+            let expected = &x * t.upper_triangle();
+            let (mut fast, mut slow) = (vec![f64::NAN; rows * r], vec![0.0; rows * r]);
+            times(
+                x.as_slice(),
+                rows,
+                t.as_slice(),
+                r,
+                r,
+                Product::Upper,
+                &mut fast,
+            );
+            times_baseline(
+                x.as_slice(),
+                rows,
+                t.as_slice(),
+                r,
+                r,
+                Product::Upper,
+                &mut slow,
+            );
+            assert_eq!(bits(&fast), bits(&slow), "X·T, both builds, {rows}×{r}");
+            let got = DMatrix::from_column_slice(rows, r, &fast);
+            assert!((got - &expected).amax() < 1e-14, "X·T, {rows}×{r}");
+
+            let c = DMatrix::from_fn(r, q, |i, j| ((i * 3 + 2 * j) as f64 * 0.23).sin());
+            let y = DMatrix::from_fn(rows, q, |i, j| ((i + j) as f64 * 0.11).cos());
+            let expected = &y - &x * &c;
+            let (mut fast, mut slow) = (y.as_slice().to_vec(), y.as_slice().to_vec());
+            times(
+                x.as_slice(),
+                rows,
+                c.as_slice(),
+                r,
+                q,
+                Product::Subtract,
+                &mut fast,
+            );
+            times_baseline(
+                x.as_slice(),
+                rows,
+                c.as_slice(),
+                r,
+                q,
+                Product::Subtract,
+                &mut slow,
+            );
+            assert_eq!(
+                bits(&fast),
+                bits(&slow),
+                "Y − X·C, both builds, {rows}×{r}·{q}"
+            );
+            let got = DMatrix::from_column_slice(rows, q, &fast);
+            assert!((got - &expected).amax() < 1e-14, "Y − X·C, {rows}×{r}·{q}");
+
+            // X L⁻ᵀ with NaNs in L's strict upper triangle (not read).
+            let mut l = spd(r, 40 + r as u64).cholesky().unwrap().l();
+            for j in 0..r {
+                for i in 0..j {
+                    l[(i, j)] = f64::NAN;
+                }
+            }
+            let expected = &x * l.lower_triangle().transpose().try_inverse().unwrap();
+            let (mut fast, mut slow) = (x.as_slice().to_vec(), x.as_slice().to_vec());
+            solve_right_transposed(l.as_slice(), r, &mut fast, rows);
+            solve_right_transposed_baseline(l.as_slice(), r, &mut slow, rows);
+            assert_eq!(bits(&fast), bits(&slow), "X L⁻ᵀ, both builds, {rows}×{r}");
+            let got = DMatrix::from_column_slice(rows, r, &fast);
+            assert!(
+                (got - &expected).amax() < 1e-11 * expected.amax(),
+                "X L⁻ᵀ, {rows}×{r}"
+            );
         }
     }
 

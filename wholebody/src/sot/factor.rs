@@ -18,9 +18,7 @@
 //! rank-r level is `J̃ᵀ V_r(Σ_r² + k²)⁻¹V_rᵀ ρ = U (WᵀW + k²I)⁻¹ Wᵀ ρ` (push-through identity,
 //! with `J̃ = W L⁻¹ J̃_p`).
 
-use super::dense;
-use faer::linalg::matmul::matmul;
-use faer::{Accum, MatMut, MatRef, Par};
+use super::dense::{self, Product};
 
 /// The largest `k²/λ_min(G)` for which [`PivotedCholesky::factor`] uses the factor of
 /// `G + k²I` for the basis too (one Cholesky factorisation instead of two).
@@ -192,14 +190,15 @@ impl PivotedCholesky {
     /// last [`factor`](PivotedCholesky::factor).
     pub(super) fn basis(&mut self, projected_t: &[f64], n: usize, a: usize, left: &mut [f64]) {
         if self.natural {
-            // U = J̃ᵀ L⁻ᵀ with the certificate's L⁻ᵀ (still in `scratch`): one product.
-            matmul(
-                MatMut::from_column_major_slice_mut(&mut left[..n * a], n, a),
-                Accum::Replace,
-                MatRef::from_column_major_slice(&projected_t[..n * a], n, a),
-                MatRef::from_column_major_slice(&self.scratch[..a * a], a, a),
-                1.0,
-                Par::Seq,
+            // U = J̃ᵀ L⁻ᵀ with the certificate's L⁻ᵀ (still in `scratch`, upper triangular).
+            dense::times(
+                &projected_t[..n * a],
+                n,
+                &self.scratch[..a * a],
+                a,
+                a,
+                Product::Upper,
+                &mut left[..n * a],
             );
             return;
         }
@@ -229,16 +228,16 @@ impl PivotedCholesky {
         {
             column.copy_from_slice(&projected_t[c * n..(c + 1) * n]);
         }
-        let basis = MatRef::from_column_major_slice(&left[..n * r], n, r);
         let coefficients = &mut self.small[..r * q];
         dense::tr_product(&left[..n * r], r, rest, q, n, n, coefficients);
-        matmul(
-            MatMut::from_column_major_slice_mut(rest, n, q),
-            Accum::Add,
-            basis,
-            MatRef::from_column_major_slice(coefficients, r, q),
-            -1.0,
-            Par::Seq,
+        dense::times(
+            &left[..n * r],
+            n,
+            coefficients,
+            r,
+            q,
+            Product::Subtract,
+            rest,
         );
         rest.iter().map(|x| x * x).sum()
     }

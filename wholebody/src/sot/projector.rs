@@ -3,9 +3,7 @@
 //! formed: every use is a product with U and Uᵀ, which costs O(nR) per vector instead of the
 //! O(n²R) of updating an explicit n×n P after each level.
 
-use super::dense;
-use faer::linalg::matmul::matmul;
-use faer::{Accum, MatMut, MatRef, Par};
+use super::dense::{self, Product};
 
 /// `P = I − UUᵀ` for the columns of U pushed since the last [`reset`](Projector::reset).
 pub(super) struct Projector {
@@ -55,10 +53,6 @@ impl Projector {
         self.rank += r;
     }
 
-    fn u(&self) -> MatRef<'_, f64> {
-        MatRef::from_column_major_slice(&self.basis[..self.n * self.rank], self.n, self.rank)
-    }
-
     /// `out += P x` (x and out of length n).
     pub(super) fn add_applied(&mut self, x: &[f64], out: &mut [f64]) {
         for (o, v) in out.iter_mut().zip(x) {
@@ -88,14 +82,14 @@ impl Projector {
         }
         let coefficients = &mut self.gathered[..r * a];
         dense::tr_product(&self.basis[..n * r], r, &x[..n * a], a, n, n, coefficients);
-        let u = MatRef::from_column_major_slice(&self.basis[..n * r], n, r);
-        matmul(
-            MatMut::from_column_major_slice_mut(&mut out[..n * a], n, a),
-            Accum::Add,
-            u,
-            MatRef::from_column_major_slice(coefficients, r, a),
-            -1.0,
-            Par::Seq,
+        dense::times(
+            &self.basis[..n * r],
+            n,
+            coefficients,
+            r,
+            a,
+            Product::Subtract,
+            &mut out[..n * a],
         );
     }
 
@@ -139,13 +133,14 @@ impl Projector {
             return;
         }
         // `block` left U's rows `columns` in `gathered` (R×k): out −= U · gathered.
-        matmul(
-            MatMut::from_column_major_slice_mut(&mut out[..n * k], n, k),
-            Accum::Add,
-            self.u(),
-            MatRef::from_column_major_slice(&self.gathered[..r * k], r, k),
-            -1.0,
-            Par::Seq,
+        dense::times(
+            &self.basis[..n * r],
+            n,
+            &self.gathered[..r * k],
+            r,
+            k,
+            Product::Subtract,
+            &mut out[..n * k],
         );
     }
 
