@@ -439,8 +439,8 @@ impl Stack {
                 )
                 .map_err(|()| SotError::Decomposition { level: i })?;
                 if done {
-                    self.projector
-                        .add_applied(self.step.as_slice(), qdot.as_mut_slice());
+                    // The step is in P's range already: added as it is.
+                    *qdot += &self.step;
                     break;
                 }
             }
@@ -685,7 +685,8 @@ fn gather_selection(w: &mut Workspace, qdot: &DVector<f64>, gain: f64) -> usize 
 /// without factoring the a×a matrix: for the orthogonal projector P, `M = P + k²I` has the
 /// inverse `N = βI + (α − β)P` (α = 1/(1 + k²), β = 1/k²), and the inverse of its principal
 /// block is `M_ss⁻¹ = N_ss − N_sb N_bb⁻¹ N_bs`, so that only the b×b block `N_bb` is factored:
-/// `y = βρ + (α − β)[P(Sᵀρ − Bᵀt)]_s` with `N_bb t = (α − β)[P Sᵀρ]_b`. Returns `Ok(false)`
+/// `y = βρ + (α − β)[P(Sᵀρ − Bᵀt)]_s` with `N_bb t = (α − β)[P Sᵀρ]_b`, and the step is
+/// `α P(Sᵀρ − Bᵀt)`, in P's range (the derivation is in the body). Returns `Ok(false)`
 /// (nothing written) when a coordinate is selected twice or b is not the smaller side.
 fn damped_selection(
     w: &mut Workspace,
@@ -732,13 +733,16 @@ fn damped_selection(
     dense::cholesky(block, b)?;
     dense::solve_lower(block, b, t);
     dense::solve_lower_transposed(block, b, t);
-    // y = βρ + g [P(Sᵀρ − Bᵀt)]_s = βρ + g [u − P_{:b} t]_s, then step = P Sᵀy.
+    // y = βρ + g w_s with w = P(Sᵀρ − Bᵀt) = u − P_{:b} t, and step = P Sᵀy = αw: with
+    // P Sᵀ S w = P w − P_{:b} w_b, P w = w and w_b = u_b − P_bb t = (β/g) t (from N_bb t = g u_b),
+    // P Sᵀy = βu + g w − β P_{:b} t = (β + g) w = α w. t is up to β/α ≈ 1/k² times larger than
+    // the step, so w's rounding leaves a part of that order outside P's range: projected once
+    // more, as αPw, it keeps the levels above to working precision.
     projector.subtract_columns(&c.rows, t, &mut c.projected);
-    c.full.fill(0.0);
-    for (&j, &r) in columns.iter().zip(rho) {
-        c.full[j] = beta * r + g * c.projected[j];
+    for w in &mut c.projected {
+        *w *= alpha;
     }
-    projector.apply(&c.full, step);
+    projector.apply(&c.projected, step);
     Ok(true)
 }
 
