@@ -430,11 +430,30 @@ impl Task for JointLimitTask {
 /// Copies into `jac` (k×nv) the first k rows of the column-major `src` (`ld` ≥ k rows per
 /// column), column by column (nalgebra's `copy_from` between views copies entry by entry).
 pub(super) fn copy_rows(jac: &mut DMatrixViewMut<'_, f64>, src: &[f64], ld: usize) {
-    let k = jac.nrows();
+    // The usual row counts as fixed-size copies (a copy of a slice of run-time length is a
+    // call to memcpy per column).
+    match jac.nrows() {
+        6 => copy_fixed::<6>(jac, src, ld),
+        3 => copy_fixed::<3>(jac, src, ld),
+        2 => copy_fixed::<2>(jac, src, ld),
+        k => {
+            for (j, mut column) in jac.column_iter_mut().enumerate() {
+                column
+                    .as_mut_slice()
+                    .copy_from_slice(&src[j * ld..j * ld + k]);
+            }
+        }
+    }
+}
+
+/// [`copy_rows`] for K rows.
+fn copy_fixed<const K: usize>(jac: &mut DMatrixViewMut<'_, f64>, src: &[f64], ld: usize) {
     for (j, mut column) in jac.column_iter_mut().enumerate() {
-        column
+        let to: &mut [f64; K] = column
             .as_mut_slice()
-            .copy_from_slice(&src[j * ld..j * ld + k]);
+            .try_into()
+            .expect("a column of K rows");
+        *to = src[j * ld..j * ld + K].try_into().expect("K rows");
     }
 }
 
