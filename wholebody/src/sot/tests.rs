@@ -681,8 +681,12 @@ fn levels_on_one_camera_are_solved_in_its_velocity_space_with_the_same_result() 
     );
     // A visual level below the centering and the hand (general path) can be
     // ill-conditioned (ε/ρ², as in tests/sot_reference.rs): both stack paths are ≈ 2e-9 from
-    // the SVD there and within 1e-11 of each other.
-    assert!(to_svd < 1e-10, "to eq. (7) by SVD: {to_svd:e}");
+    // the SVD there and within 1e-11 of each other. Elsewhere the worst level has a condition
+    // number κ ≈ 370 (the camera fixed by the level above, round 9): the stack's Gram-matrix
+    // factorisations and the SVD differ by a few ε·κ² there (ε·κ² ≈ 3e-11; measured 1.0e-10
+    // after the forward kinematics' rounding changed, 6.0e-11 before), while the two stack
+    // paths agree to 7.5e-12 (the last bound).
+    assert!(to_svd < 1e-9, "to eq. (7) by SVD: {to_svd:e}");
     assert!(
         to_svd_between < 1e-8,
         "to eq. (7) by SVD: {to_svd_between:e}"
