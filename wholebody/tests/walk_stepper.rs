@@ -97,37 +97,40 @@ fn digest(m: &WholeBodyMotion) -> u64 {
 /// The batch walks of the digests: (name, footprints, planar CoM, widened reach, digest of the
 /// pre-refactor `track`).
 fn cases() -> Vec<(&'static str, Vec<Footstep>, bool, bool, u64)> {
-    // Re-recorded on 2026-12-18 when the stack's Gram matrices and `Uᵀx` products moved from
-    // faer's matrix product to `sot::dense::{gram, tr_product}` (the same sums in another
-    // order). Largest change of any q or CoM coordinate against the previous code: 1.2e-13
-    // (ten steps), 1.1e-13 (four steps). The 0.7 m walk over-reaches and does not track (its
-    // errors grow): a 1e-14 difference at sample 513 grows to 3e-8 by sample 640 and changes
-    // a bound's activation at 643, so that walk (698 → 712 misses) is not comparable beyond
-    // that sample under any change of rounding. Before: 0xe1c5_43c1_3800_54f5,
-    // 0xc93b_6163_bcfa_50c0, 0x1291_17da_009e_509d (the last one itself re-recorded when the
-    // joint limits became one-sided velocity bounds, which this walk drives the knees into;
-    // 0xceda_8809_9b0c_7f66 before that).
+    // Re-recorded on 2026-12-18 (second time) when the stack's triangular products and solves
+    // moved from faer to `sot::dense::{times, solve_right_transposed}` (fused multiply-adds),
+    // the damped selection level's step lost a product with P, and the forward kinematics
+    // turned rotation matrices about axis-aligned hinges directly. Largest change of any q or
+    // CoM coordinate against the previous code: 7.0e-14 (ten steps), 7.0e-14 (four steps). The
+    // 0.7 m walk over-reaches and does not track: it agrees to 1e-14 up to sample 500 and
+    // parts from sample 640 on (712 → 706 misses), as under any change of rounding.
+    // Before: 0x3284_7f63_b5db_8993, 0x3a85_58a2_3655_b4b8, 0x8feb_f1cd_c529_eed6.
+    // The first re-recording (the Gram matrices and `Uᵀx` products from faer's matrix product
+    // to `sot::dense::{gram, tr_product}`) moved q and CoM by 1.2e-13 / 1.1e-13; before it:
+    // 0xe1c5_43c1_3800_54f5, 0xc93b_6163_bcfa_50c0, 0x1291_17da_009e_509d (the last one itself
+    // re-recorded when the joint limits became one-sided velocity bounds, which this walk
+    // drives the knees into; 0xceda_8809_9b0c_7f66 before that).
     vec![
         (
             "ten steps turning",
             forward_walk(10, 0.2, 0.05),
             false,
             false,
-            0x3284_7f63_b5db_8993,
+            0x93a8_ffcb_0bfa_234c,
         ),
         (
             "four steps, planar CoM",
             forward_walk(4, 0.15, -0.1),
             true,
             false,
-            0x3a85_58a2_3655_b4b8,
+            0xb6a0_091f_04dc_3486,
         ),
         (
             "two 0.7 m steps (misses)",
             forward_walk(2, 0.7, 0.0),
             false,
             true,
-            0x8feb_f1cd_c529_eed6,
+            0xa33b_2218_24f5_cdec,
         ),
     ]
 }
