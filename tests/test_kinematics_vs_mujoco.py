@@ -5,6 +5,8 @@ every hinge uniformly within its limits): body, site and camera positions and or
 (``mj_kinematics``, ``mj_camlight`` for cameras), site/body/camera Jacobians (``mj_jacSite``,
 ``mj_jacBody``, ``mj_jac``), the robot's CoM (``subtree_com`` of the root body after ``mj_comPos``) and its Jacobian
 (``mj_jacSubtreeCom`` on the root body) agree to 1e-9. Run with ``-s`` to see the max errors.
+The same holds at 50 configurations of a variant of the model whose joints leave the
+axis-aligned hinges' fast road (skew, negated and offset hinge axes, a slide joint).
 """
 
 from __future__ import annotations
@@ -50,20 +52,18 @@ def random_configuration(m: mujoco.MjModel, rng: np.random.Generator) -> np.ndar
     return q
 
 
-@pytest.fixture(scope="module")
-def max_errors(models):
-    """Largest absolute difference per quantity over all configurations."""
-    m, ours = models
+def kinematic_errors(m: mujoco.MjModel, ours, configs: int, seed: int) -> dict[str, float]:
+    """Largest absolute difference per quantity over ``configs`` random configurations."""
     d = mujoco.MjData(m)
     root = m.body(ours.root_body).id
-    rng = np.random.default_rng(2026)
+    rng = np.random.default_rng(seed)
     errors: dict[str, float] = {}
 
     def record(name: str, a, b) -> None:
         errors[name] = max(errors.get(name, 0.0), float(np.max(np.abs(np.asarray(a) - b))))
 
     jacp, jacr = np.zeros((3, m.nv)), np.zeros((3, m.nv))
-    for _ in range(CONFIGS):
+    for _ in range(configs):
         q = random_configuration(m, rng)
         d.qpos[:] = q
         mujoco.mj_kinematics(m, d)
@@ -98,10 +98,47 @@ def max_errors(models):
         jac_com = np.zeros((3, m.nv))
         mujoco.mj_jacSubtreeCom(m, d, jac_com, root)
         record("CoM Jacobian", ours.jac_com(q), jac_com)
+    return errors
+
+
+@pytest.fixture(scope="module")
+def max_errors(models):
+    """Largest absolute difference per quantity over all configurations."""
+    m, ours = models
+    errors = kinematic_errors(m, ours, CONFIGS, 2026)
     print("\nmax |Rust - MuJoCo| over", CONFIGS, "random configurations:")
     for name, value in errors.items():
         print(f"  {name:16s} {value:.2e}")
     return errors
+
+
+def test_joints_off_the_axis_aligned_road_match_mujoco(tmp_path):
+    """hrp2c's hinges all sit at their body's origin about a coordinate axis, which the Rust
+    forward kinematics handles by turning rotation matrices directly; every other joint takes
+    MuJoCo's road. A variant of the model exercises that road: skew and negated hinge axes,
+    hinges off their body's origin, and a second (slide) joint in the head."""
+    spec = mujoco.MjSpec.from_file(str(MJCF))
+    skew = np.array([1.0, 0.3, -0.2]) / np.linalg.norm([1.0, 0.3, -0.2])
+    for k, joint in enumerate(j for j in spec.joints if j.type == mujoco.mjtJoint.mjJNT_HINGE):
+        if k % 3 == 0:
+            joint.axis = np.roll(skew, k)
+        elif k % 3 == 1:
+            joint.axis = -np.asarray(joint.axis)
+        if k % 4 == 0:
+            joint.pos = [0.01, -0.02, 0.015]
+    head = spec.body("head")
+    head.add_joint(
+        name="head_slide",
+        type=mujoco.mjtJoint.mjJNT_SLIDE,
+        axis=[0.0, 0.6, 0.8],
+        range=[-0.05, 0.05],
+    )
+    m = spec.compile()
+    path = tmp_path / "variant.model.json"
+    path.write_text(robot.to_json(robot.export_model(m, source=str(MJCF), name="variant")))
+    errors = kinematic_errors(m, wholebody.Model.load(str(path)), 50, 7)
+    worst = {name: value for name, value in errors.items() if value >= TOL}
+    assert not worst, worst
 
 
 @pytest.mark.parametrize(
