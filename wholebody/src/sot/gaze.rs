@@ -75,11 +75,15 @@ impl GazeTask {
                     interaction.ncols()
                 ),
             ))
-        } else if let Some(((r, c), x)) = interaction
-            .iter()
-            .enumerate()
-            .map(|(i, x)| ((i % k, i / k), x))
-            .find(|(_, x)| !x.is_finite())
+        } else if let Some(((r, c), x)) = (!columns_finite(&interaction))
+            .then(|| {
+                interaction
+                    .iter()
+                    .enumerate()
+                    .map(|(i, x)| ((i % k, i / k), x))
+                    .find(|(_, x)| !x.is_finite())
+            })
+            .flatten()
         {
             Some(("interaction", format!("entry ({r}, {c}) is {x}")))
         } else if error.len() != k {
@@ -99,7 +103,11 @@ impl GazeTask {
                 reason,
             });
         }
-        self.interaction.copy_from(&interaction);
+        for (c, mut column) in self.interaction.column_iter_mut().enumerate() {
+            column
+                .as_mut_slice()
+                .copy_from_slice(interaction.column(c).as_slice());
+        }
         self.error.copy_from_slice(error);
         Ok(())
     }
@@ -159,4 +167,11 @@ impl Task for GazeTask {
         interaction.copy_from(&self.interaction);
         Some(self.camera)
     }
+}
+
+/// Whether every entry of `m` is finite, column by column (each column of the view is
+/// contiguous); the entry at fault is looked for only when one is not.
+fn columns_finite(m: &DMatrixView<'_, f64>) -> bool {
+    m.column_iter()
+        .all(|c| c.as_slice().iter().all(|x| x.is_finite()))
 }
