@@ -20,16 +20,15 @@ pub fn com_jacobian(
     jac: &mut Matrix3xX<f64>,
 ) -> Result<(), ModelError> {
     check_columns(model, jac.ncols())?;
-    let total = model.mass();
-    for d in 0..model.nv {
-        let column = match model.dof_com_body[d] {
+    for (d, column) in jac.as_mut_slice().chunks_exact_mut(3).enumerate() {
+        let linear = match model.dof_com_body[d] {
             Some(body) => {
                 let (linear, _) = dof_column(model, data, d, &data.subtree_com[body]);
-                linear * (model.subtree_mass[body] / total)
+                linear * model.dof_com_share[d]
             }
             None => Vector3::zeros(),
         };
-        jac.fixed_view_mut::<3, 1>(0, d).copy_from(&column);
+        column.copy_from_slice(linear.as_slice());
     }
     Ok(())
 }

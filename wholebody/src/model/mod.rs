@@ -192,6 +192,8 @@ pub struct Model {
     pub(crate) subtree_mass: Vec<f64>,
     /// For each dof, the body whose subtree CoM moves with it, restricted to the root's subtree.
     pub(crate) dof_com_body: Vec<Option<usize>>,
+    /// For each dof, that body's subtree mass over the robot's (0 where there is none).
+    pub(crate) dof_com_share: Vec<f64>,
 }
 
 /// A frame whose pose and Jacobian the kinematics can compute.

@@ -307,6 +307,7 @@ pub(super) fn build(file: ModelFile, origin: &str) -> Result<Model, ModelError> 
         body_last_dof: Vec::new(),
         subtree_mass: Vec::new(),
         dof_com_body: Vec::new(),
+        dof_com_share: Vec::new(),
     }))
 }
 
@@ -358,6 +359,12 @@ fn derive(mut m: Model) -> Model {
                 None
             }
         })
+        .collect();
+    let total = m.subtree_mass[m.root_body];
+    m.dof_com_share = m
+        .dof_com_body
+        .iter()
+        .map(|body| body.map_or(0.0, |b| m.subtree_mass[b] / total))
         .collect();
     m
 }
