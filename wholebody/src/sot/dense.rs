@@ -33,9 +33,14 @@ use nalgebra::DMatrixViewMut;
 
 /// Defines a kernel `fn $name` that runs its body compiled with AVX2 when the CPU supports it,
 /// and for the baseline target otherwise; `$baseline` is the body alone (the baseline build,
-/// inlined into both; the tests compare the two bit for bit).
+/// inlined into both; the tests compare the two bit for bit). A kernel that starts with `fma;`
+/// is compiled with AVX2 and FMA, and needs both at run time.
 macro_rules! kernel {
+    (fma; $($kernel:tt)*) => {
+        kernel!(@build "avx2,fma", is_x86_feature_detected!("fma"); $($kernel)*);
+    };
     (
+        @build $features:literal, $also:expr;
         $(#[$doc:meta])*
         fn $name:ident / $baseline:ident($($arg:ident: $ty:ty),* $(,)?) $(-> $ret:ty)? $body:block
     ) => {
@@ -47,44 +52,21 @@ macro_rules! kernel {
         pub(super) fn $name($($arg: $ty),*) $(-> $ret)? {
             #[cfg(target_arch = "x86_64")]
             {
-                #[target_feature(enable = "avx2")]
+                use std::arch::is_x86_feature_detected;
+                #[target_feature(enable = $features)]
                 fn avx2($($arg: $ty),*) $(-> $ret)? {
                     $baseline($($arg),*)
                 }
-                if std::arch::is_x86_feature_detected!("avx2") {
-                    // SAFETY: the CPU supports AVX2, checked just above.
+                if is_x86_feature_detected!("avx2") && $also {
+                    // SAFETY: the CPU supports the features enabled, checked just above.
                     return unsafe { avx2($($arg),*) };
                 }
             }
             $baseline($($arg),*)
         }
     };
-    (
-        fma;
-        $(#[$doc:meta])*
-        fn $name:ident / $baseline:ident($($arg:ident: $ty:ty),* $(,)?) $(-> $ret:ty)? $body:block
-    ) => {
-        #[doc = concat!("[`", stringify!($name), "`] without run-time dispatch.")]
-        #[inline(always)]
-        pub(super) fn $baseline($($arg: $ty),*) $(-> $ret)? $body
-
-        $(#[$doc])*
-        pub(super) fn $name($($arg: $ty),*) $(-> $ret)? {
-            #[cfg(target_arch = "x86_64")]
-            {
-                #[target_feature(enable = "avx2,fma")]
-                fn avx2($($arg: $ty),*) $(-> $ret)? {
-                    $baseline($($arg),*)
-                }
-                if std::arch::is_x86_feature_detected!("avx2")
-                    && std::arch::is_x86_feature_detected!("fma")
-                {
-                    // SAFETY: the CPU supports AVX2 and FMA, checked just above.
-                    return unsafe { avx2($($arg),*) };
-                }
-            }
-            $baseline($($arg),*)
-        }
+    ($($kernel:tt)*) => {
+        kernel!(@build "avx2", true; $($kernel)*);
     };
 }
 
