@@ -148,6 +148,25 @@ fn an_undamped_top_level_is_achieved_exactly() {
     assert!((achieved - wanted).amax() < 1e-9);
 }
 
+/// One explicit step `q ← integrate(q, q̇, dt)`, through the spare buffer `next`.
+fn advance(
+    model: &Model,
+    q: &mut DVector<f64>,
+    next: &mut DVector<f64>,
+    qdot: &DVector<f64>,
+    dt: f64,
+) {
+    integrate(
+        model,
+        q.as_slice(),
+        qdot.as_slice(),
+        dt,
+        next.as_mut_slice(),
+    )
+    .unwrap();
+    std::mem::swap(q, next);
+}
+
 #[test]
 fn feet_and_com_converge_from_random_offsets_while_the_gaze_improves() {
     let model = Model::from_json_file(MODEL).unwrap();
@@ -167,15 +186,7 @@ fn feet_and_com_converge_from_random_offsets_while_the_gaze_improves() {
         for _ in 0..400 {
             forward_kinematics(&model, &mut data, q.as_slice()).unwrap();
             stack.solve(&model, &data, &mut qdot).unwrap();
-            integrate(
-                &model,
-                q.as_slice(),
-                qdot.as_slice(),
-                dt,
-                next.as_mut_slice(),
-            )
-            .unwrap();
-            std::mem::swap(&mut q, &mut next);
+            advance(&model, &mut q, &mut next, &qdot, dt);
         }
         forward_kinematics(&model, &mut data, q.as_slice()).unwrap();
         stack.solve(&model, &data, &mut qdot).unwrap();
@@ -249,15 +260,7 @@ fn joint_limits_above_a_posture_beyond_them_keep_every_joint_in_range() {
     for _ in 0..600 {
         forward_kinematics(&model, &mut data, q.as_slice()).unwrap();
         stack.solve(&model, &data, &mut qdot).unwrap();
-        integrate(
-            &model,
-            q.as_slice(),
-            qdot.as_slice(),
-            0.005,
-            next.as_mut_slice(),
-        )
-        .unwrap();
-        std::mem::swap(&mut q, &mut next);
+        advance(&model, &mut q, &mut next, &qdot, 0.005);
         for joint in model.joints.iter().filter(|j| j.kind != JointKind::Free) {
             worst = worst.max(q[joint.qpos_adr] - joint.range.unwrap()[1]);
         }
@@ -320,15 +323,7 @@ fn joint_limits_let_go_of_a_joint_pulled_away_and_keep_the_velocity_continuous()
         }
         fastest = fastest.max(qdot.amax());
         previous.copy_from(&qdot);
-        integrate(
-            &model,
-            q.as_slice(),
-            qdot.as_slice(),
-            dt,
-            next.as_mut_slice(),
-        )
-        .unwrap();
-        std::mem::swap(&mut q, &mut next);
+        advance(&model, &mut q, &mut next, &qdot, dt);
     }
     let joints = || model.joints.iter().filter(|j| j.kind != JointKind::Free);
     let worst_return = joints()
