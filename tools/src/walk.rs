@@ -56,7 +56,6 @@ fn column<'py>(py: Python<'py>, data: &[f64]) -> Bound<'py, PyArray1<f64>> {
     Array1::from_vec(data.to_vec()).into_pyarray(py)
 }
 
-/// A whole-body walk: the pattern and the motion tracking it.
 /// Signed distance (metres, positive inside) of each ground point `points` (N×2, one per
 /// sample of `pattern`) to that sample's support polygon.
 fn support_margins(
@@ -80,6 +79,7 @@ fn support_margins(
         .collect())
 }
 
+/// A whole-body walk: the pattern and the motion tracking it.
 #[pyclass(module = "vigil._core.walk", name = "Walk")]
 struct PyWalk {
     pattern: Pattern,
