@@ -75,17 +75,16 @@ impl GazeTask {
                     interaction.ncols()
                 ),
             ))
-        } else if let Some(((r, c), x)) = (!columns_finite(&interaction))
-            .then(|| {
-                interaction
-                    .iter()
-                    .enumerate()
-                    .map(|(i, x)| ((i % k, i / k), x))
-                    .find(|(_, x)| !x.is_finite())
-            })
-            .flatten()
-        {
-            Some(("interaction", format!("entry ({r}, {c}) is {x}")))
+        } else if !columns_finite(&interaction) {
+            let (i, x) = interaction
+                .iter()
+                .enumerate()
+                .find(|(_, x)| !x.is_finite())
+                .expect("a non-finite entry");
+            Some((
+                "interaction",
+                format!("entry ({}, {}) is {x}", i % k, i / k),
+            ))
         } else if error.len() != k {
             Some((
                 "error",
