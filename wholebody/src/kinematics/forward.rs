@@ -214,9 +214,10 @@ fn aligned_hinge<const K: usize>(
     place(data, b, body, pos, UnitQuaternion::new_unchecked(quat), rot);
 }
 
-/// A body with one hinge at its origin about a skew axis: as [`aligned_hinge`], with the
-/// rotation matrix made from the quaternion.
-fn centred_hinge(data: &mut Data, b: usize, parent: usize, body: &Body, joint: &Joint, angle: f64) {
+/// Body `body`'s origin and rotation before its joints: its parent's frame moved by the body's
+/// fixed offset and turn.
+#[inline(always)]
+fn parent_frame(data: &Data, parent: usize, body: &Body) -> (Vector3<f64>, UnitQuaternion<f64>) {
     let parent_pose = &data.body_pose[parent];
     let pos = offset(
         &parent_pose.translation.vector,
@@ -228,6 +229,13 @@ fn centred_hinge(data: &mut Data, b: usize, parent: usize, body: &Body, joint: &
     } else {
         parent_pose.rotation * body.quat
     };
+    (pos, quat)
+}
+
+/// A body with one hinge at its origin about a skew axis: as [`aligned_hinge`], with the
+/// rotation matrix made from the quaternion.
+fn centred_hinge(data: &mut Data, b: usize, parent: usize, body: &Body, joint: &Joint, angle: f64) {
+    let (pos, quat) = parent_frame(data, parent, body);
     let local = UnitQuaternion::from_axis_angle(&Unit::new_unchecked(joint.axis), angle);
     // Not renormalised, as in `aligned_hinge`.
     let quat = quat * local;
@@ -269,16 +277,7 @@ fn general_body(model: &Model, data: &mut Data, b: usize, parent: usize, body: &
     let first = body.joints.clone().next().map(|j| &model.joints[j]);
     let (mut pos, mut quat) = match first {
         Some(joint) if joint.kind == JointKind::Free => free_pose(data, joint, q),
-        _ => {
-            let parent_pose = &data.body_pose[parent];
-            let pos = parent_pose.translation.vector + data.body_rot[parent] * body.pos;
-            let quat = if unturned(&body.quat) {
-                parent_pose.rotation
-            } else {
-                parent_pose.rotation * body.quat
-            };
-            (pos, quat)
-        }
+        _ => parent_frame(data, parent, body),
     };
     for j in body.joints.clone() {
         let joint = &model.joints[j];
