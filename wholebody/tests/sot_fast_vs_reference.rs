@@ -1,6 +1,7 @@
 //! The fast path against the reference path on random stacks whose levels are rank-deficient
 //! and have zero rows — the shapes a visual task sized for more features than it sees gives
-//! (`docs/sot.md`, "A rank-deficient level right below a full-rank one"): q̇ agrees to ~1e-9.
+//! (`docs/sot.md`, "A rank-deficient level right below a full-rank one"): q̇ agrees within a
+//! few ε·κ², κ the largest condition number of the case's projected levels.
 
 use nalgebra::{DMatrix, DMatrixViewMut, DVector, DVectorViewMut};
 use rand::{RngExt, SeedableRng};
@@ -72,6 +73,38 @@ fn replay(rng: &mut ChaCha8Rng, jac: DMatrix<f64>, gain: f64, damping: f64) -> L
     Level::new(vec![Box::new(Replay { jac, error })], gain, damping)
 }
 
+/// The largest squared condition number `(σ_max/σ_min)²` of the levels' projected Jacobians
+/// `J_i P_{i−1}` (the singular values the stack keeps: above 1e-6 σ_max; a level in the span
+/// of the levels above skipped as the stack skips it), by nalgebra's SVD of the Jacobians
+/// the reference path solved, with the projectors built here from the right singular vectors.
+/// Both paths go through each level's Gram matrix `J̃J̃ᵀ`, of condition κ², so they may
+/// differ by a few ε·κ².
+fn conditioning(model: &Model, data: &Data, stack: &mut Stack) -> f64 {
+    let n = model.nv;
+    stack.set_mode(SolveMode::Reference);
+    stack.solve(model, data, &mut DVector::zeros(n)).unwrap();
+    let mut p = DMatrix::<f64>::identity(n, n);
+    let mut worst = 1.0_f64;
+    for level in 0..stack.levels().len() {
+        let jac = stack.jacobian(level);
+        let largest_row = jac.row_iter().map(|r| r.norm()).fold(0.0, f64::max);
+        let svd = (&jac * &p).svd(false, true);
+        let top = svd.singular_values.max();
+        if top <= 1e-8 * largest_row {
+            continue;
+        }
+        let v_t = svd.v_t.unwrap();
+        for (k, &s) in svd.singular_values.iter().enumerate() {
+            if s > 1e-6 * top {
+                worst = worst.max((top / s).powi(2));
+                let v = v_t.row(k).transpose();
+                p -= &v * v.transpose();
+            }
+        }
+    }
+    worst
+}
+
 fn relative(a: &DVector<f64>, b: &DVector<f64>) -> f64 {
     (a - b).amax() / b.amax().max(1e-12)
 }
@@ -84,7 +117,7 @@ fn random_stacks_with_rank_deficient_and_zero_row_levels_solve_the_same_on_both_
     forward_kinematics(&model, &mut data, home.as_slice()).unwrap();
     let n = model.nv;
     let mut rng = ChaCha8Rng::seed_from_u64(12);
-    let (mut worst, mut cases) = (0.0_f64, 0);
+    let (mut worst, mut worst_ratio, mut cases) = (0.0_f64, 0.0_f64, 0);
     for case in 0..400 {
         // A full-rank top level (feet + CoM-like: 15 rows, or a random 6..18), then one to
         // three rank-deficient levels with zero rows (a gaze task: 16 rows, 8 active, rank 6),
@@ -140,6 +173,8 @@ fn random_stacks_with_rank_deficient_and_zero_row_levels_solve_the_same_on_both_
             1e-2,
         ));
         let mut stack = Stack::new(&model, levels).unwrap();
+        let kappa2 = conditioning(&model, &data, &mut stack);
+        let bound = 4.0 * f64::EPSILON * (1e4 + kappa2);
         let (mut fast, mut slow) = (DVector::zeros(n), DVector::zeros(n));
         // Twice on the fast path: the second solve starts from the state the first left
         // (a level found deficient goes straight to the pivoted factorisation).
@@ -150,14 +185,18 @@ fn random_stacks_with_rank_deficient_and_zero_row_levels_solve_the_same_on_both_
             stack.solve(&model, &data, &mut slow).unwrap();
             let d = relative(&fast, &slow);
             assert!(
-                d < 1e-9,
-                "case {case}: fast vs reference {d:e} (|q̇| {:e} vs {:e})",
+                d < bound,
+                "case {case}: fast vs reference {d:e}, bound {bound:e} (κ² {kappa2:e}; |q̇| {:e} vs {:e})",
                 fast.amax(),
                 slow.amax()
             );
             worst = worst.max(d);
+            worst_ratio = worst_ratio.max(d / bound);
         }
         cases += 1;
     }
-    println!("{cases} random stacks: largest relative q̇ difference fast vs reference {worst:e}");
+    println!(
+        "{cases} random stacks: largest relative q̇ difference fast vs reference {worst:e}, \
+         largest fraction of its bound {worst_ratio:.2}"
+    );
 }

@@ -97,7 +97,13 @@ fn digest(m: &WholeBodyMotion) -> u64 {
 /// The batch walks of the digests: (name, footprints, planar CoM, widened reach, digest of the
 /// pre-refactor `track`).
 fn cases() -> Vec<(&'static str, Vec<Footstep>, bool, bool, u64)> {
-    // Re-recorded on 2026-12-18 (second time) when the stack's triangular products and solves
+    // Re-recorded on 2026-12-18 (third time) when the dot products of the Gram matrices and
+    // `XᵀY` products (`sot::dense::{gram, tr_product}`) and the column updates of the Cholesky
+    // factorisation, `‖L⁻¹‖_F` and `y ± Ax` became fused multiply-adds. Largest change of any
+    // q or CoM coordinate against the previous code: 8.0e-15 (ten steps), 2.0e-15 (four
+    // steps); the 0.7 m walk parts from sample 578 on (706 → 702 misses).
+    // Before: 0x93a8_ffcb_0bfa_234c, 0xb6a0_091f_04dc_3486, 0xa33b_2218_24f5_cdec.
+    // The second re-recording (2026-12-18) came when the stack's triangular products and solves
     // moved from faer to `sot::dense::{times, solve_right_transposed}` (fused multiply-adds),
     // the damped selection level's step lost a product with P, and the forward kinematics
     // turned rotation matrices about axis-aligned hinges directly. Largest change of any q or
@@ -116,21 +122,21 @@ fn cases() -> Vec<(&'static str, Vec<Footstep>, bool, bool, u64)> {
             forward_walk(10, 0.2, 0.05),
             false,
             false,
-            0x93a8_ffcb_0bfa_234c,
+            0x3d1a_fb41_69e1_b090,
         ),
         (
             "four steps, planar CoM",
             forward_walk(4, 0.15, -0.1),
             true,
             false,
-            0xb6a0_091f_04dc_3486,
+            0xe74f_198e_844b_477c,
         ),
         (
             "two 0.7 m steps (misses)",
             forward_walk(2, 0.7, 0.0),
             false,
             true,
-            0xa33b_2218_24f5_cdec,
+            0xf260_cfac_cc6d_bfa3,
         ),
     ]
 }

@@ -7,9 +7,13 @@
 //! (same run). Each kernel is compiled twice — for the baseline target and with AVX2 — and
 //! picks the AVX2 version at run time when the CPU has it (no build flags). Both versions run
 //! the same operations in the same order (no reassociation), so they give the same results
-//! bit for bit (tested against each kernel's `_baseline` twin). Fused multiply-adds appear only
-//! in the products with many right-hand sides ([`times`], [`solve_right_transposed`]), written
-//! as `mul_add` in both builds (AVX2 + FMA at run time, the exact software routine otherwise).
+//! bit for bit (tested against each kernel's `_baseline` twin). The products and updates that
+//! carry the solver's flops are fused multiply-adds — the dot products of [`tr_product`] and
+//! [`gram`], the column updates of [`cholesky`], [`inverse_norm2`], [`add_product`] and
+//! [`subtract_product`], and the products with many right-hand sides ([`times`],
+//! [`solve_right_transposed`]) — written as `mul_add` in both builds (AVX2 + FMA at run time,
+//! the exact software routine otherwise): one rounding a term instead of two, and a third fewer
+//! instructions in the dot products (servo step 125.3k → 121.2k instructions).
 //!
 //! Orders up to 16 (the solver's levels: 2, 6, 8, 15 in the benchmark) take a fixed-size path
 //! in [`cholesky`] and [`inverse_norm2`]: the size a const generic chosen by a match on n, the
@@ -71,6 +75,7 @@ macro_rules! kernel {
 }
 
 kernel! {
+    fma;
     /// `M = LLᵀ` in place for the n×n symmetric matrix in `m` (column-major, leading dimension
     /// n): the lower triangle is read and overwritten by L, the strict upper triangle is not
     /// touched. `Err` if a pivot is not positive (M not numerically positive definite, or NaN),
@@ -186,7 +191,7 @@ fn cholesky_column<const R: usize, const G0: usize>(
         for (g, yg) in y.iter_mut().enumerate().take(R / 4).skip(G0) {
             for (l, t) in yg.iter_mut().enumerate() {
                 let i = 4 * g + l;
-                *t -= ((s0 * c0[i] + s1 * c1[i]) + s2 * c2[i]) + s3 * c3[i];
+                *t -= four_terms([s0, s1, s2, s3], [c0[i], c1[i], c2[i], c3[i]]);
             }
         }
         k += 4;
@@ -196,7 +201,7 @@ fn cholesky_column<const R: usize, const G0: usize>(
         let s = c[j];
         for (g, yg) in y.iter_mut().enumerate().take(R / 4).skip(G0) {
             for (l, t) in yg.iter_mut().enumerate() {
-                *t -= s * c[4 * g + l];
+                *t = (-s).mul_add(c[4 * g + l], *t);
             }
         }
         k += 1;
@@ -267,6 +272,7 @@ kernel! {
 }
 
 kernel! {
+    fma;
     /// `‖L⁻¹‖²_F` for the r×r lower-triangular `l` (column-major; its upper triangle is not
     /// read), from the upper-triangular `X = L⁻ᵀ` built column by column in `scratch` (length
     /// ≥ r²; it holds X, r×r column-major with zeros below the diagonal, on return):
@@ -365,7 +371,7 @@ fn inverse_column<const N: usize, const R: usize, const G: usize>(
         for (g, yg) in y.iter_mut().enumerate().take(G) {
             for (r, t) in yg.iter_mut().enumerate() {
                 let i = 4 * g + r;
-                *t -= ((s0 * c0[i] + s1 * c1[i]) + s2 * c2[i]) + s3 * c3[i];
+                *t -= four_terms([s0, s1, s2, s3], [c0[i], c1[i], c2[i], c3[i]]);
             }
         }
     }
@@ -373,7 +379,7 @@ fn inverse_column<const N: usize, const R: usize, const G: usize>(
         let s = l[4 * quads.len() + k][j];
         for (g, yg) in y.iter_mut().enumerate().take(G) {
             for (r, t) in yg.iter_mut().enumerate() {
-                *t -= s * c[4 * g + r];
+                *t = (-s).mul_add(c[4 * g + r], *t);
             }
         }
     }
@@ -602,6 +608,7 @@ kernel! {
 }
 
 kernel! {
+    fma;
     /// `y ← y + A x` for A (rows×k, column-major with leading dimension `ld` ≥ rows, in `a`),
     /// `x` of length k and `y` of length rows.
     fn add_product / add_product_baseline(a: &[f64], ld: usize, x: &[f64], y: &mut [f64]) {
@@ -610,6 +617,7 @@ kernel! {
 }
 
 kernel! {
+    fma;
     /// `y ← y − A x` for A (rows×k, column-major with leading dimension `ld` ≥ rows, in `a`),
     /// `x` of length k and `y` of length rows.
     fn subtract_product / subtract_product_baseline(a: &[f64], ld: usize, x: &[f64], y: &mut [f64]) {
@@ -783,10 +791,11 @@ kernel! {
 /// `out = XᵀY` (p×q, column-major) for X (rows×p, column-major with leading dimension `ld`,
 /// in `x`) and Y (rows×q, leading dimension `ld`, in `y`). Each entry is a dot product over
 /// the rows summed in four lanes (rows ≡ l mod 4 in lane l), the lanes added as
-/// `(s₀ + s₂) + (s₁ + s₃)`, then the rows left over in order; four entries of a column of the
-/// result at a time, so that sixteen partial sums are independent. The AVX2 build (explicit
-/// 256-bit multiplies and adds, no fused multiply-add) and the baseline build run these same
-/// operations in the same order, so they agree bit for bit (tested). faer's general product
+/// `(s₀ + s₂) + (s₁ + s₃)`, then the rows left over in order, each term a fused multiply-add;
+/// four entries of a column of the result at a time, so that sixteen partial sums are
+/// independent. The AVX2 + FMA build (explicit 256-bit fused multiply-adds) and the baseline
+/// build (`mul_add`) run these same operations in the same order, so they agree bit for bit
+/// (tested). faer's general product
 /// spends more time setting up than computing at these sizes (a Gram matrix of 15 rows of
 /// length 36: faer ≈ 0.87 µs).
 pub(super) fn tr_product(
@@ -841,12 +850,13 @@ pub(super) fn gram(x: &[f64], p: usize, rows: usize, ld: usize, s: f64, out: &mu
 }
 
 /// `out[i] = s·(X_i · y)` for the columns `X_i = x[i·ld..i·ld + y.len()]`, i in `range`
-/// (summed as [`tr_product`] documents), dispatched at run time to the AVX2 build.
+/// (summed as [`tr_product`] documents), dispatched at run time to the AVX2 + FMA build.
 fn dots(x: &[f64], ld: usize, range: std::ops::Range<usize>, y: &[f64], s: f64, out: &mut [f64]) {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2, checked just above.
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            // SAFETY: the CPU supports AVX2 and FMA, checked just above.
             unsafe { dots_avx2(x, ld, range, y, s, out) };
             return;
         }
@@ -870,12 +880,12 @@ fn dots_baseline(
         let mut acc = [0.0; 4];
         for (a, b) in c[..body].chunks_exact(4).zip(y[..body].chunks_exact(4)) {
             for l in 0..4 {
-                acc[l] += a[l] * b[l];
+                acc[l] = a[l].mul_add(b[l], acc[l]);
             }
         }
         let mut total = (acc[0] + acc[2]) + (acc[1] + acc[3]);
         for (a, b) in c[body..].iter().zip(&y[body..]) {
-            total += a * b;
+            total = a.mul_add(*b, total);
         }
         out[i] = s * total;
     }
@@ -894,8 +904,9 @@ fn dots2(
 ) {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2, checked just above.
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            // SAFETY: the CPU supports AVX2 and FMA, checked just above.
             unsafe { dots2_avx2(x, ld, range, y, s, out) };
             return;
         }
@@ -909,7 +920,7 @@ fn dots2(
 /// accumulators), the four sums of each vector reduced together in the order of
 /// [`dots_baseline`] (`(s₀ + s₂) + (s₁ + s₃)`, then the leftover rows in order).
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 fn dots2_avx2(
     x: &[f64],
     ld: usize,
@@ -920,9 +931,9 @@ fn dots2_avx2(
 ) {
     use std::arch::x86_64::{
         __m256d, _mm_add_pd, _mm_add_sd, _mm_cvtsd_f64, _mm_unpackhi_pd, _mm256_add_pd,
-        _mm256_castpd256_pd128, _mm256_extractf128_pd, _mm256_hadd_pd, _mm256_loadu_pd,
-        _mm256_mul_pd, _mm256_permute2f128_pd, _mm256_permute4x64_pd, _mm256_set_pd,
-        _mm256_set1_pd, _mm256_setzero_pd, _mm256_storeu_pd,
+        _mm256_castpd256_pd128, _mm256_extractf128_pd, _mm256_fmadd_pd, _mm256_hadd_pd,
+        _mm256_loadu_pd, _mm256_mul_pd, _mm256_permute2f128_pd, _mm256_permute4x64_pd,
+        _mm256_set_pd, _mm256_set1_pd, _mm256_setzero_pd, _mm256_storeu_pd,
     };
     let rows = y[0].len();
     assert_eq!(y[1].len(), rows);
@@ -959,7 +970,7 @@ fn dots2_avx2(
                     *xp.add(c[1] + r),
                     *xp.add(c[0] + r),
                 );
-                total = _mm256_add_pd(total, _mm256_mul_pd(xs, _mm256_set1_pd(*yp.add(r))));
+                total = _mm256_fmadd_pd(xs, _mm256_set1_pd(*yp.add(r)), total);
             }
         }
         _mm256_mul_pd(sv, total)
@@ -976,8 +987,8 @@ fn dots2_avx2(
                 let (u, v) = (_mm256_loadu_pd(y0.add(r)), _mm256_loadu_pd(y1.add(r)));
                 for k in 0..4 {
                     let xk = _mm256_loadu_pd(xp.add(c[k] + r));
-                    a[k] = _mm256_add_pd(a[k], _mm256_mul_pd(xk, u));
-                    b[k] = _mm256_add_pd(b[k], _mm256_mul_pd(xk, v));
+                    a[k] = _mm256_fmadd_pd(xk, u, a[k]);
+                    b[k] = _mm256_fmadd_pd(xk, v, b[k]);
                 }
             }
             r += 4;
@@ -998,7 +1009,7 @@ fn dots2_avx2(
         let mut total = _mm_cvtsd_f64(_mm_add_sd(pair, _mm_unpackhi_pd(pair, pair)));
         for r in body..rows {
             // SAFETY: as above (r < rows).
-            total += unsafe { *xp.add(c + r) * *yp.add(r) };
+            total = unsafe { (*xp.add(c + r)).mul_add(*yp.add(r), total) };
         }
         total
     };
@@ -1010,8 +1021,8 @@ fn dots2_avx2(
             // SAFETY: as above (r + 4 ≤ body ≤ rows).
             unsafe {
                 let xk = _mm256_loadu_pd(xp.add(c + r));
-                a = _mm256_add_pd(a, _mm256_mul_pd(xk, _mm256_loadu_pd(y0.add(r))));
-                b = _mm256_add_pd(b, _mm256_mul_pd(xk, _mm256_loadu_pd(y1.add(r))));
+                a = _mm256_fmadd_pd(xk, _mm256_loadu_pd(y0.add(r)), a);
+                b = _mm256_fmadd_pd(xk, _mm256_loadu_pd(y1.add(r)), b);
             }
             r += 4;
         }
@@ -1023,7 +1034,7 @@ fn dots2_avx2(
 
 /// [`dots`] with 256-bit vectors: four columns of X against y per pass (four accumulators).
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 fn dots_avx2(
     x: &[f64],
     ld: usize,
@@ -1033,9 +1044,8 @@ fn dots_avx2(
     out: &mut [f64],
 ) {
     use std::arch::x86_64::{
-        __m256d, _mm_add_pd, _mm_add_sd, _mm_cvtsd_f64, _mm_unpackhi_pd, _mm256_add_pd,
-        _mm256_castpd256_pd128, _mm256_extractf128_pd, _mm256_loadu_pd, _mm256_mul_pd,
-        _mm256_setzero_pd,
+        __m256d, _mm_add_pd, _mm_add_sd, _mm_cvtsd_f64, _mm_unpackhi_pd, _mm256_castpd256_pd128,
+        _mm256_extractf128_pd, _mm256_fmadd_pd, _mm256_loadu_pd, _mm256_setzero_pd,
     };
     let rows = y.len();
     let body = rows - rows % 4;
@@ -1054,7 +1064,7 @@ fn dots_avx2(
         let mut total = _mm_cvtsd_f64(_mm_add_sd(pair, _mm_unpackhi_pd(pair, pair)));
         for r in body..rows {
             // SAFETY: as above (r < rows).
-            total += unsafe { *xp.add(c + r) * *yp.add(r) };
+            total = unsafe { (*xp.add(c + r)).mul_add(*yp.add(r), total) };
         }
         total
     };
@@ -1071,10 +1081,10 @@ fn dots_avx2(
         while r < body {
             unsafe {
                 let b = _mm256_loadu_pd(yp.add(r));
-                a0 = _mm256_add_pd(a0, _mm256_mul_pd(_mm256_loadu_pd(xp.add(c[0] + r)), b));
-                a1 = _mm256_add_pd(a1, _mm256_mul_pd(_mm256_loadu_pd(xp.add(c[1] + r)), b));
-                a2 = _mm256_add_pd(a2, _mm256_mul_pd(_mm256_loadu_pd(xp.add(c[2] + r)), b));
-                a3 = _mm256_add_pd(a3, _mm256_mul_pd(_mm256_loadu_pd(xp.add(c[3] + r)), b));
+                a0 = _mm256_fmadd_pd(_mm256_loadu_pd(xp.add(c[0] + r)), b, a0);
+                a1 = _mm256_fmadd_pd(_mm256_loadu_pd(xp.add(c[1] + r)), b, a1);
+                a2 = _mm256_fmadd_pd(_mm256_loadu_pd(xp.add(c[2] + r)), b, a2);
+                a3 = _mm256_fmadd_pd(_mm256_loadu_pd(xp.add(c[3] + r)), b, a3);
             }
             r += 4;
         }
@@ -1091,7 +1101,7 @@ fn dots_avx2(
         while r < body {
             unsafe {
                 let b = _mm256_loadu_pd(yp.add(r));
-                acc = _mm256_add_pd(acc, _mm256_mul_pd(_mm256_loadu_pd(xp.add(c + r)), b));
+                acc = _mm256_fmadd_pd(_mm256_loadu_pd(xp.add(c + r)), b, acc);
             }
             r += 4;
         }
@@ -1114,17 +1124,25 @@ fn axpy_columns(a: &[f64], ld: usize, count: usize, s: impl Fn(usize) -> f64, y:
         let c2 = &a[(k + 2) * ld..(k + 2) * ld + rows];
         let c3 = &a[(k + 3) * ld..(k + 3) * ld + rows];
         for i in 0..rows {
-            y[i] -= ((s0 * c0[i] + s1 * c1[i]) + s2 * c2[i]) + s3 * c3[i];
+            y[i] -= four_terms([s0, s1, s2, s3], [c0[i], c1[i], c2[i], c3[i]]);
         }
         k += 4;
     }
     while k < count {
         let sk = s(k);
         for (t, c) in y.iter_mut().zip(&a[k * ld..k * ld + rows]) {
-            *t -= sk * c;
+            *t = (-sk).mul_add(*c, *t);
         }
         k += 1;
     }
+}
+
+/// `s₀c₀ + s₁c₁ + s₂c₂ + s₃c₃` as one product and three fused multiply-adds, in the order of
+/// k: the four terms of a column update in [`axpy_columns`], [`cholesky_column`] and
+/// [`inverse_column`] (the kernels that call it are compiled with FMA).
+#[inline(always)]
+fn four_terms(s: [f64; 4], c: [f64; 4]) -> f64 {
+    s[3].mul_add(c[3], s[2].mul_add(c[2], s[1].mul_add(c[1], s[0] * c[0])))
 }
 
 /// `x · y` with four independent accumulators (a single running sum is bound by the latency of
