@@ -432,14 +432,14 @@ pub(super) fn transpose_baseline(jac: &[f64], m: usize, n: usize, jac_t: &mut [f
     }
 }
 
-/// [`transpose`] with 256-bit vectors: 4×4 blocks, the rows and columns left over entry by
-/// entry.
+/// [`transpose`] with 256-bit vectors: 4×4 blocks, each row left over as four gathered entries
+/// and one store, the columns left over entry by entry.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn transpose_avx2(jac: &[f64], m: usize, n: usize, jac_t: &mut [f64]) {
     use std::arch::x86_64::{
-        _mm256_loadu_pd, _mm256_permute2f128_pd, _mm256_storeu_pd, _mm256_unpackhi_pd,
-        _mm256_unpacklo_pd,
+        _mm256_loadu_pd, _mm256_permute2f128_pd, _mm256_set_pd, _mm256_storeu_pd,
+        _mm256_unpackhi_pd, _mm256_unpacklo_pd,
     };
     let (jac, jac_t) = (&jac[..m * n], &mut jac_t[..n * m]);
     let (cb, rb) = (n - n % 4, m - m % 4);
@@ -472,8 +472,15 @@ fn transpose_avx2(jac: &[f64], m: usize, n: usize, jac_t: &mut [f64]) {
             }
         }
         for r in rb..m {
-            for k in c..c + 4 {
-                jac_t[r * n + k] = jac[k * m + r];
+            // SAFETY: as above, for one row r < m.
+            unsafe {
+                let v = _mm256_set_pd(
+                    *src.add((c + 3) * m + r),
+                    *src.add((c + 2) * m + r),
+                    *src.add((c + 1) * m + r),
+                    *src.add(c * m + r),
+                );
+                _mm256_storeu_pd(dst.add(r * n + c), v);
             }
         }
     }
