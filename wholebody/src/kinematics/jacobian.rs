@@ -44,6 +44,7 @@ pub fn frame_jacobian(
 }
 
 /// Linear and angular velocity of `point` per unit velocity of dof `d`.
+#[inline]
 pub(crate) fn dof_column(
     model: &Model,
     data: &Data,
