@@ -229,6 +229,7 @@ impl CameraSpace {
     pub(super) fn scale(&mut self, interaction: &[f64], active: &[usize]) -> f64 {
         if !self.norms_ready {
             dense::gram(&self.jac_t, DIM, self.n, self.n, 1.0, &mut self.norms);
+            dense::mirror(&mut self.norms, DIM);
             self.norms_ready = true;
         }
         let m = interaction.len() / DIM;

@@ -830,8 +830,10 @@ pub(super) fn tr_product(
     }
 }
 
-/// `out = s·XᵀX` (p×p, column-major, exactly symmetric: the lower triangle computed as
-/// [`tr_product`] does, then mirrored) for X (rows×p, leading dimension `ld`, in `x`).
+/// The lower triangle of `out = s·XᵀX` (p×p, column-major; computed as [`tr_product`] does)
+/// for X (rows×p, leading dimension `ld`, in `x`). The strict upper triangle is left undefined
+/// (some of its entries are written): the factorisations read the lower triangle only, and a
+/// caller that needs the whole symmetric matrix calls [`mirror`].
 pub(super) fn gram(x: &[f64], p: usize, rows: usize, ld: usize, s: f64, out: &mut [f64]) {
     // Columns j and j + 1 together over rows j… (entry (j, j + 1) of the upper triangle is
     // computed too, then overwritten by its mirror, the same number).
@@ -849,9 +851,14 @@ pub(super) fn gram(x: &[f64], p: usize, rows: usize, ld: usize, s: f64, out: &mu
         let xj = &x[j * ld..j * ld + rows];
         dots(x, ld, j..p, xj, s, &mut out[j * p..(j + 1) * p]);
     }
+}
+
+/// Copies the lower triangle of the p×p column-major `m` onto its strict upper triangle (the
+/// whole symmetric matrix from the lower triangle [`gram`] fills).
+pub(super) fn mirror(m: &mut [f64], p: usize) {
     for j in 0..p {
         for i in j + 1..p {
-            out[j + i * p] = out[i + j * p];
+            m[j + i * p] = m[i + j * p];
         }
     }
 }
@@ -1565,6 +1572,7 @@ mod tests {
             assert!((&got - &expected).amax() < 1e-13, "{rows}×{p}ᵀ·{q}");
             let mut g = vec![0.0; p * p];
             gram(x.as_slice(), p, rows, ld, 1.0, &mut g);
+            mirror(&mut g, p);
             let xr = x.rows(0, rows);
             let g_expected = xr.transpose() * xr;
             let g = DMatrix::from_column_slice(p, p, &g);

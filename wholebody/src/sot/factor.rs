@@ -67,9 +67,9 @@ impl PivotedCholesky {
         }
     }
 
-    /// Factors `gram` (a×a, column-major, symmetric positive semi-definite) of a level damped
-    /// by `k2` (= k²) and returns its certified rank r, or `None` when the rank decision at
-    /// threshold `tau` (on eigenvalues) is not certain.
+    /// Factors `gram` (a×a, column-major, symmetric positive semi-definite; only its lower
+    /// triangle is read) of a level damped by `k2` (= k²) and returns its certified rank r, or
+    /// `None` when the rank decision at threshold `tau` (on eigenvalues) is not certain.
     pub(super) fn factor(&mut self, gram: &[f64], a: usize, tau: f64, k2: f64) -> Option<usize> {
         let d = &mut self.diagonal[..a];
         let mut largest = 0.0_f64;
@@ -111,7 +111,12 @@ impl PivotedCholesky {
             let s = d[p].sqrt();
             let (done, column) = w.split_at_mut(r * a);
             let column = &mut column[..a];
-            column.copy_from_slice(&gram[p * a..(p + 1) * a]);
+            // Column p of G from its lower triangle: row p of the columns before p, then
+            // column p from its diagonal down.
+            for (i, x) in column[..p].iter_mut().enumerate() {
+                *x = gram[p + i * a];
+            }
+            column[p..].copy_from_slice(&gram[p * a + p..(p + 1) * a]);
             // column −= W[:, ..r] · W[p, ..r]ᵀ
             let row = &mut self.scratch[..r];
             for (k, x) in row.iter_mut().enumerate() {

@@ -103,7 +103,8 @@ impl Projector {
         }
     }
 
-    /// `out = P[rows, rows]` (k×k, column-major): `δ − U_rows U_rowsᵀ`.
+    /// The lower triangle of `out = P[rows, rows]` (k×k, column-major; the strict upper
+    /// triangle is undefined, see [`dense::gram`]): `δ − U_rows U_rowsᵀ`.
     pub(super) fn block(&mut self, rows: &[usize], out: &mut [f64]) {
         let (k, r) = (rows.len(), self.rank);
         if r == 0 {
@@ -121,7 +122,8 @@ impl Projector {
         }
     }
 
-    /// `out = P[:, columns]` (n×k) and `gram = P[columns, columns]` (k×k), column-major.
+    /// `out = P[:, columns]` (n×k) and the lower triangle of `gram = P[columns, columns]`
+    /// (k×k), column-major.
     pub(super) fn columns(&mut self, columns: &[usize], out: &mut [f64], gram: &mut [f64]) {
         let (n, k, r) = (self.n, columns.len(), self.rank);
         self.block(columns, gram);

@@ -794,6 +794,7 @@ fn pivoted(w: &mut Workspace, n: usize, a: usize, k2: f64) -> Result<Option<usiz
 /// the a×a Gram matrix filled by [`fill_gram`]), with `U = J̃ᵀ V Σ⁻¹` over the singular values
 /// above tolerance (zero columns elsewhere).
 fn decompose(w: &mut Workspace, n: usize, a: usize) -> Result<(), ()> {
+    dense::mirror(&mut w.gram[..a * a], a);
     let gram = MatRef::from_column_major_slice(&w.gram[..a * a], a, a);
     let vectors = MatMut::from_column_major_slice_mut(&mut w.right[..a * a], a, a);
     let values = DiagMut::from_slice_mut(&mut w.singular[..a]);
