@@ -173,10 +173,8 @@ impl PivotedCholesky {
         if !norm2.is_finite() || bound <= threshold || k2 > MERGED_CONDITION * bound {
             return false;
         }
-        // W is read as a full a×r matrix: clear the strict upper triangle Cholesky left.
-        for j in 1..a {
-            w[j * a..j * a + j].fill(0.0);
-        }
+        // W = L is read through its lower triangle only (`coefficients`): the strict upper
+        // triangle the copy of the Gram matrix left is not cleared.
         self.chosen[..a].fill(true);
         self.pivots.clear();
         self.pivots.extend(0..a);
