@@ -10,10 +10,12 @@
 //! bit for bit (tested against each kernel's `_baseline` twin). The products and updates that
 //! carry the solver's flops are fused multiply-adds — the dot products of [`tr_product`] and
 //! [`gram`], the column updates of [`cholesky`], [`inverse_norm2`], [`add_product`] and
-//! [`subtract_product`], and the products with many right-hand sides ([`times`],
-//! [`solve_right_transposed`]) — written as `mul_add` in both builds (AVX2 + FMA at run time,
+//! [`subtract_product`], the products with many right-hand sides ([`times`],
+//! [`solve_right_transposed`]) and the camera space's 6-term products ([`times_six_columns`]) —
+//! written as `mul_add` in both builds (AVX2 + FMA at run time,
 //! the exact software routine otherwise): one rounding a term instead of two, and a third fewer
-//! instructions in the dot products (servo step 125.3k → 121.2k instructions).
+//! instructions in the dot products (servo step 125.3k → 121.2k instructions; the 6-term
+//! products 114.2k → 113.6k).
 //!
 //! Orders up to 16 (the solver's levels: 2, 6, 8, 15 in the benchmark) take a fixed-size path
 //! in [`cholesky`] and [`inverse_norm2`]: the size a const generic chosen by a match on n, the
@@ -773,9 +775,11 @@ fn solve_right_block<const B: usize>(l: &[f64], r: usize, x: &mut [f64], rows: u
 }
 
 kernel! {
+    fma;
     /// `out = X C` (rows×cols, column-major) for X (rows×6, column-major with leading
     /// dimension `rows`, in `x`) and C (6×cols, column-major, in `c`): a camera space's
-    /// vectors lifted to the velocity space. Each entry sums its six products in order.
+    /// vectors lifted to the velocity space. Each entry sums its six terms in order, as one
+    /// product and five fused multiply-adds.
     fn times_six_columns / times_six_columns_baseline(
         x: &[f64],
         rows: usize,
@@ -787,9 +791,8 @@ kernel! {
         let (x3, x4, x5) = (&x[3 * rows..4 * rows], &x[4 * rows..5 * rows], &x[5 * rows..6 * rows]);
         for (o, cj) in out[..rows * cols].chunks_exact_mut(rows).zip(c.chunks_exact(6)) {
             for i in 0..rows {
-                o[i] = ((((x0[i] * cj[0] + x1[i] * cj[1]) + x2[i] * cj[2]) + x3[i] * cj[3])
-                    + x4[i] * cj[4])
-                    + x5[i] * cj[5];
+                let t = x2[i].mul_add(cj[2], x1[i].mul_add(cj[1], x0[i] * cj[0]));
+                o[i] = x5[i].mul_add(cj[5], x4[i].mul_add(cj[4], x3[i].mul_add(cj[3], t)));
             }
         }
     }
