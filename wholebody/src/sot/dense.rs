@@ -12,10 +12,9 @@
 //! [`gram`], the column updates of [`cholesky`], [`inverse_norm2`], [`add_product`] and
 //! [`subtract_product`], the products with many right-hand sides ([`times`],
 //! [`solve_right_transposed`]) and the camera space's 6-term products ([`times_six_columns`]) —
-//! written as `mul_add` in both builds (AVX2 + FMA at run time,
-//! the exact software routine otherwise): one rounding a term instead of two, and a third fewer
-//! instructions in the dot products (servo step 125.3k → 121.2k instructions; the 6-term
-//! products 114.2k → 113.6k).
+//! written as `mul_add` in both builds (AVX2 + FMA at run time, the exact software routine
+//! otherwise): one rounding a term instead of two, and a third fewer instructions in the dot
+//! products (servo step 125.3k → 121.2k instructions; the 6-term products 114.2k → 113.6k).
 //!
 //! Orders up to 16 (the solver's levels: 2, 6, 8, 15 in the benchmark) take a fixed-size path
 //! in [`cholesky`] and [`inverse_norm2`]: the size a const generic chosen by a match on n, the
