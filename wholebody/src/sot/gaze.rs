@@ -2,6 +2,7 @@
 //! sets the interaction matrix and the feature error each control step, the stack turns them
 //! into joint velocities through the camera's optical-frame Jacobian.
 
+use super::tasks::copy_rows;
 use super::{SotError, Task};
 use crate::kinematics::camera_jacobian;
 use crate::model::{Data, Frame, Model};
@@ -163,7 +164,8 @@ impl Task for GazeTask {
         _: &Data,
         mut interaction: DMatrixViewMut<'_, f64>,
     ) -> Option<usize> {
-        interaction.copy_from(&self.interaction);
+        let rows = self.interaction.nrows();
+        copy_rows(&mut interaction, self.interaction.as_slice(), rows);
         Some(self.camera)
     }
 }

@@ -406,7 +406,10 @@ impl Stack {
                     })?;
                 if usable {
                     w.camera = camera;
-                    w.camera_jac.copy_from(self.space.jacobian());
+                    // (As slices: nalgebra's `copy_from` copies entry by entry.)
+                    w.camera_jac
+                        .as_mut_slice()
+                        .copy_from_slice(self.space.jacobian().as_slice());
                 }
             }
             let reduced = w.camera.is_some();
