@@ -30,9 +30,11 @@
 //! matrix 0.56 µs against faer's 0.84–0.92 µs, 8×8 0.19 against 0.30, 2×2 0.03 against 0.18
 //! (same runs, 2026-12-18). The products `X·T` (T triangular), `Y − X·C` and the triangular
 //! solve `X L⁻ᵀ` with many right-hand sides ([`times`], [`solve_right_transposed`]) hold a
-//! block of up to 16 rows of a result column in registers across all its terms, with fused
+//! block of up to 40 rows of a result column in registers across all its terms, with fused
 //! multiply-adds: the servo benchmark's step 136.6k → 133.5k instructions against faer's
-//! product and solve (whose set-up dominates at 36×15).
+//! product and solve (whose set-up dominates at 36×15) with blocks of up to 16 rows, and
+//! 112.8k → 106.6k with blocks of up to 40 (a column of 36 rows in one block instead of three,
+//! so each term of the column is loaded once).
 
 use nalgebra::DMatrixViewMut;
 
@@ -633,6 +635,37 @@ kernel! {
     }
 }
 
+/// Runs `$block::<B>(args…, i)` over the rows `0..$rows` in blocks of B rows held in registers:
+/// the largest multiple of four up to 40 rows (ten 256-bit accumulators) that fits, then the
+/// rows left one at a time. A level's columns (n = 36 for hrp2c) then take one block instead
+/// of three: each block reloads every term of its column.
+macro_rules! row_blocks {
+    ($rows:expr, $block:ident($($arg:expr),*)) => {{
+        let rows = $rows;
+        let mut i = 0;
+        while i + 4 <= rows {
+            let b = ((rows - i) / 4 * 4).min(40);
+            match b {
+                40 => $block::<40>($($arg,)* i),
+                36 => $block::<36>($($arg,)* i),
+                32 => $block::<32>($($arg,)* i),
+                28 => $block::<28>($($arg,)* i),
+                24 => $block::<24>($($arg,)* i),
+                20 => $block::<20>($($arg,)* i),
+                16 => $block::<16>($($arg,)* i),
+                12 => $block::<12>($($arg,)* i),
+                8 => $block::<8>($($arg,)* i),
+                _ => $block::<4>($($arg,)* i),
+            }
+            i += b;
+        }
+        while i < rows {
+            $block::<1>($($arg,)* i);
+            i += 1;
+        }
+    }};
+}
+
 /// What [`times`] computes from C.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(super) enum Product {
@@ -660,19 +693,7 @@ kernel! {
         kind: Product,
         out: &mut [f64],
     ) {
-        let mut i = 0;
-        while i + 16 <= rows {
-            times_block::<16>(x, rows, i, c, depth, cols, kind, out);
-            i += 16;
-        }
-        while i + 4 <= rows {
-            times_block::<4>(x, rows, i, c, depth, cols, kind, out);
-            i += 4;
-        }
-        while i < rows {
-            times_block::<1>(x, rows, i, c, depth, cols, kind, out);
-            i += 1;
-        }
+        row_blocks!(rows, times_block(x, rows, c, depth, cols, kind, out));
     }
 }
 
@@ -682,12 +703,12 @@ kernel! {
 fn times_block<const B: usize>(
     x: &[f64],
     rows: usize,
-    i0: usize,
     c: &[f64],
     depth: usize,
     cols: usize,
     kind: Product,
     out: &mut [f64],
+    i0: usize,
 ) {
     for j in 0..cols {
         let cj = &c[j * depth..(j + 1) * depth];
@@ -737,19 +758,7 @@ kernel! {
         x: &mut [f64],
         rows: usize,
     ) {
-        let mut i = 0;
-        while i + 16 <= rows {
-            solve_right_block::<16>(l, r, x, rows, i);
-            i += 16;
-        }
-        while i + 4 <= rows {
-            solve_right_block::<4>(l, r, x, rows, i);
-            i += 4;
-        }
-        while i < rows {
-            solve_right_block::<1>(l, r, x, rows, i);
-            i += 1;
-        }
+        row_blocks!(rows, solve_right_block(l, r, x, rows));
     }
 }
 
@@ -1364,7 +1373,8 @@ mod tests {
 
     #[test]
     fn block_products_and_right_solves_match_nalgebra_and_their_baseline_build() {
-        // Row counts that exercise the 16-, 4- and 1-row blocks and their combinations.
+        // Row counts that exercise the blocks of 4 to 40 rows, the single rows left over, and
+        // several blocks in one column (83 = 40 + 40 + 3).
         for (rows, r, q) in [
             (36, 15, 6),
             (36, 6, 15),
@@ -1372,6 +1382,9 @@ mod tests {
             (3, 2, 3),
             (16, 1, 2),
             (21, 9, 9),
+            (30, 7, 2),
+            (45, 5, 3),
+            (83, 3, 2),
         ] {
             let x = DMatrix::from_fn(rows, r, |i, j| ((i * 7 + j * 3) as f64 * 0.31).sin());
             // Upper-triangular T with garbage below the diagonal, which must not be read.
