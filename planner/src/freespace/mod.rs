@@ -10,6 +10,7 @@
 
 pub mod geometry;
 pub(crate) mod shapes;
+pub mod sight;
 pub mod validity;
 
 use geo::{BooleanOps, MultiPolygon};
@@ -18,7 +19,7 @@ pub use geometry::P;
 pub use shapes::{CORNER_SIDES, RANGE_SIDES};
 pub use validity::Validator;
 
-use crate::scene::{FACE_TOLERANCE, Scene};
+use crate::scene::Scene;
 use geometry::{Nearest, dist, inside, segments_meet};
 
 /// Where the robot centre may be regardless of landmarks: the shrunk bounds minus the dilated
@@ -83,32 +84,12 @@ impl FreeSpace {
             .fold(0.0, f64::max)
             * 2.0
             + 1.0;
+        let sight = sight::Sight::new(l, &scene.robot);
         let mut region = collision.region.clone();
-        let (r_min, r_max) = scene.robot.range;
-        if r_max.is_finite() && r_max < far {
-            let keep = shapes::disc_inner(c, r_max, RANGE_SIDES);
+        for keep in sight.kept(far) {
             region = region.intersection(&MultiPolygon(vec![keep]));
         }
-        if let Some(n) = l.facing
-            && l.max_incidence < std::f64::consts::PI
-        {
-            let cone = shapes::sector(c, n - l.max_incidence, n + l.max_incidence, far);
-            region = region.intersection(&MultiPolygon(vec![cone]));
-        }
-        let mut removed = Vec::new();
-        if r_min > 0.0 {
-            removed.push(shapes::disc_outer(c, r_min, RANGE_SIDES));
-        }
-        for o in &scene.obstacles {
-            let v = &o.polygon;
-            for i in 0..v.len() {
-                if let Some(s) = shapes::shadow(c, v[i], v[(i + 1) % v.len()], far, FACE_TOLERANCE)
-                {
-                    removed.push(s);
-                }
-            }
-        }
-        let removed = geo::unary_union(removed.iter());
+        let removed = sight.removed_union(scene, far);
         let region = shapes::minus(&region, &removed);
         let mut edges = Vec::new();
         let mut piece_edges = Vec::with_capacity(region.0.len());

@@ -69,6 +69,16 @@ pub(crate) fn dilated(o: &Obstacle, r: f64) -> MultiPolygon<f64> {
     }
 }
 
+/// [`dilated`] for a polygon without holes given as a `geo` polygon (a shadow, a cone).
+pub(crate) fn dilated_polygon(p: &Polygon<f64>, r: f64) -> MultiPolygon<f64> {
+    let mut v: Vec<P> = p.exterior().coords().map(|c| [c.x, c.y]).collect();
+    v.pop();
+    match convex_dilated(&v, r) {
+        Some(hull) => MultiPolygon(vec![hull]),
+        None => union_dilated(&v, r),
+    }
+}
+
 /// The union of `v`, a rectangle of half-width `r` along each edge and a circumscribed
 /// [`CORNER_SIDES`]-gon at each vertex.
 fn union_dilated(v: &[P], r: f64) -> MultiPolygon<f64> {

@@ -16,33 +16,79 @@ fn scene(name: &str) -> Scene {
     Scene::from_file(path).unwrap()
 }
 
-/// The seen-and-free rule of the scene format, evaluated without any polygon algebra.
+/// The seen-and-free rule of the scene format, evaluated without any polygon algebra: the
+/// disc inside the bounds and clear of every obstacle, and the landmark seen from the centre
+/// and from 32 camera positions on the circle of the camera offset about it.
 fn truly_free(s: &Scene, k: usize, p: P) -> bool {
     let r = s.robot.radius;
     let b = &s.bounds;
     if p[0] < b.min[0] + r || p[0] > b.max[0] - r || p[1] < b.min[1] + r || p[1] > b.max[1] - r {
         return false;
     }
-    let l = &s.landmarks[k];
-    let lp = [l.position[0], l.position[1]];
-    let d = (p[0] - lp[0]).hypot(p[1] - lp[1]);
-    if d < s.robot.range.0 || d > s.robot.range.1 || !l.faces(p) {
-        return false;
-    }
     for o in &s.obstacles {
         let v = &o.polygon;
-        let n = v.len();
         let poly = super::shapes::polygon(v);
         if geo::Contains::contains(&poly, &geo::Point::new(p[0], p[1])) {
             return false;
         }
-        for i in 0..n {
-            let (a, c) = (v[i], v[(i + 1) % n]);
-            if point_segment_distance(p, a, c) < r {
-                return false;
+        if (0..v.len()).any(|i| point_segment_distance(p, v[i], v[(i + 1) % v.len()]) < r) {
+            return false;
+        }
+    }
+    let e = s.robot.camera.offset;
+    std::iter::once(p)
+        .chain((0..32).map(|i| {
+            let a = std::f64::consts::TAU * f64::from(i) / 32.0;
+            [p[0] + e * a.cos(), p[1] + e * a.sin()]
+        }))
+        .all(|c| sees(s, k, c))
+}
+
+/// Whether landmark `k` is seen from the camera at `c`: in range, within its incidence limit,
+/// at least the detector's pixels across, and its whole face (shrunk by 1 mm at both ends) in
+/// sight — no obstacle edge crosses the triangle's sides from `c` and no vertex lies inside.
+fn sees(s: &Scene, k: usize, c: P) -> bool {
+    let l = &s.landmarks[k];
+    let lp = [l.position[0], l.position[1]];
+    let d = (c[0] - lp[0]).hypot(c[1] - lp[1]);
+    if d < s.robot.range.0 || d > s.robot.range.1 || !l.faces(c) {
+        return false;
+    }
+    if let Some(det) = s.robot.camera.detection
+        && l.width > 0.0
+    {
+        let cos = l.facing.map_or(1.0, |n| {
+            ((c[0] - lp[0]) * n.cos() + (c[1] - lp[1]) * n.sin()) / d
+        });
+        if l.width * det.focal_px * cos / d < det.min_px {
+            return false;
+        }
+    }
+    let half = (0.5 * l.width - 1e-3).max(0.0);
+    let face = match l.facing {
+        Some(n) if half > 0.0 => [
+            [lp[0] + half * n.sin(), lp[1] - half * n.cos()],
+            [lp[0] - half * n.sin(), lp[1] + half * n.cos()],
+        ],
+        _ => [lp, lp],
+    };
+    let orient = |a: P, b: P, q: P| (b[0] - a[0]) * (q[1] - a[1]) - (b[1] - a[1]) * (q[0] - a[0]);
+    let area = orient(c, face[0], face[1]);
+    for o in &s.obstacles {
+        let v = &o.polygon;
+        for i in 0..v.len() {
+            let (a, b) = (v[i], v[(i + 1) % v.len()]);
+            for end in face {
+                if point_segment_distance(end, a, b) > 1e-3 && segments_meet(c, end, a, b) {
+                    return false;
+                }
             }
-            // Occlusion: the sight line crosses an edge that the landmark is not on.
-            if point_segment_distance(lp, a, c) > 1e-3 && segments_meet(p, lp, a, c) {
+            let q = v[i];
+            if area.abs() > 1e-12
+                && orient(c, face[0], q) * area > 0.0
+                && orient(face[0], face[1], q) * area > 0.0
+                && orient(face[1], c, q) * area > 0.0
+            {
                 return false;
             }
         }
@@ -57,37 +103,49 @@ fn free_space_lies_inside_the_true_free_set_and_covers_most_of_it() {
         "two_landmarks.toml",
         "four_landmarks.toml",
     ] {
-        let s = scene(name);
-        let col = Collision::new(&s);
-        let mut rng = ChaCha8Rng::seed_from_u64(1);
-        for k in 0..s.landmarks.len() {
-            let fs = FreeSpace::new(&s, k, &col);
-            let (mut inside, mut truly, mut missed) = (0, 0, 0);
-            for _ in 0..4000 {
-                let p = [
-                    rng.random_range(s.bounds.min[0]..s.bounds.max[0]),
-                    rng.random_range(s.bounds.min[1]..s.bounds.max[1]),
-                ];
-                let t = truly_free(&s, k, p);
-                if fs.contains(p) {
-                    inside += 1;
-                    assert!(
-                        t,
-                        "{name} landmark {k}: {p:?} is in the free space but not free"
-                    );
-                }
-                if t {
-                    truly += 1;
-                    if !fs.contains(p) && fs.clearance(p) > 0.02 {
-                        missed += 1;
+        // as shipped, and with a camera riding 0.15 m from the centre and a 20 px size rule
+        for camera in [None, Some(0.15)] {
+            let mut s = scene(name);
+            if let Some(offset) = camera {
+                s.robot.camera = crate::scene::Camera {
+                    offset,
+                    detection: Some(crate::scene::Detection {
+                        focal_px: 207.8,
+                        min_px: 20.0,
+                    }),
+                };
+            }
+            let col = Collision::new(&s);
+            let mut rng = ChaCha8Rng::seed_from_u64(1);
+            for k in 0..s.landmarks.len() {
+                let fs = FreeSpace::new(&s, k, &col);
+                let (mut inside, mut truly, mut missed) = (0, 0, 0);
+                for _ in 0..4000 {
+                    let p = [
+                        rng.random_range(s.bounds.min[0]..s.bounds.max[0]),
+                        rng.random_range(s.bounds.min[1]..s.bounds.max[1]),
+                    ];
+                    let t = truly_free(&s, k, p);
+                    if fs.contains(p) {
+                        inside += 1;
+                        assert!(
+                            t,
+                            "{name} landmark {k} (camera {camera:?}): {p:?} is in the free space but not free"
+                        );
+                    }
+                    if t {
+                        truly += 1;
+                        if !fs.contains(p) && fs.clearance(p) > 0.02 {
+                            missed += 1;
+                        }
                     }
                 }
+                assert!(inside > 200, "{name} landmark {k}: free space nearly empty");
+                assert_eq!(
+                    missed, 0,
+                    "{name} landmark {k} (camera {camera:?}): {missed}/{truly} free points left out"
+                );
             }
-            assert!(inside > 200, "{name} landmark {k}: free space nearly empty");
-            assert_eq!(
-                missed, 0,
-                "{name} landmark {k}: {missed}/{truly} free points left out"
-            );
         }
     }
 }

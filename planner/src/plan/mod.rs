@@ -531,17 +531,12 @@ impl Planner {
             .enumerate()
             .map(|(k, l)| {
                 let lp = convert::landmark_xy(&self.scene, k);
-                let d = dist(p, lp);
-                let (r0, r1) = self.scene.robot.range;
                 let phi = bearing(pose, lp);
+                let sight = crate::freespace::sight::Sight::new(l, &self.scene.robot);
                 let why = if !self.collision.contains(p) {
                     "too close to an obstacle or the bounds".to_string()
-                } else if d < r0 || d > r1 {
-                    format!("out of range ({d:.2} m, range [{r0}, {r1}] m)")
-                } else if !l.faces(p) {
-                    "seen from behind its facing".to_string()
-                } else if let Some(i) = self.occluder(p, lp) {
-                    format!("occluded by obstacle[{i}]")
+                } else if let Some(why) = sight.problem(p, &self.scene) {
+                    why
                 } else if phi < self.fov.min || phi > self.fov.max {
                     format!("bearing {:.1}° outside the field of view", phi.to_degrees())
                 } else {
@@ -557,19 +552,6 @@ impl Planner {
             pose.theta.to_degrees(),
             parts.join("; ")
         )
-    }
-
-    /// The first obstacle whose boundary the sight line p → l crosses.
-    fn occluder(&self, p: P, l: P) -> Option<usize> {
-        self.scene.obstacles.iter().position(|o| {
-            let v = &o.polygon;
-            (0..v.len()).any(|i| {
-                let (a, b) = (v[i], v[(i + 1) % v.len()]);
-                crate::freespace::geometry::point_segment_distance(l, a, b)
-                    > crate::scene::FACE_TOLERANCE
-                    && crate::freespace::geometry::segments_meet(p, l, a, b)
-            })
-        })
     }
 
     /// Why the search found no chain from the start (guided by `gs`) to the goal (`gg`).

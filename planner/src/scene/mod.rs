@@ -103,6 +103,38 @@ pub struct ReducedRobot {
     pub step_length: f64,
     /// Distance between the feet centres, metres.
     pub step_width: f64,
+    /// The camera as the visibility rules see it ([`Camera`]).
+    pub camera: Camera,
+}
+
+/// Where the camera rides and what the detector needs (`docs/planner.md`, "Where the camera
+/// is"). The default, a camera at the disc's centre with no size rule, is the paper's model.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Camera {
+    /// Largest horizontal distance of the camera's optical centre from the disc's centre
+    /// while the robot walks, metres, in [0, radius]: every visibility rule must hold from
+    /// every point of the disc of this radius about the reduced model's centre.
+    pub offset: f64,
+    /// The detector's size rule, when given.
+    pub detection: Option<Detection>,
+}
+
+/// A landmark is detectable when its projection is at least `min_px` pixels across.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Detection {
+    /// Focal length of the camera, pixels.
+    pub focal_px: f64,
+    /// Smallest side, pixels, of a landmark's projection that the detector needs.
+    pub min_px: f64,
+}
+
+impl Detection {
+    /// The diameter D = w f / min_px of the disc, tangent to the landmark's face at its centre,
+    /// from inside which a landmark `width` metres across is at least `min_px` pixels wide
+    /// (its projection is w f cos α / d, and d ≤ D cos α is that disc in polar coordinates).
+    pub fn diameter(&self, width: f64) -> f64 {
+        width * self.focal_px / self.min_px
+    }
 }
 
 /// Parameters of the planner among obstacles.
@@ -149,6 +181,10 @@ pub struct Landmark {
     /// still counts as seen, radians in (0, π]; π/2 (the front half-plane) by default. Unused
     /// when `facing` is `None`.
     pub max_incidence: f64,
+    /// Horizontal extent across the face, metres: an AprilTag's `size`, a model's `width`
+    /// (0, a point, when the file gives none). The whole of it must be unoccluded to count as
+    /// seen, and it sets the landmark's apparent size for [`Detection`].
+    pub width: f64,
 }
 
 impl Landmark {

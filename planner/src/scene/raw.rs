@@ -40,6 +40,9 @@ pub struct RawRobot {
     pub range: Option<[f64; 2]>,
     pub step_length: f64,
     pub step_width: f64,
+    pub camera_offset: Option<f64>,
+    pub camera_focal_px: Option<f64>,
+    pub min_landmark_px: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -76,6 +79,7 @@ pub struct RawLandmark {
     pub size: Option<f64>,
     pub model: Option<String>,
     pub init: Option<String>,
+    pub width: Option<f64>,
     pub facing_deg: Option<f64>,
     pub max_incidence_deg: Option<f64>,
 }

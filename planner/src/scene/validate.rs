@@ -8,8 +8,8 @@ use vigil_vision::apriltag::Family;
 
 use super::raw::{RawFov, RawLandmarkKind, RawScene};
 use super::{
-    Bounds, DEFAULT_OBSTACLE_HEIGHT, Diagnostic, Landmark, LandmarkKind, Obstacle, PlannerParams,
-    Query, ReducedRobot, Scene, SceneError, SpanIndex,
+    Bounds, Camera, DEFAULT_OBSTACLE_HEIGHT, Detection, Diagnostic, Landmark, LandmarkKind,
+    Obstacle, PlannerParams, Query, ReducedRobot, Scene, SceneError, SpanIndex,
 };
 
 /// Collects problems with the field they belong to.
@@ -167,7 +167,54 @@ fn robot(c: &mut Checker, raw: &RawScene) -> ReducedRobot {
         range,
         step_length: r.step_length,
         step_width: r.step_width,
+        camera: camera(c, r),
     }
+}
+
+/// The camera's offset from the disc's centre and the detector's size rule.
+fn camera(c: &mut Checker, r: &super::raw::RawRobot) -> Camera {
+    let offset = r.camera_offset.unwrap_or(0.0);
+    if c.finite("robot.camera_offset", &[offset])
+        && r.radius.is_finite()
+        && !(0.0..=r.radius).contains(&offset)
+    {
+        c.bad(
+            "robot.camera_offset",
+            format!(
+                "must lie in [0, robot.radius] = [0, {}] m (the camera rides inside the robot's disc), got {offset}",
+                r.radius
+            ),
+        );
+    }
+    let detection = match (r.camera_focal_px, r.min_landmark_px) {
+        (None, None) => None,
+        (Some(focal_px), Some(min_px)) => {
+            for (field, v, lo, hi) in [
+                ("robot.camera_focal_px", focal_px, 1.0, 1e5),
+                ("robot.min_landmark_px", min_px, 1.0, 1e4),
+            ] {
+                if c.finite(field, &[v]) && !(lo..=hi).contains(&v) {
+                    c.bad(field, format!("must lie in [{lo}, {hi}] px, got {v}"));
+                }
+            }
+            Some(Detection { focal_px, min_px })
+        }
+        (Some(_), None) => {
+            c.bad(
+                "robot.camera_focal_px",
+                "needs `min_landmark_px` too: the size rule is the pair",
+            );
+            None
+        }
+        (None, Some(_)) => {
+            c.bad(
+                "robot.min_landmark_px",
+                "needs `camera_focal_px` too: the size rule is the pair",
+            );
+            None
+        }
+    };
+    Camera { offset, detection }
 }
 
 fn planner(c: &mut Checker, raw: &RawScene) -> PlannerParams {
@@ -260,6 +307,12 @@ fn landmarks(
                         s
                     }
                 };
+                if l.width.is_some() {
+                    c.bad(
+                        &f("width"),
+                        "an AprilTag's width is its `size`; `width` is for model landmarks",
+                    );
+                }
                 LandmarkKind::Apriltag { family, id, size }
             }
             RawLandmarkKind::Model => {
@@ -296,12 +349,23 @@ fn landmarks(
             }
         };
         let (facing, max_incidence) = facing(c, i, l, obstacles);
+        let width = match (&kind, l.width) {
+            (LandmarkKind::Apriltag { size, .. }, _) => *size,
+            (_, None) => 0.0,
+            (_, Some(w)) => {
+                if c.finite(&f("width"), &[w]) && !(0.0..=100.0).contains(&w) {
+                    c.bad(&f("width"), format!("must lie in [0, 100] m, got {w}"));
+                }
+                w
+            }
+        };
         out.push(Landmark {
             name: l.name.clone(),
             position: l.position,
             kind,
             facing,
             max_incidence,
+            width,
         });
     }
     out

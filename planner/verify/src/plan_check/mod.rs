@@ -13,6 +13,25 @@
 //!   landmark with a facing direction n, the angle between n and (p − L) within its
 //!   incidence limit.
 //!
+//! Where the scene's camera rides up to `camera_offset` = e from the centre and the landmark
+//! has a width, the sight rules hold for **every** camera position c within e of the centre
+//! (each re-derived here from its definition, not from the planner's shapes):
+//! - range: the nearest and farthest camera positions, d − e and d + e, inside [r_min, r_max];
+//! - incidence: the centre inside the cone and at least e from both of its boundary rays;
+//! - size: the face, w wide, projects w f cos α / d pixels across from c (α its incidence
+//!   there, d the distance); it must be at least the detector's m pixels, i.e.
+//!   g(c) = |c − L|² − D (c − L)·n ≤ 0 with D = w f / m. g is a quadratic with Hessian 2I, so
+//!   its largest value over the camera disc is g(p) + e |∇g(p)| + e²; that must be ≤ 0.
+//!   Without a facing, d + e ≤ D (the face seen face on);
+//! - occlusion: from every c the whole face S (the segment of width w across the normal, its
+//!   last [`FACE_TOLERANCE`] at both ends excepted) is in sight: the union of the triangles
+//!   conv(c, S) over the camera disc is K = conv(disc ∪ S) = ∪_{λ∈[0,1]} (λ p + (1 − λ) S) ⊕
+//!   λ e, and an obstacle edge E meets it iff h(λ) = dist(E, λ p + (1 − λ) S) − λ e ≤ 0 for
+//!   some λ; h is convex (the distance between a segment and a linearly moving one is jointly
+//!   convex), so it is minimised by golden-section search. λ below FACE_TOLERANCE / d (the
+//!   last stretch before the face) is not tested. With e = 0 the triangle conv(p, S) is tested
+//!   instead: its two long sides against every polygon, and no obstacle vertex inside it.
+//!
 //! Per piece it also tests exactly: a rotation's bearing sweep (φ moves linearly by −Δ and
 //! must stay inside [φ−, φ+] throughout), a spiral's bearing equal to the FOV bound of its
 //! sign, the kind/direction/length consistency, the declared start equal to the checker's
@@ -23,6 +42,8 @@
 //! Tolerances ([`Tolerance`]): 1e-6 m on positions and clearances, 1e-6 rad on angles,
 //! 1e-9 relative on costs. Between 1 mm samples a disc can dip into an obstacle by at most
 //! ds²/(8ρ) for a path of curvature radius ρ (below 1e-6 m for ρ ≥ 0.125 m).
+
+use std::f64::consts::PI;
 
 pub mod geometry;
 pub mod motion;
@@ -46,6 +67,8 @@ pub struct Seen {
     pub facing: Option<f64>,
     /// Largest angle between the normal and the direction to the robot, radians.
     pub max_incidence: f64,
+    /// Width across the face, metres (0: a point).
+    pub width: f64,
 }
 
 /// The scene rules, in the checker's own terms (world frame, metres, radians).
@@ -65,6 +88,10 @@ pub struct World {
     pub obstacles: Vec<Vec<[f64; 2]>>,
     /// Landmarks in scene order.
     pub landmarks: Vec<Seen>,
+    /// How far the camera rides from the disc's centre, metres.
+    pub camera_offset: f64,
+    /// The detector's size rule: (focal length, smallest side), pixels.
+    pub detection: Option<(f64, f64)>,
 }
 
 impl World {
@@ -91,6 +118,7 @@ impl World {
                     xy,
                     facing,
                     max_incidence,
+                    width: l.width,
                 }
             })
             .collect();
@@ -102,6 +130,12 @@ impl World {
             q: scene.planner.q_backward,
             obstacles,
             landmarks,
+            camera_offset: scene.robot.camera.offset,
+            detection: scene
+                .robot
+                .camera
+                .detection
+                .map(|d| (d.focal_px, d.min_px)),
         }
     }
 
@@ -127,13 +161,16 @@ impl World {
     /// The first rule that keeps landmark `l` from being seen from `pose`, if any.
     pub fn sight_violation(&self, l: usize, pose: Pose3, tol: &Tolerance) -> Option<Breach> {
         let seen = &self.landmarks[l];
+        let e = self.camera_offset;
+        let p = [pose[0], pose[1]];
         let (dx, dy) = (seen.xy[0] - pose[0], seen.xy[1] - pose[1]);
         let distance = dx.hypot(dy);
         let phi = wrap(dy.atan2(dx) - pose[2]);
         if phi < self.fov.0 - tol.angle || phi > self.fov.1 + tol.angle {
             return Some(Breach::OutsideFov { phi });
         }
-        if distance < self.range.0 - tol.position || distance > self.range.1 + tol.position {
+        if distance - e < self.range.0 - tol.position || distance + e > self.range.1 + tol.position
+        {
             return Some(Breach::OutOfRange { distance });
         }
         if let Some(n) = seen.facing {
@@ -141,14 +178,69 @@ impl World {
             if angle > seen.max_incidence + tol.angle {
                 return Some(Breach::Incidence { angle });
             }
-        }
-        if distance > FACE_TOLERANCE {
-            let cut = 1.0 - FACE_TOLERANCE / distance;
-            let end = [pose[0] + cut * dx, pose[1] + cut * dy];
-            for (k, polygon) in self.obstacles.iter().enumerate() {
-                if segment_enters([pose[0], pose[1]], end, polygon, tol.position) {
-                    return Some(Breach::Occluded { obstacle: k });
+            if e > 0.0 && seen.max_incidence < PI {
+                // the camera disc must stay inside the cone: e from both boundary rays
+                for side in [-1.0, 1.0] {
+                    let a = n + side * seen.max_incidence;
+                    let far = [seen.xy[0] + a.cos(), seen.xy[1] + a.sin()];
+                    let gap = geometry::ray_distance(p, seen.xy, far);
+                    if gap < e - tol.position {
+                        return Some(Breach::Incidence { angle });
+                    }
                 }
+            }
+        }
+        if let Some((focal, min_px)) = self.detection
+            && seen.width > 0.0
+        {
+            let big_d = seen.width * focal / min_px;
+            let excess = match seen.facing {
+                Some(n) => {
+                    let (ux, uy) = (-dx, -dy); // p − L
+                    let (nx, ny) = (n.cos(), n.sin());
+                    let g = ux * ux + uy * uy - big_d * (ux * nx + uy * ny);
+                    let grad = (2.0 * ux - big_d * nx).hypot(2.0 * uy - big_d * ny);
+                    (g + e * grad + e * e) / big_d
+                }
+                None => distance + e - big_d,
+            };
+            if excess > tol.position {
+                return Some(Breach::TooSmall { excess });
+            }
+        }
+        if distance > FACE_TOLERANCE
+            && let Some(k) = self.occluder(seen, p, distance, tol)
+        {
+            return Some(Breach::Occluded { obstacle: k });
+        }
+        None
+    }
+
+    /// The first obstacle that hides part of the face of `seen` from some camera position
+    /// within the offset of `p`.
+    fn occluder(&self, seen: &Seen, p: [f64; 2], distance: f64, tol: &Tolerance) -> Option<usize> {
+        let e = self.camera_offset;
+        let face = face_segment(seen);
+        let lambda0 = FACE_TOLERANCE / distance;
+        for (k, polygon) in self.obstacles.iter().enumerate() {
+            let hidden = if e > 0.0 {
+                (0..polygon.len()).any(|i| {
+                    let edge = [polygon[i], polygon[(i + 1) % polygon.len()]];
+                    geometry::sweep_meets(edge, p, face, e, lambda0, tol.position)
+                })
+            } else {
+                let ends = [
+                    geometry::towards(p, face[0], FACE_TOLERANCE),
+                    geometry::towards(p, face[1], FACE_TOLERANCE),
+                ];
+                ends.iter()
+                    .any(|&end| segment_enters(p, end, polygon, tol.position))
+                    || polygon
+                        .iter()
+                        .any(|&v| geometry::strictly_inside_triangle(v, [p, face[0], face[1]], tol.position))
+            };
+            if hidden {
+                return Some(k);
             }
         }
         None
@@ -276,8 +368,28 @@ pub enum Breach {
     OutOfRange { distance: f64 },
     /// The sightline enters obstacle `obstacle`.
     Occluded { obstacle: usize },
-    /// The landmark is seen at `angle` from its normal, beyond its limit.
+    /// The landmark is seen at `angle` from its normal, beyond its limit (or some camera
+    /// position within the offset is).
     Incidence { angle: f64 },
+    /// From some camera position the landmark projects smaller than the detector needs
+    /// (`excess`: how far, in metres of the size disc's radius, it is beyond the rule).
+    TooSmall { excess: f64 },
+}
+
+/// The face of `seen` as a segment across its normal, its last [`FACE_TOLERANCE`] at both
+/// ends left out; both ends at the centre for a point landmark or one without a facing.
+fn face_segment(seen: &Seen) -> [[f64; 2]; 2] {
+    let half = 0.5 * seen.width - FACE_TOLERANCE;
+    match seen.facing {
+        Some(n) if half > 0.0 => {
+            let (tx, ty) = (-n.sin() * half, n.cos() * half);
+            [
+                [seen.xy[0] - tx, seen.xy[1] - ty],
+                [seen.xy[0] + tx, seen.xy[1] + ty],
+            ]
+        }
+        _ => [seen.xy, seen.xy],
+    }
 }
 
 /// One failed test.

@@ -19,7 +19,10 @@ fn world() -> World {
             xy: [0.0, 0.0],
             facing: None,
             max_incidence: FRAC_PI_2,
+            width: 0.0,
         }],
+        camera_offset: 0.0,
+        detection: None,
     }
 }
 
