@@ -3,6 +3,9 @@
 //! an obstacle face), a random field of view, range and Q, and a start and goal on the
 //! lattice of [`crate::lattice`] that pass the scene file's validation
 //! (`Scene::from_toml_str`) and the plan checker's rules (disc free, some landmark seen).
+//! Seeds ≡ 2 (mod 3) also get a camera riding off the centre and a detector's size rule
+//! (`camera_offset` in [0.05, 0.2] m, focal length 200 px, `min_landmark_px` in [8, 16] px),
+//! drawn from a second generator so that the rest of each scene does not depend on them.
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -36,6 +39,7 @@ pub fn random_scene(seed: u64) -> RandomScene {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let grid = GridParams::default();
     let dirs = grid.directions();
+    let mut camera_rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed_ca3e_0ff5_e700);
     loop {
         let w = grid.pitch * f64::from(rng.random_range(30..=50));
         let h = grid.pitch * f64::from(rng.random_range(30..=40));
@@ -60,9 +64,18 @@ pub fn random_scene(seed: u64) -> RandomScene {
         } else {
             String::new()
         };
+        let camera = if seed % 3 == 2 {
+            format!(
+                "camera_offset = {}\ncamera_focal_px = 200.0\nmin_landmark_px = {}\n",
+                camera_rng.random_range(0.05..0.2f64),
+                camera_rng.random_range(8.0..16.0f64)
+            )
+        } else {
+            String::new()
+        };
         writeln!(
             toml,
-            "[robot]\nradius = 0.25\nfov_deg = {fov}\n{range}step_length = 0.2\nstep_width = 0.19\n"
+            "[robot]\nradius = 0.25\nfov_deg = {fov}\n{range}{camera}step_length = 0.2\nstep_width = 0.19\n"
         )
         .unwrap();
         let q = if rng.random_bool(0.5) {

@@ -44,6 +44,13 @@ fn approximation_margins(world: &World) -> World {
     strict.radius += outer(world.radius, CORNER_SIDES);
     let (lo, hi) = world.range;
     let lo = lo.max(world.radius);
+    // the shadows' dilation by the camera offset exceeds it like the obstacles' does, and the
+    // size rule's disc (radius D/2 − e) is an inscribed polygon
+    let size_margin = world.detection.map_or(0.0, |(focal, min_px)| {
+        let widest = world.landmarks.iter().map(|l| l.width).fold(0.0, f64::max);
+        inner(0.5 * widest * focal / min_px, RANGE_SIDES)
+    });
+    strict.camera_offset += outer(world.camera_offset, CORNER_SIDES) + size_margin;
     strict.range = (
         lo + outer(lo, RANGE_SIDES),
         if hi.is_finite() {

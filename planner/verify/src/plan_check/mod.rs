@@ -131,11 +131,7 @@ impl World {
             obstacles,
             landmarks,
             camera_offset: scene.robot.camera.offset,
-            detection: scene
-                .robot
-                .camera
-                .detection
-                .map(|d| (d.focal_px, d.min_px)),
+            detection: scene.robot.camera.detection.map(|d| (d.focal_px, d.min_px)),
         }
     }
 
@@ -235,9 +231,9 @@ impl World {
                 ];
                 ends.iter()
                     .any(|&end| segment_enters(p, end, polygon, tol.position))
-                    || polygon
-                        .iter()
-                        .any(|&v| geometry::strictly_inside_triangle(v, [p, face[0], face[1]], tol.position))
+                    || polygon.iter().any(|&v| {
+                        geometry::strictly_inside_triangle(v, [p, face[0], face[1]], tol.position)
+                    })
             };
             if hidden {
                 return Some(k);

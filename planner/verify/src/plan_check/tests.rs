@@ -421,3 +421,118 @@ fn a_landmark_on_an_obstacle_face_faces_outward_and_is_seen_from_the_front_only(
     let report = run(&w, &[side]);
     assert!(!report.is_valid());
 }
+
+/// The checker's sight rules at one pose (no path), for the camera and width tests.
+fn sight(w: &World, pose: Pose3) -> Option<Breach> {
+    w.sight_violation(0, pose, &Tolerance::default())
+}
+
+/// A tag 0.8 m wide at the origin facing −x, seen from (−3, 0) facing +x.
+fn wide_tag() -> World {
+    let mut w = world();
+    w.obstacles.clear();
+    w.landmarks[0].facing = Some(PI);
+    w.landmarks[0].width = 0.8;
+    w
+}
+
+#[test]
+fn a_post_hiding_only_the_edge_of_a_wide_tag_occludes_it() {
+    let mut w = wide_tag();
+    // a thin post 1.5 m in front of the tag's upper edge: the sightline to the centre passes
+    // 0.2 m beside it, the one to the edge (0, 0.4) crosses it
+    w.obstacles.push(vec![
+        [-1.55, 0.15],
+        [-1.45, 0.15],
+        [-1.45, 0.25],
+        [-1.55, 0.25],
+    ]);
+    assert_eq!(
+        sight(&w, [-3.0, 0.0, 0.0]),
+        Some(Breach::Occluded { obstacle: 0 })
+    );
+    // as a point landmark the same post hides nothing
+    w.landmarks[0].width = 0.0;
+    assert_eq!(sight(&w, [-3.0, 0.0, 0.0]), None);
+    // a post wholly inside the sight triangle (no edge crosses its long sides): caught by
+    // its vertices
+    let mut w = wide_tag();
+    w.obstacles.push(vec![
+        [-0.3, -0.02],
+        [-0.26, -0.02],
+        [-0.26, 0.02],
+        [-0.3, 0.02],
+    ]);
+    assert_eq!(
+        sight(&w, [-3.0, 0.0, 0.0]),
+        Some(Breach::Occluded { obstacle: 0 })
+    );
+}
+
+#[test]
+fn the_camera_offset_makes_every_rule_hold_from_every_camera_position() {
+    let mut w = wide_tag();
+    // a post 0.05 m off the sight triangle's upper side: clear from the centre, not from a
+    // camera 0.15 m to the side
+    let (x, y) = (-1.5, 0.4 * 0.5 + 0.05 + 0.02);
+    w.obstacles.push(vec![
+        [x - 0.02, y],
+        [x + 0.02, y],
+        [x + 0.02, y + 0.04],
+        [x - 0.02, y + 0.04],
+    ]);
+    assert_eq!(sight(&w, [-3.0, 0.0, 0.0]), None);
+    w.camera_offset = 0.15;
+    assert_eq!(
+        sight(&w, [-3.0, 0.0, 0.0]),
+        Some(Breach::Occluded { obstacle: 0 })
+    );
+    // range: 7.9 m is inside [0.2, 8] from the centre, not for a camera 0.15 m farther
+    let mut w = wide_tag();
+    assert_eq!(sight(&w, [-7.9, 0.0, 0.0]), None);
+    w.camera_offset = 0.15;
+    assert!(matches!(
+        sight(&w, [-7.9, 0.0, 0.0]),
+        Some(Breach::OutOfRange { .. })
+    ));
+    // incidence: 59° off the normal with a 60° limit, 3 m away, is 0.05 m inside the cone
+    let mut w = wide_tag();
+    w.landmarks[0].max_incidence = 60f64.to_radians();
+    let a = PI - 59f64.to_radians();
+    let p = [3.0 * a.cos(), 3.0 * a.sin()];
+    let heading = (-p[1]).atan2(-p[0]);
+    assert_eq!(sight(&w, [p[0], p[1], heading]), None);
+    w.camera_offset = 0.15;
+    assert!(matches!(
+        sight(&w, [p[0], p[1], heading]),
+        Some(Breach::Incidence { .. })
+    ));
+}
+
+#[test]
+fn a_landmark_too_small_for_the_detector_is_caught() {
+    // 0.8 m at 200 px focal length and 25 px: 6.4 m face on, 3.2 m at 60° incidence
+    let mut w = wide_tag();
+    w.detection = Some((200.0, 25.0));
+    assert_eq!(sight(&w, [-6.3, 0.0, 0.0]), None);
+    assert!(matches!(
+        sight(&w, [-6.5, 0.0, 0.0]),
+        Some(Breach::TooSmall { .. })
+    ));
+    let a = PI - 60f64.to_radians();
+    for (d, seen) in [(3.1, true), (3.3, false)] {
+        let p = [d * a.cos(), d * a.sin()];
+        let got = sight(&w, [p[0], p[1], (-p[1]).atan2(-p[0])]);
+        assert_eq!(got.is_none(), seen, "{d} m: {got:?}");
+        if !seen {
+            assert!(matches!(got, Some(Breach::TooSmall { .. })), "{got:?}");
+        }
+    }
+    // a camera 0.15 m off the centre may be 0.15 m farther: 6.3 m face on is too far then
+    w.camera_offset = 0.15;
+    assert!(matches!(
+        sight(&w, [-6.3, 0.0, 0.0]),
+        Some(Breach::TooSmall { .. })
+    ));
+    assert_eq!(sight(&w, [-6.2, 0.0, 0.0]), None);
+}
