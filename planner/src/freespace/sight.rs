@@ -158,18 +158,37 @@ impl Sight {
         };
         for (k, o) in scene.obstacles.iter().enumerate() {
             let v = &o.polygon;
-            for i in 0..v.len() {
-                let (a, b) = (v[i], v[(i + 1) % v.len()]);
-                for &s in lights {
-                    if let Some(sh) = shapes::shadow(s, a, b, far, FACE_TOLERANCE) {
+            let convex = shapes::convex_dilated(v, 0.0).is_some();
+            for &s in lights {
+                if convex {
+                    // the shadow of a convex polygon: behind the chord between the vertices
+                    // it is seen between (the rest of that shape is inside the obstacle)
+                    if let Some((a, b)) = silhouette(s, v)
+                        && let Some(sh) = shapes::shadow(s, a, b, far, FACE_TOLERANCE)
+                    {
                         out.extend(grow(sh).into_iter().map(|p| (Some(k), p)));
                     }
+                    continue;
                 }
-                if lights.len() == 2
-                    && let Some(cone) = vertex_cone(a, self.face, far)
-                {
-                    out.extend(grow(cone).into_iter().map(|p| (Some(k), p)));
+                // a sightline that enters the polygon crosses an edge facing the light
+                for i in 0..v.len() {
+                    let (a, b) = (v[i], v[(i + 1) % v.len()]);
+                    if cross(sub(b, a), sub(s, a)) < 0.0 {
+                        if let Some(sh) = shapes::shadow(s, a, b, far, FACE_TOLERANCE) {
+                            out.extend(grow(sh).into_iter().map(|p| (Some(k), p)));
+                        }
+                    }
                 }
+            }
+            // a polygon inside the sight triangle with no edge across its long sides lies
+            // there whole: the cone of one vertex (the farthest from the face's line) covers it
+            if lights.len() == 2
+                && let Some(&far_vertex) = v.iter().max_by(|p, q| {
+                    line_distance(**p, self.face).total_cmp(&line_distance(**q, self.face))
+                })
+                && let Some(cone) = vertex_cone(far_vertex, self.face, far)
+            {
+                out.extend(grow(cone).into_iter().map(|p| (Some(k), p)));
             }
         }
         out
@@ -232,6 +251,28 @@ impl Sight {
             .collect();
         geo::unary_union(shapes.iter())
     }
+}
+
+/// Distance of `p` from the line through the face.
+fn line_distance(p: P, face: [P; 2]) -> f64 {
+    let w = sub(face[1], face[0]);
+    (cross(w, sub(p, face[0])) / dist(face[0], face[1])).abs()
+}
+
+/// The two vertices of the convex polygon `v` (counter-clockwise) that bound it as seen from
+/// `s` outside it: the extreme directions from `s`. None when `s` is not outside.
+fn silhouette(s: P, v: &[P]) -> Option<(P, P)> {
+    let n = v.len();
+    // an edge faces s when s lies on its outer (right) side
+    let faces = |i: usize| cross(sub(v[(i + 1) % n], v[i]), sub(s, v[i])) < 0.0;
+    let front: Vec<bool> = (0..n).map(faces).collect();
+    if !front.iter().any(|&f| f) {
+        return None;
+    }
+    // the chain of front edges starts after a back edge and ends before one
+    let first = (0..n).find(|&i| front[i] && !front[(i + n - 1) % n])?;
+    let last = (0..n).find(|&i| front[i] && !front[(i + 1) % n])?;
+    Some((v[first], v[(last + 1) % n]))
 }
 
 /// The cone of the points x from which `v` lies inside the triangle (x, S0, S1): apex v,
