@@ -44,6 +44,7 @@
 //! ```
 
 mod error;
+pub mod ranges;
 mod raw;
 mod spans;
 mod validate;

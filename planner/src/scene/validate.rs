@@ -6,6 +6,7 @@ use std::path::Path;
 use geo::{Area, Contains, Distance, Euclidean, LineString, Point, Polygon, Validation};
 use vigil_vision::apriltag::Family;
 
+use super::ranges::{self, Range};
 use super::raw::{RawFov, RawLandmarkKind, RawScene};
 use super::{
     Bounds, DEFAULT_OBSTACLE_HEIGHT, Diagnostic, Landmark, LandmarkKind, Obstacle, PlannerParams,
@@ -46,15 +47,26 @@ impl Checker<'_> {
         ok
     }
 
-    fn positive(&mut self, field: &str, v: f64) -> bool {
+    /// Records a value that is not finite or lies outside `range`; true when it lies inside.
+    fn within(&mut self, field: &str, v: f64, range: Range) -> bool {
         if !self.finite(field, &[v]) {
             return false;
         }
-        if v <= 0.0 {
-            self.bad(field, format!("must be positive, got {v}"));
+        if !range.contains(v) {
+            self.bad(field, range.reason(v));
             return false;
         }
         true
+    }
+
+    /// [`Checker::within`] for each element `field[i]` of `values`, whose paths start at
+    /// `first`; true when all lie inside.
+    fn within_each(&mut self, field: &str, first: usize, values: &[f64], range: Range) -> bool {
+        let mut ok = true;
+        for (i, &v) in values.iter().enumerate() {
+            ok &= self.within(&format!("{field}[{}]", first + i), v, range);
+        }
+        ok
     }
 }
 
@@ -96,7 +108,8 @@ fn bounds(c: &mut Checker, raw: &RawScene) -> Bounds {
         min: raw.bounds.min,
         max: raw.bounds.max,
     };
-    let finite = c.finite("bounds.min", &b.min) & c.finite("bounds.max", &b.max);
+    let finite = c.within_each("bounds.min", 0, &b.min, ranges::COORDINATE)
+        & c.within_each("bounds.max", 0, &b.max, ranges::COORDINATE);
     if finite && (b.min[0] >= b.max[0] || b.min[1] >= b.max[1]) {
         c.bad(
             "bounds.max",
@@ -111,9 +124,9 @@ fn bounds(c: &mut Checker, raw: &RawScene) -> Bounds {
 
 fn robot(c: &mut Checker, raw: &RawScene) -> ReducedRobot {
     let r = &raw.robot;
-    c.positive("robot.radius", r.radius);
-    c.positive("robot.step_length", r.step_length);
-    c.positive("robot.step_width", r.step_width);
+    c.within("robot.radius", r.radius, ranges::RADIUS);
+    c.within("robot.step_length", r.step_length, ranges::STEP);
+    c.within("robot.step_width", r.step_width, ranges::STEP);
     let (lo, hi) = match r.fov_deg {
         RawFov::HalfAngle(h) => {
             if c.finite("robot.fov_deg", &[h]) && !(h > 0.0 && h < 90.0) {
@@ -158,6 +171,9 @@ fn robot(c: &mut Checker, raw: &RawScene) -> ReducedRobot {
                     format!("must be [r_min, r_max] with 0 <= r_min < r_max, got [{rmin}, {rmax}]"),
                 );
             }
+            if rmax.is_finite() && !ranges::RANGE_MAX.contains(rmax) {
+                c.bad("robot.range[1]", ranges::RANGE_MAX.reason(rmax));
+            }
             (rmin.max(r.radius), rmax)
         }
     };
@@ -172,15 +188,18 @@ fn robot(c: &mut Checker, raw: &RawScene) -> ReducedRobot {
 
 fn planner(c: &mut Checker, raw: &RawScene) -> PlannerParams {
     let p = &raw.planner;
-    if c.finite("planner.q_backward", &[p.q_backward]) && p.q_backward < 1.0 {
+    c.within("planner.q_backward", p.q_backward, ranges::Q_BACKWARD);
+    c.within("planner.mu", p.mu, ranges::MU);
+    c.within("planner.gamma", p.gamma, ranges::GAMMA);
+    if p.shortcut_iterations > ranges::MAX_SHORTCUT_ITERATIONS {
         c.bad(
-            "planner.q_backward",
-            format!("backward penalty Q must be >= 1, got {}", p.q_backward),
+            "planner.shortcut_iterations",
+            format!(
+                "must lie in [0, {}], got {}",
+                ranges::MAX_SHORTCUT_ITERATIONS,
+                p.shortcut_iterations
+            ),
         );
-    }
-    c.positive("planner.mu", p.mu);
-    if c.finite("planner.gamma", &[p.gamma]) && p.gamma < 0.0 {
-        c.bad("planner.gamma", format!("must be >= 0, got {}", p.gamma));
     }
     PlannerParams {
         q_backward: p.q_backward,
@@ -210,8 +229,9 @@ fn landmarks(
         } else if out.iter().any(|o| o.name == l.name) {
             c.bad(&f("name"), format!("duplicate landmark name {:?}", l.name));
         }
-        if c.finite(&f("position"), &l.position) && !bounds.contains([l.position[0], l.position[1]])
-        {
+        let planar = c.within_each(&f("position"), 0, &l.position[..2], ranges::COORDINATE);
+        c.within_each(&f("position"), 2, &l.position[2..], ranges::HEIGHT);
+        if planar && !bounds.contains([l.position[0], l.position[1]]) {
             c.bad(
                 &f("position"),
                 format!(
@@ -250,13 +270,14 @@ fn landmarks(
                     c.bad(&f("kind"), "an apriltag landmark needs `id`");
                     0
                 });
+                tag_id(c, &f("id"), &family, l.id);
                 let size = match l.size {
                     None => {
                         c.bad(&f("kind"), "an apriltag landmark needs `size` (metres)");
                         0.0
                     }
                     Some(s) => {
-                        c.positive(&f("size"), s);
+                        c.within(&f("size"), s, ranges::TAG_SIZE);
                         s
                     }
                 };
@@ -330,11 +351,11 @@ fn facing(
         }
     };
     let explicit = l.facing_deg.and_then(|d| {
-        c.finite(&f("facing_deg"), &[d])
+        c.within(&f("facing_deg"), d, ranges::HEADING)
             .then_some(wrap(d.to_radians()))
     });
     let p = [l.position[0], l.position[1]];
-    if !p.iter().all(|v| v.is_finite()) {
+    if !p.iter().all(|&v| ranges::COORDINATE.contains(v)) {
         return (explicit, max_incidence);
     }
     // The face the landmark is mounted on: the nearest boundary edge within FACE_TOLERANCE.
@@ -405,18 +426,36 @@ fn point_segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     (p[0] - a[0] - t * ux).hypot(p[1] - a[1] - t * uy)
 }
 
+/// Reports an AprilTag id outside its family's codes (unknown families are reported apart).
+fn tag_id(c: &mut Checker, field: &str, family: &str, id: Option<u32>) {
+    let (Some(id), Ok(family)) = (id, family.parse::<Family>()) else {
+        return;
+    };
+    let codes = family.code_count();
+    if id >= codes {
+        c.bad(
+            field,
+            format!(
+                "{} has {codes} codes: must lie in [0, {}], got {id}",
+                family.name(),
+                codes - 1
+            ),
+        );
+    }
+}
+
 fn obstacles(c: &mut Checker, raw: &RawScene) -> Vec<Obstacle> {
     let mut out = Vec::with_capacity(raw.obstacle.len());
     for (i, o) in raw.obstacle.iter().enumerate() {
         let field = format!("obstacle[{i}].polygon");
         let height = o.height.unwrap_or(DEFAULT_OBSTACLE_HEIGHT);
         if o.height.is_some() {
-            c.positive(&format!("obstacle[{i}].height"), height);
+            c.within(&format!("obstacle[{i}].height"), height, ranges::HEIGHT);
         }
         let mut polygon = o.polygon.clone();
         let mut finite = true;
         for (j, v) in polygon.iter().enumerate() {
-            finite &= c.finite(&format!("{field}[{j}]"), v);
+            finite &= c.within_each(&format!("{field}[{j}]"), 0, v, ranges::COORDINATE);
         }
         if !finite {
             out.push(Obstacle { polygon, height });
@@ -504,7 +543,8 @@ fn query(
     landmarks: &[Landmark],
 ) -> Query {
     for (name, cfg) in [("query.start", start), ("query.goal", goal)] {
-        if !c.finite(name, &cfg) {
+        let planar = c.within_each(name, 0, &cfg[..2], ranges::COORDINATE);
+        if !(c.within_each(name, 2, &cfg[2..], ranges::HEADING) && planar) {
             continue;
         }
         for reason in pose_problems(cfg, bounds, robot, obstacles, landmarks) {
