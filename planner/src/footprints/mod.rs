@@ -115,6 +115,11 @@ impl Stepping {
     }
 }
 
+/// Most footprints a path may have: a walk of 5 km at the smallest step length of a scene
+/// (`scene::ranges::STEP`, 5 cm). A longer path is refused ([`FootprintError::TooMany`])
+/// rather than allocated.
+pub const MAX_FOOTPRINTS: usize = 100_000;
+
 /// Why footprints could not be made.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum FootprintError {
@@ -127,6 +132,11 @@ pub enum FootprintError {
     /// A segment holds a non-finite number.
     #[error("segment {index} holds a non-finite pose or length")]
     NotFinite { index: usize },
+    /// The path needs more than [`MAX_FOOTPRINTS`] footprints.
+    #[error(
+        "the path needs more than {MAX_FOOTPRINTS} footprints ({length:.1} m at a step length of {step_length} m)"
+    )]
+    TooMany { length: f64, step_length: f64 },
 }
 
 /// The footprints of the path `pieces` (each segment with the landmark (x, y) its spiral winds
@@ -149,7 +159,12 @@ pub fn footprints(
     let runs = runs::split(start, pieces)?;
     let mut out = place::pair(start, stepping.step_width).to_vec();
     for run in &runs {
-        place::run(run, stepping, &mut out);
+        if !place::run(run, stepping, MAX_FOOTPRINTS, &mut out) {
+            return Err(FootprintError::TooMany {
+                length: runs.iter().map(runs::Run::length).sum(),
+                step_length: stepping.step_length,
+            });
+        }
     }
     Ok(out)
 }

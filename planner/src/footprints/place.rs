@@ -30,13 +30,19 @@ pub fn pair(pose: Pose, width: f64) -> [Footprint; 2] {
 }
 
 /// Appends the steps of `run` to `out` (which ends with a double-support pair), ending with
-/// a double-support pair at the run's end.
-pub fn run(run: &Run, stepping: &Stepping, out: &mut Vec<Footprint>) {
+/// a double-support pair at the run's end. Appends nothing and returns false when `out` would
+/// hold more than `limit` footprints.
+pub fn run(run: &Run, stepping: &Stepping, limit: usize, out: &mut Vec<Footprint>) -> bool {
+    // The steps of a run and its closing footprint, checked before they are made.
+    let fits = |n: usize, out: &Vec<Footprint>| n < limit.saturating_sub(out.len());
     let first = out.last().map_or(Foot::Left, |f| f.foot.other());
     let stance = *out.last().expect("footprints start with a pair");
     match run {
         Run::Rotate { start, turn } => {
             let n = steps_for(turn.abs(), stepping.max_turn);
+            if !fits(n, out) {
+                return false;
+            }
             let poses = (1..=n).map(|i| Pose {
                 theta: wrap(start.theta + turn * i as f64 / n as f64),
                 ..*start
@@ -49,6 +55,9 @@ pub fn run(run: &Run, stepping: &Stepping, out: &mut Vec<Footprint>) {
                 steps_for(*length, stepping.step_length).max(steps_for(turn, stepping.max_turn));
             let mut candidate = Vec::new();
             for _ in 0..MAX_REFINEMENTS {
+                if !fits(n, out) {
+                    return false;
+                }
                 let poses = (1..=n).map(|i| pose_along(pieces, *length * i as f64 / n as f64));
                 candidate = walk(poses, first, stepping.step_width);
                 if within_limits(&stance, &candidate, stepping) {
@@ -59,6 +68,7 @@ pub fn run(run: &Run, stepping: &Stepping, out: &mut Vec<Footprint>) {
             out.extend(candidate);
         }
     }
+    true
 }
 
 /// Steps of at most `limit` over `amount` (at least one).

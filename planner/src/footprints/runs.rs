@@ -24,6 +24,16 @@ pub enum Run {
     Rotate { start: Pose, turn: f64 },
 }
 
+impl Run {
+    /// Distance travelled, metres (0 for a rotation in place).
+    pub fn length(&self) -> f64 {
+        match self {
+            Run::Moving { length, .. } => *length,
+            Run::Rotate { .. } => 0.0,
+        }
+    }
+}
+
 /// Splits `pieces` into runs, checking that each segment starts where the previous one (or
 /// `start`) ends.
 pub fn split(start: Pose, pieces: &[(Segment, [f64; 2])]) -> Result<Vec<Run>, FootprintError> {

@@ -355,6 +355,34 @@ fn bad_input_is_named() {
 }
 
 #[test]
+fn a_path_needing_more_than_the_most_footprints_is_refused_before_they_are_made() {
+    let start = Pose::new(0.0, 0.0, 0.0);
+    let fine = Stepping {
+        step_length: 0.05,
+        ..stepping()
+    };
+    // 4999 m at 5 cm: 99 980 steps, their closing footprint and the first pair fit.
+    let fits = line(start, Direction::Forward, 4999.0);
+    let prints = footprints(start, &[(fits, [0.0; 2])], &fine).unwrap();
+    assert!(prints.len() <= MAX_FOOTPRINTS && prints.len() > 99_000);
+    // Two runs of 2600 m: the second one no longer fits.
+    let there = line(start, Direction::Forward, 2600.0);
+    let back = line(there.end, Direction::Backward, 2600.0);
+    let err = footprints(start, &[(there, [0.0; 2]), (back, [0.0; 2])], &fine).unwrap_err();
+    assert_eq!(
+        err,
+        FootprintError::TooMany {
+            length: 5200.0,
+            step_length: 0.05
+        }
+    );
+    assert_eq!(
+        err.to_string(),
+        "the path needs more than 100000 footprints (5200.0 m at a step length of 0.05 m)"
+    );
+}
+
+#[test]
 fn an_empty_path_is_one_double_support_pair_and_footprints_serialise_with_foot_names() {
     let start = Pose::new(1.0, 2.0, PI / 2.0);
     let prints = footprints(start, &[], &stepping()).unwrap();

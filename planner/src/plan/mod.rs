@@ -178,6 +178,10 @@ const SWITCH_WEIGHT: f64 = 0.5;
 
 /// Spacing of the grid of off-roadmap connector candidates (metres).
 const GRID_STEP: f64 = 0.1;
+/// Most cells of that grid for one pair of landmarks: over a box wider than 100 m × 100 m the
+/// spacing grows past [`GRID_STEP`], so that the grid's memory and time stay bounded on scenes
+/// as wide as the coordinate range allows (`scene::ranges`).
+const GRID_CELLS: f64 = 1e6;
 /// Off-roadmap connectors per ordered pair of landmarks, about (each cluster of the grid gets at
 /// least one).
 const GRID_CONNECTORS: usize = 24;
@@ -371,7 +375,7 @@ impl Planner {
         let Some((lo, hi)) = bounding_box_of_intersection(&self.spaces[k], &self.spaces[l]) else {
             return 0;
         };
-        let step = GRID_STEP;
+        let step = GRID_STEP.max(((hi[0] - lo[0]) * (hi[1] - lo[1]) / GRID_CELLS).sqrt());
         let (nx, ny) = (
             ((hi[0] - lo[0]) / step).floor() as usize + 1,
             ((hi[1] - lo[1]) / step).floor() as usize + 1,
