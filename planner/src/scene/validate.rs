@@ -392,6 +392,40 @@ fn landmarks(
     out
 }
 
+/// A landmark mounted on the face a–b of obstacle `k` must fit on it: its width (an AprilTag's
+/// `size`, a model's `width`) may not hang over the face's ends, where the obstacle turns away
+/// and would hide or cut it.
+fn mounted_width_fits(
+    c: &mut Checker,
+    i: usize,
+    l: &super::raw::RawLandmark,
+    p: [f64; 2],
+    k: usize,
+    a: [f64; 2],
+    b: [f64; 2],
+) {
+    let (field, width) = match (l.kind, l.size, l.width) {
+        (RawLandmarkKind::Apriltag, Some(w), _) => ("size", w),
+        (RawLandmarkKind::Model, _, Some(w)) => ("width", w),
+        _ => return,
+    };
+    if !(width.is_finite() && width > 0.0) {
+        return;
+    }
+    let len = (b[0] - a[0]).hypot(b[1] - a[1]);
+    let along = ((p[0] - a[0]) * (b[0] - a[0]) + (p[1] - a[1]) * (b[1] - a[1])) / len;
+    let tol = super::FACE_TOLERANCE;
+    if along - 0.5 * width < -tol || along + 0.5 * width > len + tol {
+        c.bad(
+            &format!("landmark[{i}].{field}"),
+            format!(
+                "{width} m does not fit on the face of obstacle[{k}] it is mounted on ({len:.3} m long, the landmark's centre {:.3} m from its nearer end): it would hang over the corner",
+                along.min(len - along)
+            ),
+        );
+    }
+}
+
 /// The landmark's facing (explicit, or the outward normal of the obstacle face it sits on) and
 /// its largest incidence angle, radians; reports a landmark buried in an obstacle, a facing
 /// that points into the face it is mounted on and an incidence limit outside (0°, 180°].
@@ -423,7 +457,8 @@ fn facing(
         return (explicit, max_incidence);
     }
     // The face the landmark is mounted on: the nearest boundary edge within FACE_TOLERANCE.
-    let mut face: Option<(usize, f64, f64)> = None; // (obstacle, distance, outward normal)
+    // (obstacle, distance, outward normal, edge)
+    let mut face: Option<(usize, f64, f64, [[f64; 2]; 2])> = None;
     for (k, o) in obstacles.iter().enumerate() {
         if polygon_problem(&o.polygon).is_some() {
             continue;
@@ -432,10 +467,10 @@ fn facing(
         for j in 0..n {
             let (a, b) = (o.polygon[j], o.polygon[(j + 1) % n]);
             let d = point_segment_distance(p, a, b);
-            if d <= super::FACE_TOLERANCE && face.is_none_or(|(_, best, _)| d < best) {
+            if d <= super::FACE_TOLERANCE && face.is_none_or(|(_, best, _, _)| d < best) {
                 // Counter-clockwise polygon: the outward normal is the edge turned clockwise.
                 let normal = (-(b[0] - a[0])).atan2(b[1] - a[1]);
-                face = Some((k, d, normal));
+                face = Some((k, d, normal, [a, b]));
             }
         }
         if face.is_none() && to_geo(&o.polygon).contains(&Point::new(p[0], p[1])) {
@@ -450,8 +485,11 @@ fn facing(
             );
         }
     }
+    if let Some((k, _, _, [a, b])) = face {
+        mounted_width_fits(c, i, l, p, k, a, b);
+    }
     match (explicit, face) {
-        (Some(n), Some((k, _, normal))) => {
+        (Some(n), Some((k, _, normal, _))) => {
             if wrap(n - normal).abs() >= PI / 2.0 {
                 c.bad(
                     &f("facing_deg"),
@@ -465,7 +503,7 @@ fn facing(
             (Some(n), max_incidence)
         }
         (Some(n), None) => (Some(n), max_incidence),
-        (None, Some((_, _, normal))) => (Some(normal), max_incidence),
+        (None, Some((_, _, normal, _))) => (Some(normal), max_incidence),
         (None, None) => {
             if l.max_incidence_deg.is_some() {
                 c.bad(
