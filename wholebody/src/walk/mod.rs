@@ -10,7 +10,7 @@
 //! | 1 | `left_foot`, `right_foot` site poses (6-D each) + the 3-D CoM (2-D with `planar_com`) | 1/T | `damping` (1e-2) |
 //! | 2 | joint limits (buffer zone `joint_limit_margin`) | 20 /s | 1e-3 |
 //! | 3 | pelvis and chest attitudes: orientation-only body poses ([`PoseComponents::orientation`](crate::sot::PoseComponents::orientation)), upright, mean yaw of the feet | 20 /s | 1e-2 |
-//! | 4 | half-sitting posture (`home` keyframe, every hinge) | 1 /s | 1e-2 |
+//! | 4 | posture ([`walking_keyframe`]: `walk`, else the `home` half-sitting keyframe; every hinge) | 1 /s | 1e-2 |
 //!
 //! Level 1's rate 1/T makes each step a (damped) Newton step towards the next sample's targets
 //! (`q_{k+1} = q_k − J⁺ e`), so the tracking error is the linearisation residual of one step,
@@ -33,7 +33,7 @@ mod stepper;
 mod tracker;
 
 pub use error::WalkError;
-pub use stepper::{GazeSlot, Stepper, Tick, TickErrors};
+pub use stepper::{GazeSlot, Stepper, Tick, TickErrors, walking_keyframe};
 pub use tracker::{
     JointLimitReport, TrackingParams, TrackingViolation, WholeBodyMotion, mean_yaw,
     pattern_params_for, track,

@@ -113,8 +113,18 @@ fn towards(from: &Vector3<f64>, target: &Vector3<f64>, step: f64) -> Vector3<f64
     }
 }
 
-/// The home pose moved rigidly (translation + turn about z) so that the midpoint and mean yaw
-/// of its feet match the pattern's first sample.
+/// The keyframe the walk starts from and holds the joints near (the posture level): `walk`
+/// when the model has one (hrp2c's: the half-sitting legs with the arms kept within the
+/// shoulders' width), otherwise `home`.
+pub fn walking_keyframe(model: &Model) -> Result<&DVector<f64>, WalkError> {
+    match model.keyframe("walk") {
+        Ok(q) => Ok(q),
+        Err(_) => Ok(model.keyframe("home")?),
+    }
+}
+
+/// The walking keyframe moved rigidly (translation + turn about z) so that the midpoint and
+/// mean yaw of its feet match the pattern's first sample.
 fn placed_home(
     model: &Model,
     data: &mut Data,
@@ -122,7 +132,7 @@ fn placed_home(
     left: usize,
     right: usize,
 ) -> Result<DVector<f64>, WalkError> {
-    let mut q = model.keyframe("home")?.clone();
+    let mut q = walking_keyframe(model)?.clone();
     forward_kinematics(model, data, q.as_slice())?;
     let (hl, hr) = (data.site_pose(left), data.site_pose(right));
     let yaw_of = |pose: &Isometry3<f64>| {
@@ -230,7 +240,8 @@ pub struct Stepper {
 
 impl Stepper {
     /// A stepper for `pattern` with `model` (which needs `left_foot`/`right_foot` sites, a
-    /// `chest` body and a `home` keyframe), the tracking `params` and an optional gaze slot.
+    /// `chest` body and a `home` keyframe, which a `walk` keyframe replaces: [`walking_keyframe`]),
+    /// the tracking `params` and an optional gaze slot.
     /// Settles onto the pattern's first sample; fails as [`track`](super::track) does (bad
     /// parameters, an empty pattern, an unreachable initial stance) or on a bad gaze slot.
     pub fn new(
@@ -256,7 +267,7 @@ impl Stepper {
         }
         let left = model.site_id("left_foot")?;
         let right = model.site_id("right_foot")?;
-        let home = model.keyframe("home")?.clone();
+        let home = walking_keyframe(&model)?.clone();
         let mut data = Data::new(&model);
         let q = placed_home(&model, &mut data, &pattern, left, right)?;
 

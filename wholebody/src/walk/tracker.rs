@@ -2,7 +2,7 @@
 //! and joint-limit clearance.
 
 use super::WalkError;
-use super::stepper::{Stepper, clearance};
+use super::stepper::{Stepper, clearance, walking_keyframe};
 use crate::kinematics::{com, forward_kinematics};
 use crate::model::{Data, Model};
 use crate::pattern::{Pattern, PatternParams, SoleRectangle, wrap_angle};
@@ -205,10 +205,11 @@ pub fn mean_yaw(a: f64, b: f64) -> f64 {
 }
 
 /// Pattern-generator parameters matched to `model`: the cart-table height is the CoM height of
-/// the `home` (half-sitting) keyframe and the sole is the model's, the rest the defaults.
+/// the walking keyframe ([`walking_keyframe`]: `walk`, else the `home` half-sitting one) and
+/// the sole is the model's, the rest the defaults.
 pub fn pattern_params_for(model: &Model) -> Result<PatternParams, WalkError> {
     let mut data = Data::new(model);
-    forward_kinematics(model, &mut data, model.keyframe("home")?.as_slice())?;
+    forward_kinematics(model, &mut data, walking_keyframe(model)?.as_slice())?;
     let mut params = PatternParams::default();
     params.preview.com_height = com(model, &data).z;
     if let Some([length, width]) = model.sole {
