@@ -249,5 +249,23 @@
                0 0 0 0
                0.261799 -0.174533 0 -0.523599 0 0 0
                0.261799 0.174533 0 -0.523599 0 0 0"/>
+    <!-- The walking posture (vigil's stepper starts from it and its posture level holds it when
+         present): half-sitting with the arms in, so that the body stays inside the planner's
+         disc (README.md, "Walking posture and extent"). Arms as half-sitting (shoulder pitch
+         15, elbow -30, so the CoM stays where it was) but rolled 2 towards the body instead of
+         10 away from it, and the hand turned 90 about the forearm (wrist yaw) so that its thin
+         side faces the thigh (degrees). -->
+    <key name="walk"
+         qpos="0 0 0.648702 1 0 0 0
+               0 0 -0.453786 0.872665 -0.418879 0
+               0 0 -0.453786 0.872665 -0.418879 0
+               0 0 0 0
+               0.261799 0.034907 0 -0.523599 1.570796 0 0
+               0.261799 -0.034907 0 -0.523599 -1.570796 0 0"
+         ctrl="0 0 -0.453786 0.872665 -0.418879 0
+               0 0 -0.453786 0.872665 -0.418879 0
+               0 0 0 0
+               0.261799 0.034907 0 -0.523599 1.570796 0 0
+               0.261799 -0.034907 0 -0.523599 -1.570796 0 0"/>
   </keyframe>
 </mujoco>
