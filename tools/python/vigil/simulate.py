@@ -19,6 +19,7 @@ import itertools
 import math
 import os
 import shutil
+import sys
 import tempfile
 import time
 from dataclasses import dataclass, field
@@ -62,6 +63,9 @@ class Options:
     outside_hz: float = 10.0
     """Frame rate of ``outside.mp4`` (the outside view is rendered at this rate only)."""
     quiet: bool = False
+    check_extent: bool = True
+    """Refuse a scene whose ``robot.radius`` is below the robot's recorded walking extent
+    (``vigil.clearance``; off only to measure that extent)."""
 
 
 @dataclass
@@ -76,6 +80,8 @@ class StageTimes:
     detect: float = 0.0
     servo: float = 0.0
     record: float = 0.0
+    body: float = 0.0
+    """The body's clearance and extent per tick (``vigil.clearance``)."""
 
     def as_dict(self) -> dict[str, float]:
         return {k: float(v) for k, v in self.__dict__.items()}
@@ -109,6 +115,14 @@ class Guide:
         turn = np.abs((self.theta[lo:hi] - heading + np.pi) % (2 * np.pi) - np.pi)
         self._cursor = lo + int(np.argmin(d + self.HEADING_WEIGHT * turn))
         return int(self.landmark[self._cursor])
+
+    def point(self, p: np.ndarray) -> np.ndarray:
+        """The path point the robot at ``p`` is at: the closest point to ``p`` of the path's
+        segments either side of the sample :meth:`at` last matched (the reduced model's centre,
+        ``vigil.clearance``)."""
+        from vigil.clearance import path_point
+
+        return path_point(self.xy, self._cursor, np.asarray(p[:2], float))
 
 
 def _yaw(q: np.ndarray) -> float:
@@ -177,6 +191,10 @@ def run(scene_path: str | Path, out_dir: str | Path, options: Options | None = N
     if not plan.ok:
         raise UserError(f"{scene_path}: no path: {plan.reason} (nothing simulated)", exit_code=1)
     scene = planner.scene
+    if opt.check_extent:
+        warning = _check_radius(scene, scene_path)
+        if warning is not None:
+            print(f"vigil simulate: warning: {warning}", file=sys.stderr)
     names = [lm["name"] for lm in scene["landmarks"]]
     tags = [_tag_of(scene, k) for k in range(len(names))]
     staging = _staging(out_dir)
@@ -189,10 +207,44 @@ def run(scene_path: str | Path, out_dir: str | Path, options: Options | None = N
     return metrics
 
 
+def _check_radius(scene: dict[str, Any], scene_path: Path) -> str | None:
+    """The scene's reduced model (a disc of ``robot.radius``) against the robot's recorded body
+    (``vigil.clearance``): exit 2 when the radius is below the robot's standing extent (it does
+    not fit the disc even standing still on the path); a warning (returned) when it is below
+    the walking extent (the body's reach from the path over the shipped walks: the stepping
+    feet and the pelvis's sway added), which the run measures."""
+    from vigil import clearance, data
+
+    mjcf = data.robot_mjcf()
+    try:
+        body = clearance.read_body(mjcf)
+    except ValueError as e:
+        raise UserError(str(e)) from None
+    if body is None:
+        return None
+    radius = float(scene["robot"]["radius"])
+    name = clearance.body_file(mjcf).name
+    standing, walking = body["standing_extent_m"], body["walking_extent_m"]
+    if radius < standing:
+        raise UserError(
+            f"{scene_path}: robot.radius = {radius:g} m is smaller than the robot's standing "
+            f"extent {standing:.3f} m (walking extent {walking:.3f} m, {name}): the body does "
+            "not fit the disc the planner checks (nothing written)"
+        )
+    if radius < walking:
+        return (
+            f"{scene_path}: robot.radius = {radius:g} m is below the robot's walking extent "
+            f"{walking:.3f} m ({name}): the body leaves the planner's disc by up to "
+            f"{100 * (walking - radius):.1f} cm while the pelvis sways (metrics.json: "
+            "walking_extent, body_clearance)"
+        )
+    return None
+
+
 def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, times, tags) -> dict:
     import mujoco
 
-    from vigil import degrade, progress, render, sight, world
+    from vigil import clearance, degrade, in_view, progress, render, sight, world
     from vigil.output import write_json
     from vigil.plotting.plan import plan_figure
     from vigil.plotting.synthesis import save
@@ -227,6 +279,7 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
     every_outside = max(1, round(1.0 / (opt.outside_hz * dt)))
 
     guide = Guide.from_plan(doc, names)
+    body = clearance.BodyMonitor(w, HEAD_CAMERA, float(scene["robot"]["radius"]))
     width, height = opt.size
     cam_model = None
     tag_eye = None
@@ -258,6 +311,9 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
             q = controller.q
             base = q[:3]
             k = guide.at(base, _yaw(q))
+            t1 = time.perf_counter()
+            body.update(t, q, guide.point(base))
+            times.body += time.perf_counter() - t1
             q_log.append(q.copy())
             guiding_log.append(k)
             t_log.append(t)
@@ -310,9 +366,11 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
                 truth = w.truth(frame, renderer.data)
                 gt = truth["landmarks"][k]
                 face = _front_face(gt)
+                every_visible = [bool(lm["visible"]) for lm in truth["landmarks"]]
                 record = {
                     "index": len(frames),
                     "t": t,
+                    "base_xy": [float(base[0]), float(base[1])],
                     "guiding": k,
                     "guiding_name": names[k],
                     "detected": bool(seen_k.seen),
@@ -323,6 +381,8 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
                     "predicted": bool(controller.predicted),
                     "error_norm": error,
                     "truth": {
+                        "any_visible": any(every_visible),
+                        "landmarks_visible": every_visible,
                         "visible": bool(face["visible"]) if face else False,
                         "corners": face["corners"] if face else None,
                         "inside": bool(face["inside"]) if face else False,
@@ -385,11 +445,13 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
     )
     write_json(staging / "frames.json", {"camera": cam_model.to_dict(), "frames": frames})
     metrics = _metrics(w, scene, doc, goal, q_arr, t_arr, frames, controller, zmp_mb, wall, times)
+    metrics["in_view"] = in_view.summary(frames, names, every * dt)
+    metrics.update(body.summary())
     metrics["options"] = _options_record(opt)
     if model_eyes:
         metrics["model_tracking"] = _model_summary(frames, model_eyes, names)
     write_json(staging / "metrics.json", metrics)
-    _plots(staging, t_arr, frames, controller, zmp_mb, names, np.array(guiding_log))
+    _plots(staging, t_arr, frames, controller, zmp_mb, names, np.array(guiding_log), body)
     if rr is not None:
         rr.close()
     w.close()
@@ -869,7 +931,7 @@ def _prediction_summary(frames: list[dict[str, Any]]) -> dict[str, Any]:
     }
 
 
-def _plots(staging: Path, t, frames, controller, zmp_mb, names, guiding) -> None:
+def _plots(staging: Path, t, frames, controller, zmp_mb, names, guiding, body) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -880,7 +942,7 @@ def _plots(staging: Path, t, frames, controller, zmp_mb, names, guiding) -> None
     ft = np.array([f["t"] for f in frames])
     err = np.array([np.nan if f["error_norm"] is None else f["error_norm"] for f in frames])
     det = np.array([f["detected"] for f in frames])
-    fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
+    fig, axes = plt.subplots(6, 1, figsize=(9, 12), sharex=True, height_ratios=[2, 2, 1.2, 1, 2, 2])
     axes[0].plot(ft, err, "-", color="tab:blue", linewidth=1)
     axes[0].plot(ft[~det], np.zeros((~det).sum()), "|", color="tab:red", label="not detected")
     axes[0].set_ylabel("visual error\n(normalised)")
@@ -895,7 +957,40 @@ def _plots(staging: Path, t, frames, controller, zmp_mb, names, guiding) -> None
     axes[2].step(t, guiding, where="post")
     axes[2].set_yticks(range(len(names)), names)
     axes[2].set_ylabel("guiding")
-    axes[2].set_xlabel("t [s]")
+    strip = np.array(
+        [
+            [f["truth"]["any_visible"] for f in frames],
+            [f["truth"]["visible"] for f in frames],
+            [f["truth"]["visible"] and f["detected"] for f in frames],
+        ],
+        float,
+    )
+    if len(ft):
+        half = 0.5 * (ft[1] - ft[0]) if len(ft) > 1 else 0.0
+        axes[3].imshow(
+            strip,
+            aspect="auto",
+            interpolation="nearest",
+            cmap="RdYlGn",
+            vmin=0,
+            vmax=1,
+            extent=(ft[0] - half, ft[-1] + half, 2.5, -0.5),
+        )
+    axes[3].set_yticks(
+        range(3), ["some landmark\nin view", "guiding\nin view", "guiding in view\n+ detected"]
+    )
+    axes[3].tick_params(axis="y", labelsize=7)
+    bt = np.array(body.t)
+    if body.clearance:
+        axes[4].plot(bt, np.array(body.clearance) * 100, linewidth=1, color="tab:brown")
+        axes[4].axhline(0, color="black", linewidth=0.5)
+        axes[4].set_ylim(min(-2.0, 100 * min(body.clearance) - 2), 60)
+    axes[4].set_ylabel("body–obstacle\nclearance [cm]")
+    axes[5].plot(bt, np.array(body.reach) * 100, linewidth=1, color="tab:purple", label="extent")
+    axes[5].axhline(100 * body.radius, color="black", linewidth=0.8, label="robot.radius")
+    axes[5].set_ylabel("walking extent\nfrom the path [cm]")
+    axes[5].legend(fontsize=8)
+    axes[5].set_xlabel("t [s]")
     save(fig, staging / "plots.png")
 
 
@@ -951,6 +1046,12 @@ class _Recording:
         rec.log("world/head_camera/image", rr.Image(image))
         if record["error_norm"] is not None:
             rec.log("errors/visual", rr.Scalars(record["error_norm"]))
+        truth = record["truth"]
+        rec.log("in_view/any", rr.Scalars(float(truth["any_visible"])))
+        rec.log("in_view/guiding", rr.Scalars(float(truth["visible"])))
+        rec.log(
+            "in_view/guiding_detected", rr.Scalars(float(truth["visible"] and record["detected"]))
+        )
 
     def close(self) -> None:
         self.rec.flush()

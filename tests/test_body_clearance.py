@@ -1,0 +1,179 @@
+"""The body against the planner's disc (``vigil.clearance``) and the in-view measures
+(``vigil.in_view``): MuJoCo's distance query on hand-built geoms of known distance, the extent
+of a known box, the longest gap of a synthetic frame list, the refusal of a scene whose radius
+is below the robot's walking extent, and a short run's metrics."""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+
+import mujoco
+import numpy as np
+import pytest
+
+from vigil import clearance, data, in_view
+
+ROBOT_AND_OBSTACLES = """
+<mujoco>
+  <worldbody>
+    <geom name="near" type="box" size="0.2 0.2 0.5" pos="{near_x} 0 0.5" contype="0"
+          conaffinity="0"/>
+    <geom name="far" type="box" size="0.2 0.2 0.5" pos="3 3 0.5" contype="0" conaffinity="0"/>
+    <body name="robot" pos="0 0 0.5">
+      <freejoint/>
+      <geom name="trunk" type="box" size="0.1 0.1 0.1" contype="0" conaffinity="0"/>
+      <geom name="ball" type="sphere" size="0.05" pos="-0.3 0 0" contype="0" conaffinity="0"/>
+    </body>
+  </worldbody>
+</mujoco>
+"""
+
+
+def _world(near_x: float):
+    model = mujoco.MjModel.from_xml_string(ROBOT_AND_OBSTACLES.format(near_x=near_x))
+    d = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, d)
+    robot = clearance.robot_geoms(model, model.body("robot").id)
+    obstacles = [model.geom("near").id, model.geom("far").id]
+    return model, d, robot, obstacles
+
+
+@pytest.mark.parametrize("gap", [0.05, -0.02])
+def test_closest_approach_is_mujocos_signed_distance(gap):
+    # trunk's face at x = 0.1, the near box's at near_x − 0.2
+    model, d, robot, obstacles = _world(0.1 + gap + 0.2)
+    dist, g_robot, g_obstacle = clearance.closest_approach(model, d, robot, obstacles)
+    assert dist == pytest.approx(gap, abs=1e-6)
+    assert (g_robot, g_obstacle) == (model.geom("trunk").id, model.geom("near").id)
+
+
+def test_closest_approach_follows_the_robot():
+    model, d, robot, obstacles = _world(0.35)
+    d.qpos[0] = -0.5  # the robot steps back 0.5 m
+    mujoco.mj_kinematics(model, d)
+    assert clearance.closest_approach(model, d, robot, obstacles)[0] == pytest.approx(0.55, 1e-6)
+
+
+def test_extent_of_a_turned_box():
+    model, d, robot, _ = _world(2.0)
+    turn = math.radians(30.0)
+    d.qpos[3:7] = [math.cos(turn / 2), 0, 0, math.sin(turn / 2)]
+    mujoco.mj_kinematics(model, d)
+    # the ball's centre at 0.3 m, its surface 0.35 m from the robot's axis
+    [(reach, geom)] = clearance.Extent(model, robot).at(d, np.zeros(2))
+    assert reach == pytest.approx(0.35, abs=1e-9) and geom == model.geom("ball").id
+    trunk = clearance.Extent(model, [model.geom("trunk").id])
+    assert trunk.at(d, np.zeros(2))[0][0] == pytest.approx(0.1 * math.sqrt(2), abs=1e-9)
+    assert trunk.at(d, np.array([1.0, 0.0]))[0][0] == pytest.approx(
+        max(
+            math.hypot(
+                1 - 0.1 * math.sqrt(2) * math.cos(turn + a), 0.1 * math.sqrt(2) * math.sin(turn + a)
+            )
+            for a in np.radians([45, 135, 225, 315])
+        ),
+        abs=1e-9,
+    )
+
+
+def test_path_point_projects_onto_the_neighbouring_segments():
+    xy = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [1.0, 1.0]])
+    assert clearance.path_point(xy, 1, np.array([0.4, 0.2])) == pytest.approx([0.4, 0.0])
+    assert clearance.path_point(xy, 2, np.array([1.3, 0.6])) == pytest.approx([1.0, 0.6])
+    assert clearance.path_point(xy, 0, np.array([-1.0, 0.5])) == pytest.approx([0.0, 0.0])
+
+
+def test_longest_gap():
+    t = [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6]
+    assert in_view.longest_gap(t, [True] * 7, 0.1) is None
+    # a 1-frame gap at 0.1 and a 3-frame one at 0.3–0.5, ended by the frame at 0.6
+    assert in_view.longest_gap(t, [True, False, True, False, False, False, True], 0.1) == (
+        pytest.approx(0.3),
+        3,
+        5,
+    )
+    # a gap reaching the end lasts one period past its last frame
+    assert in_view.longest_gap(t, [True, True, True, True, True, False, False], 0.1) == (
+        pytest.approx(0.2),
+        5,
+        6,
+    )
+    assert in_view.longest_gap(t[:1], [False], 0.1) == (pytest.approx(0.1), 0, 0)
+
+
+def test_in_view_summary_of_synthetic_frames():
+    def frame(i, a, b, guiding, detected):
+        return {
+            "t": i / 10,
+            "base_xy": [float(i), 0.0],
+            "guiding": guiding,
+            "detected": detected,
+            "truth": {
+                "any_visible": a or b,
+                "landmarks_visible": [a, b],
+                "visible": [a, b][guiding],
+            },
+        }
+
+    frames = [
+        frame(0, True, False, 0, True),
+        frame(1, True, False, 0, False),
+        frame(2, False, False, 0, False),
+        frame(3, False, False, 1, False),
+        frame(4, False, True, 1, True),
+    ]
+    s = in_view.summary(frames, ["A", "B"], 0.1)
+    assert s["any_share"] == pytest.approx(0.6) and s["guiding_share"] == pytest.approx(0.6)
+    assert s["guiding_detected_share"] == pytest.approx(2 / 3)
+    assert s["per_landmark_share"] == {"A": pytest.approx(0.4), "B": pytest.approx(0.2)}
+    gap = s["longest_gap"]
+    assert gap["seconds"] == pytest.approx(0.2) and gap["frames"] == 2
+    assert (gap["t_start"], gap["t_end"]) == (pytest.approx(0.2), pytest.approx(0.4))
+    assert gap["xy_start"] == [2.0, 0.0] and gap["xy_end"] == [3.0, 0.0]
+    assert gap["guiding"] == ["A", "B"]
+
+
+def test_a_radius_below_the_standing_extent_is_refused(vigil, repo, tmp_path):
+    body = clearance.read_body(data.robot_mjcf())
+    assert body is not None, "the shipped robot has its body properties"
+    text = (repo / "datasets/scenes/two_landmarks.toml").read_text()
+    assert "radius = 0.35" in text
+    scene = tmp_path / "thin.toml"
+    scene.write_text(text.replace("radius = 0.35", "radius = 0.2"))
+    out = tmp_path / "run"
+    res = vigil("simulate", str(scene), "-o", str(out), "--quiet", "--no-video", "--no-rerun")
+    assert res.returncode == 2, res.stderr
+    assert "robot.radius = 0.2 m" in res.stderr and str(scene) in res.stderr, res.stderr
+    assert f"standing extent {body['standing_extent_m']:.3f} m" in res.stderr, res.stderr
+    assert f"walking extent {body['walking_extent_m']:.3f} m" in res.stderr, res.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["thin.toml"], "nothing written"
+
+
+def test_a_short_run_measures_view_and_body(simulate, tmp_path):
+    out = tmp_path / "run"
+    m, frames = simulate("datasets/scenes/two_landmarks.toml", out, "--seconds", "3")
+    v = m["in_view"]
+    assert v["frames"] == len(frames) == m["frames"]
+    for key in ("any_share", "guiding_share", "guiding_detected_share"):
+        assert 0.0 <= v[key] <= 1.0, (key, v)
+    assert v["any_share"] >= v["guiding_share"]
+    for f in frames:
+        truth = f["truth"]
+        assert truth["any_visible"] == any(truth["landmarks_visible"])
+        assert len(truth["landmarks_visible"]) == 2 and len(f["base_xy"]) == 2
+        assert truth["visible"] <= truth["any_visible"]
+    gap = v["longest_gap"]
+    if gap is not None:
+        assert gap["t_end"] - gap["t_start"] == pytest.approx(gap["seconds"])
+    c = m["body_clearance"]
+    assert c["min_m"] > 0.0 and re.match(r"obstacle\d", c["obstacle"]), c
+    # the recorded body properties bound this walk: standing ≤ its extent ≤ the walking extent
+    body = clearance.read_body(data.robot_mjcf())
+    extent = m["walking_extent"]["max_m"]
+    assert body["standing_extent_m"] - 1e-3 <= extent <= body["walking_extent_m"], (extent, body)
+    assert m["walking_extent"]["radius_m"] == 0.35
+    cam = m["head_camera"]
+    assert 0.0 < cam["offset_max_m"] < m["walking_extent"]["max_m"]
+    assert 1.0 < cam["height_m"][0] <= cam["height_m"][1] < 1.6
+    assert json.loads((out / "metrics.json").read_text())["in_view"] == v
