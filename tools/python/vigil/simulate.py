@@ -186,15 +186,15 @@ def run(scene_path: str | Path, out_dir: str | Path, options: Options | None = N
     query = planner.query()
     if query is None:
         raise UserError(f"{scene_path}: the scene has no [query] to simulate")
+    if opt.check_extent:
+        warning = _check_radius(planner.scene, scene_path)
+        if warning is not None:
+            print(f"vigil simulate: warning: {warning}", file=sys.stderr)
     plan = planner.plan()
     times.plan = time.perf_counter() - t0
     if not plan.ok:
         raise UserError(f"{scene_path}: no path: {plan.reason} (nothing simulated)", exit_code=1)
     scene = planner.scene
-    if opt.check_extent:
-        warning = _check_radius(scene, scene_path)
-        if warning is not None:
-            print(f"vigil simulate: warning: {warning}", file=sys.stderr)
     names = [lm["name"] for lm in scene["landmarks"]]
     tags = [_tag_of(scene, k) for k in range(len(names))]
     staging = _staging(out_dir)
