@@ -187,9 +187,7 @@ def run(scene_path: str | Path, out_dir: str | Path, options: Options | None = N
     if query is None:
         raise UserError(f"{scene_path}: the scene has no [query] to simulate")
     if opt.check_extent:
-        warning = _check_radius(planner.scene, scene_path)
-        if warning is not None:
-            print(f"vigil simulate: warning: {warning}", file=sys.stderr)
+        _check_radius(planner.scene, scene_path)
     plan = planner.plan()
     times.plan = time.perf_counter() - t0
     if not plan.ok:
@@ -207,12 +205,13 @@ def run(scene_path: str | Path, out_dir: str | Path, options: Options | None = N
     return metrics
 
 
-def _check_radius(scene: dict[str, Any], scene_path: Path) -> str | None:
-    """The scene's reduced model (a disc of ``robot.radius``) against the robot's recorded body
-    (``vigil.clearance``): exit 2 when the radius is below the robot's standing extent (it does
-    not fit the disc even standing still on the path); a warning (returned) when it is below
-    the walking extent (the body's reach from the path over the shipped walks: the stepping
-    feet and the pelvis's sway added), which the run measures."""
+def _check_radius(scene: dict[str, Any], scene_path: Path) -> None:
+    """The scene's reduced model against the robot's recorded body (``vigil.clearance``,
+    ``datasets/robots/hrp2c/hrp2c.body.json``): exit 2 when ``robot.radius`` is below the
+    robot's walking extent (the body's reach from the path over a walk, arms, stepping feet and
+    the pelvis's sway included) or ``robot.camera_offset`` below the head camera's largest
+    distance from the path: the planner's promise — the body inside its disc, a landmark in
+    the camera's view — would not hold for this robot."""
     from vigil import clearance, data
 
     mjcf = data.robot_mjcf()
@@ -221,24 +220,26 @@ def _check_radius(scene: dict[str, Any], scene_path: Path) -> str | None:
     except ValueError as e:
         raise UserError(str(e)) from None
     if body is None:
-        return None
-    radius = float(scene["robot"]["radius"])
+        return
     name = clearance.body_file(mjcf).name
-    standing, walking = body["standing_extent_m"], body["walking_extent_m"]
-    if radius < standing:
-        raise UserError(
-            f"{scene_path}: robot.radius = {radius:g} m is smaller than the robot's standing "
-            f"extent {standing:.3f} m (walking extent {walking:.3f} m, {name}): the body does "
-            "not fit the disc the planner checks (nothing written)"
-        )
+    radius = float(scene["robot"]["radius"])
+    walking = body["walking_extent_m"]
     if radius < walking:
-        return (
-            f"{scene_path}: robot.radius = {radius:g} m is below the robot's walking extent "
-            f"{walking:.3f} m ({name}): the body leaves the planner's disc by up to "
-            f"{100 * (walking - radius):.1f} cm while the pelvis sways (metrics.json: "
-            "walking_extent, body_clearance)"
+        raise UserError(
+            f"{scene_path}: robot.radius = {radius:g} m is smaller than the robot's walking "
+            f"extent {walking:.3f} m ({name}): the body would leave the disc the planner keeps "
+            f"clear of obstacles; use robot.radius >= {math.ceil(walking * 100) / 100:g} "
+            "(nothing written)"
         )
-    return None
+    offset = float(scene["robot"].get("camera", {}).get("offset", 0.0))
+    camera = body["head_camera_offset_m"]
+    if offset < camera:
+        raise UserError(
+            f"{scene_path}: robot.camera_offset = {offset:g} m is smaller than the head "
+            f"camera's largest distance from the path, {camera:.3f} m ({name}): the planner "
+            "would count a landmark seen where the camera cannot see it; use "
+            f"robot.camera_offset >= {math.ceil(camera * 100) / 100:g} (nothing written)"
+        )
 
 
 def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, times, tags) -> dict:
