@@ -8,6 +8,7 @@ from __future__ import annotations
 import json
 import math
 import re
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -77,11 +78,17 @@ def test_extent_of_a_turned_box():
     )
 
 
-def test_path_point_projects_onto_the_neighbouring_segments():
-    xy = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [1.0, 1.0]])
-    assert clearance.path_point(xy, 1, np.array([0.4, 0.2])) == pytest.approx([0.4, 0.0])
-    assert clearance.path_point(xy, 2, np.array([1.3, 0.6])) == pytest.approx([1.0, 0.6])
-    assert clearance.path_point(xy, 0, np.array([-1.0, 0.5])) == pytest.approx([0.0, 0.0])
+def test_path_point_is_the_nearest_point_of_the_polyline():
+    xy = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    assert clearance.path_point(xy, np.array([0.4, 0.2])) == pytest.approx([0.4, 0.0])
+    assert clearance.path_point(xy, np.array([1.3, 0.6])) == pytest.approx([1.0, 0.6])
+    assert clearance.path_point(xy, np.array([-1.0, 0.5])) == pytest.approx([0.0, 0.0])
+    assert clearance.path_point(xy, np.array([0.3, 0.7])) == pytest.approx([0.3, 1.0])
+    # restricted to the kept samples' segments (the part one landmark guides)
+    keep = np.array([True, True, False, False, False])
+    assert clearance.path_point(xy, np.array([0.3, 0.7]), keep) == pytest.approx([0.3, 0.0])
+    lone = np.array([False, False, False, True, False])
+    assert clearance.path_point(xy, np.array([0.3, 0.7]), lone) == pytest.approx([1.0, 1.0])
 
 
 def test_longest_gap():
@@ -134,19 +141,34 @@ def test_in_view_summary_of_synthetic_frames():
     assert gap["guiding"] == ["A", "B"]
 
 
-def test_a_radius_below_the_standing_extent_is_refused(vigil, repo, tmp_path):
+def _scene_with(repo, tmp_path, old: str, new: str) -> Path:
+    text = (repo / "datasets/scenes/two_landmarks.toml").read_text()
+    assert old in text
+    scene = tmp_path / "thin.toml"
+    scene.write_text(text.replace(old, new))
+    return scene
+
+
+def test_a_radius_below_the_walking_extent_is_refused(vigil, repo, tmp_path):
     body = clearance.read_body(data.robot_mjcf())
     assert body is not None, "the shipped robot has its body properties"
-    text = (repo / "datasets/scenes/two_landmarks.toml").read_text()
-    assert "radius = 0.35" in text
-    scene = tmp_path / "thin.toml"
-    scene.write_text(text.replace("radius = 0.35", "radius = 0.2"))
+    scene = _scene_with(repo, tmp_path, "radius = 0.42", "radius = 0.4")
     out = tmp_path / "run"
     res = vigil("simulate", str(scene), "-o", str(out), "--quiet", "--no-video", "--no-rerun")
     assert res.returncode == 2, res.stderr
-    assert "robot.radius = 0.2 m" in res.stderr and str(scene) in res.stderr, res.stderr
-    assert f"standing extent {body['standing_extent_m']:.3f} m" in res.stderr, res.stderr
+    assert "robot.radius = 0.4 m" in res.stderr and str(scene) in res.stderr, res.stderr
     assert f"walking extent {body['walking_extent_m']:.3f} m" in res.stderr, res.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["thin.toml"], "nothing written"
+
+
+def test_a_camera_offset_below_the_head_cameras_is_refused(vigil, repo, tmp_path):
+    body = clearance.read_body(data.robot_mjcf())
+    scene = _scene_with(repo, tmp_path, "camera_offset = 0.24", "camera_offset = 0.1")
+    out = tmp_path / "run"
+    res = vigil("simulate", str(scene), "-o", str(out), "--quiet", "--no-video", "--no-rerun")
+    assert res.returncode == 2, res.stderr
+    assert "robot.camera_offset = 0.1 m" in res.stderr, res.stderr
+    assert f"{body['head_camera_offset_m']:.3f} m" in res.stderr, res.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == ["thin.toml"], "nothing written"
 
 
@@ -172,8 +194,9 @@ def test_a_short_run_measures_view_and_body(simulate, tmp_path):
     body = clearance.read_body(data.robot_mjcf())
     extent = m["walking_extent"]["max_m"]
     assert body["standing_extent_m"] - 1e-3 <= extent <= body["walking_extent_m"], (extent, body)
-    assert m["walking_extent"]["radius_m"] == 0.35
+    assert m["walking_extent"]["radius_m"] == 0.42
     cam = m["head_camera"]
     assert 0.0 < cam["offset_max_m"] < m["walking_extent"]["max_m"]
+    assert cam["offset_max_m"] <= body["head_camera_offset_m"] <= 0.24
     assert 1.0 < cam["height_m"][0] <= cam["height_m"][1] < 1.6
     assert json.loads((out / "metrics.json").read_text())["in_view"] == v

@@ -15,10 +15,13 @@ Measured here, from the simulated world's geoms:
   rims replaced by circumscribed 32-gons).
 - **head camera**: the camera's horizontal offset from the same centre and its height.
 
-The centre is the point of the plan's path the robot is at: the plan sample that
-``vigil.simulate.Guide.at`` matches to the pelvis (the one that also chooses the guiding
-landmark), refined to the closest point of the path's segments on either side of it. That is
-the disc the planner checked at this stage of the walk, whatever the pelvis's sway about it.
+The centre is the point of the plan's path nearest the pelvis (the whole path, as a
+polyline). The planner keeps every path point at least ``robot.radius`` from the obstacles, so
+a body point within the radius of *some* path point is clear of them: the distance to the
+nearest path point bounds the body's distance to the path from above, and the extent is
+measured the safe way round. The head camera's offset is its distance to the nearest point of
+the part of the path that the current guiding landmark guides: the planner promises that
+landmark seen from every camera position within ``robot.camera_offset`` of those points.
 
 ``python -m vigil.clearance measure SCENE… -o FILE`` runs ``vigil simulate`` on each scene and
 writes the largest values as the robot's body properties (``datasets/robots/hrp2c/
@@ -148,21 +151,21 @@ class Extent:
         return out
 
 
-def path_point(xy: np.ndarray, index: int, p: np.ndarray) -> np.ndarray:
-    """The closest point to ``p`` on the path ``xy`` (N, 2)'s segments either side of sample
-    ``index``."""
-    best, best_d = xy[index], float(np.hypot(*(xy[index] - p)))
-    for a, b in ((index - 1, index), (index, index + 1)):
-        if a < 0 or b >= len(xy):
-            continue
-        d = xy[b] - xy[a]
-        n2 = float(d @ d)
-        u = 0.0 if n2 == 0.0 else min(1.0, max(0.0, float((p - xy[a]) @ d) / n2))
-        c = xy[a] + u * d
-        dc = float(np.hypot(*(c - p)))
-        if dc < best_d:
-            best, best_d = c, dc
-    return np.asarray(best, float)
+def path_point(xy: np.ndarray, p: np.ndarray, keep: np.ndarray | None = None) -> np.ndarray:
+    """The closest point to ``p`` of the path ``xy`` (N, 2) as a polyline; with ``keep`` (N,
+    booleans), of the segments both of whose samples are kept (a lone kept sample counts as a
+    point)."""
+    a, b = xy[:-1], xy[1:]
+    if keep is not None:
+        both = keep[:-1] & keep[1:]
+        a, b = a[both], b[both]
+        if len(a) == 0:
+            a = b = xy[keep]
+    d = b - a
+    n2 = np.einsum("ij,ij->i", d, d)
+    u = np.einsum("ij,ij->i", p - a, d) / np.where(n2 > 0.0, n2, 1.0)
+    c = a + np.clip(u, 0.0, 1.0)[:, None] * d
+    return c[int(np.argmin(np.einsum("ij,ij->i", c - p, c - p)))]
 
 
 @dataclass
@@ -178,9 +181,12 @@ class BodyMonitor:
     walking extent and the head camera's offset and height about the plan's path point (see
     the module doc). Keeps the extremes and a per-tick series for the plots."""
 
-    def __init__(self, world, camera: str, radius: float):
+    def __init__(self, world, camera: str, radius: float, path_xy, path_landmark):
         import mujoco
 
+        self.path_xy = np.asarray(path_xy, float)
+        """The plan's samples (N, 2) and the landmark guiding each (N,)."""
+        self.path_landmark = np.asarray(path_landmark, int)
         self.radius = radius
         """The scene's ``robot.radius`` (for the plots)."""
         self.mj = mujoco
@@ -211,7 +217,8 @@ class BodyMonitor:
     def _name(self, g: int) -> str:
         return self._geom_name(self.model, g)
 
-    def update(self, t: float, q: np.ndarray, centre_xy: np.ndarray) -> None:
+    def update(self, t: float, q: np.ndarray, guiding: int) -> None:
+        """At time ``t`` and configuration ``q``, with landmark ``guiding`` guiding."""
         mj, data = self.mj, self.data
         data.qpos[:] = q
         mj.mj_kinematics(self.model, data)
@@ -221,13 +228,15 @@ class BodyMonitor:
             self.clearance.append(near[0])
             if near[0] < self.min_clearance.value:
                 self.min_clearance = _Extreme(near[0], t, near[1], near[2])
+        centre_xy = path_point(self.path_xy, np.asarray(q[:2], float))
         [(reach, g)] = self.extent.at(data, centre_xy)
         self.reach.append(reach)
         if reach > self.max_extent.value:
             self.max_extent = _Extreme(reach, t, g)
         mj.mj_camlight(self.model, data)
         cam = data.cam_xpos[self.camera]
-        offset = float(np.hypot(cam[0] - centre_xy[0], cam[1] - centre_xy[1]))
+        seen = path_point(self.path_xy, cam[:2], self.path_landmark == guiding)
+        offset = float(np.hypot(cam[0] - seen[0], cam[1] - seen[1]))
         if offset > self.max_camera.value:
             self.max_camera = _Extreme(offset, t)
         self.camera_z = [min(self.camera_z[0], float(cam[2])), max(self.camera_z[1], float(cam[2]))]

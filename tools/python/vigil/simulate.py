@@ -19,7 +19,6 @@ import itertools
 import math
 import os
 import shutil
-import sys
 import tempfile
 import time
 from dataclasses import dataclass, field
@@ -115,14 +114,6 @@ class Guide:
         turn = np.abs((self.theta[lo:hi] - heading + np.pi) % (2 * np.pi) - np.pi)
         self._cursor = lo + int(np.argmin(d + self.HEADING_WEIGHT * turn))
         return int(self.landmark[self._cursor])
-
-    def point(self, p: np.ndarray) -> np.ndarray:
-        """The path point the robot at ``p`` is at: the closest point to ``p`` of the path's
-        segments either side of the sample :meth:`at` last matched (the reduced model's centre,
-        ``vigil.clearance``)."""
-        from vigil.clearance import path_point
-
-        return path_point(self.xy, self._cursor, np.asarray(p[:2], float))
 
 
 def _yaw(q: np.ndarray) -> float:
@@ -280,7 +271,9 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
     every_outside = max(1, round(1.0 / (opt.outside_hz * dt)))
 
     guide = Guide.from_plan(doc, names)
-    body = clearance.BodyMonitor(w, HEAD_CAMERA, float(scene["robot"]["radius"]))
+    body = clearance.BodyMonitor(
+        w, HEAD_CAMERA, float(scene["robot"]["radius"]), guide.xy, guide.landmark
+    )
     width, height = opt.size
     cam_model = None
     tag_eye = None
@@ -313,7 +306,7 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
             base = q[:3]
             k = guide.at(base, _yaw(q))
             t1 = time.perf_counter()
-            body.update(t, q, guide.point(base))
+            body.update(t, q, k)
             times.body += time.perf_counter() - t1
             q_log.append(q.copy())
             guiding_log.append(k)
