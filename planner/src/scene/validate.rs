@@ -370,6 +370,9 @@ fn landmarks(
             }
         };
         let (facing, max_incidence) = facing(c, i, l, obstacles);
+        if let Some(n) = facing {
+            face_clear_of_obstacles(c, i, l, n, obstacles);
+        }
         let width = match (&kind, l.width) {
             (LandmarkKind::Apriltag { size, .. }, _) => *size,
             (_, None) => 0.0,
@@ -390,6 +393,74 @@ fn landmarks(
         });
     }
     out
+}
+
+/// The face of a landmark with a facing (its width across the normal, the last
+/// [`super::FACE_TOLERANCE`] at both ends left out) must not run into any obstacle: a face
+/// partly buried is never seen whole. The face is cut at every crossing with an obstacle's
+/// edges and each piece's midpoint tested (the face it is mounted on touches, it does not
+/// enter).
+fn face_clear_of_obstacles(
+    c: &mut Checker,
+    i: usize,
+    l: &super::raw::RawLandmark,
+    n: f64,
+    obstacles: &[Obstacle],
+) {
+    let (field, width) = match (l.kind, l.size, l.width) {
+        (RawLandmarkKind::Apriltag, Some(w), _) => ("size", w),
+        (RawLandmarkKind::Model, _, Some(w)) => ("width", w),
+        _ => return,
+    };
+    let tol = super::FACE_TOLERANCE;
+    let half = 0.5 * width - tol;
+    if !(half.is_finite() && half > 0.0) {
+        return;
+    }
+    let p = [l.position[0], l.position[1]];
+    let t = [-n.sin() * half, n.cos() * half];
+    let (a, b) = ([p[0] - t[0], p[1] - t[1]], [p[0] + t[0], p[1] + t[1]]);
+    for (k, o) in obstacles.iter().enumerate() {
+        if polygon_problem(&o.polygon).is_some() {
+            continue;
+        }
+        let v = &o.polygon;
+        let mut cuts = vec![0.0, 1.0];
+        for j in 0..v.len() {
+            let (e0, e1) = (v[j], v[(j + 1) % v.len()]);
+            let d = [b[0] - a[0], b[1] - a[1]];
+            let e = [e1[0] - e0[0], e1[1] - e0[1]];
+            let den = d[0] * e[1] - d[1] * e[0];
+            if den.abs() < 1e-300 {
+                continue;
+            }
+            let w = [e0[0] - a[0], e0[1] - a[1]];
+            let s = (w[0] * e[1] - w[1] * e[0]) / den;
+            let u = (w[0] * d[1] - w[1] * d[0]) / den;
+            if (0.0..=1.0).contains(&s) && (0.0..=1.0).contains(&u) {
+                cuts.push(s);
+            }
+        }
+        cuts.sort_by(f64::total_cmp);
+        let poly = to_geo(v);
+        let buried = cuts.windows(2).any(|w| {
+            let m = 0.5 * (w[0] + w[1]);
+            let q = [a[0] + m * (b[0] - a[0]), a[1] + m * (b[1] - a[1])];
+            let boundary = (0..v.len())
+                .map(|j| point_segment_distance(q, v[j], v[(j + 1) % v.len()]))
+                .fold(f64::INFINITY, f64::min);
+            poly.contains(&Point::new(q[0], q[1])) && boundary > tol
+        });
+        if buried {
+            c.bad(
+                &format!("landmark[{i}].{field}"),
+                format!(
+                    "the landmark's {width} m face runs into obstacle[{k}]: part of it is buried and it is never seen whole"
+                ),
+            );
+            return;
+        }
+    }
 }
 
 /// A landmark mounted on the face a–b of obstacle `k` must fit on it: its width (an AprilTag's
