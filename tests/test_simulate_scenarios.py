@@ -1,19 +1,36 @@
-"""End to end on the paper's scenarios (one, two and four landmarks): the plan walked by the
-whole body while the gaze is servoed on the rendered head-camera frames. Each run must reach the
-goal within 5 cm and 5°, detect the guiding landmark in at least 99 % of the frames where the
-ground truth says it is visible, keep the visual error bounded, keep the multibody ZMP inside
-the support polygon and cross no joint limit. Videos and the Rerun recording are skipped here
+"""End to end on the paper's scenarios (Figs. 6, 7, 9 and 10): the plan walked by the whole
+body while the gaze is servoed on the rendered head-camera frames. Each run must keep the
+paper's promise as the ground truth sees it — some landmark in the camera's view in at least
+99.5 % of the frames, never none for longer than 0.2 s, the guiding one detected in at least 99 %
+of the frames it is in view — keep every robot geom clear of the obstacles, inside the disc the
+planner checked and the camera within the offset it assumed, reach the goal within 5 cm and 5°,
+keep the visual error bounded, keep the multibody ZMP inside the support polygon and cross no
+joint limit. Videos and the Rerun recording are skipped here
 (``tests/test_simulate.py`` checks them)."""
 
 from __future__ import annotations
 
 import json
 import math
+import tomllib
 
 import numpy as np
 import pytest
 
-SCENES = ["obstacles.toml", "two_landmarks.toml", "four_landmarks.toml"]
+SCENES = [
+    "obstacles.toml",
+    "two_landmarks.toml",
+    "four_landmarks.toml",
+    "paper_fig6_three_landmarks.toml",
+    "paper_fig7_free.toml",
+    "paper_fig7_obstacles.toml",
+    "paper_fig7_hard.toml",
+]
+# The promise (issue goals): the share of rendered frames with some landmark in view, the longest
+# stretch with none, and the guiding landmark detected of its in-view frames.
+IN_VIEW_SHARE = 0.995
+LONGEST_GAP_S = 0.2
+DETECTED_SHARE = 0.99
 # The centroid error, in normalised image coordinates (x = X/Z, y = Y/Z; the image's half-width
 # at 320×240 and 60° vertical field of view is 0.77). Where the landmark is seen, the error is
 # bounded by the image. Right after a change of guiding landmark the new one is servoed on its
@@ -28,9 +45,18 @@ SETTLED_BOUND = 0.05
 
 
 @pytest.mark.parametrize("name", SCENES)
-def test_closed_loop_on_the_paper_scenario(tmp_path, name, simulate, settled):
+def test_closed_loop_on_the_paper_scenario(tmp_path, name, simulate, settled, repo):
     out = tmp_path / "run"
     m, frames = simulate(f"datasets/scenes/{name}", out)
+    v = m["in_view"]
+    assert v["any_share"] >= IN_VIEW_SHARE, v
+    assert v["longest_gap"] is None or v["longest_gap"]["seconds"] <= LONGEST_GAP_S, v
+    assert v["guiding_detected_share"] >= DETECTED_SHARE, v
+    # the body inside the planner's disc and clear of the obstacles, the camera within its offset
+    scene = tomllib.loads((repo / "datasets/scenes" / name).read_text())
+    assert m["body_clearance"]["min_m"] > 0.0, m["body_clearance"]
+    assert m["walking_extent"]["max_m"] <= scene["robot"]["radius"], m["walking_extent"]
+    assert m["head_camera"]["offset_max_m"] <= scene["robot"]["camera_offset"], m["head_camera"]
     assert m["goal"]["position_error"] <= 0.05, m["goal"]
     assert m["goal"]["heading_error_deg"] <= 5.0, m["goal"]
     assert m["frames_visible"] >= 0.5 * m["frames"], "the guiding landmark is mostly visible"
