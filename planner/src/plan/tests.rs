@@ -125,7 +125,7 @@ fn a_start_hidden_from_every_landmark_is_no_path_naming_the_occluder() {
     let planner = Planner::new(&s).unwrap();
     let q = s.query.unwrap();
     // Just south of the partition wall (obstacle[0]), facing the closet behind it.
-    let (x, y) = (3.5, 2.2);
+    let (x, y) = (3.5, 2.1);
     let l = s.landmarks[0].position;
     let start = Pose::new(x, y, (l[1] - y).atan2(l[0] - x));
     let plan = planner
