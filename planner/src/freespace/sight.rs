@@ -113,7 +113,10 @@ impl Sight {
         {
             let a = self.max_incidence;
             if e > 0.0 && a < FRAC_PI_2 {
-                let s = e / a.sin();
+                // A cone narrower than e / far radians keeps nothing within `far` of L; its
+                // apex is kept at `far` (the sector then lies wholly beyond `far`, as the true
+                // one does), not at a distance the polygon clipper cannot represent.
+                let s = (e / a.sin()).min(far);
                 let apex = [c[0] + s * n.cos(), c[1] + s * n.sin()];
                 keep.push(shapes::sector(apex, n - a, n + a, far));
             } else {
