@@ -171,9 +171,9 @@ def test_the_python_planner_answers_several_queries_deterministically():
 def test_no_path_exits_1_and_writes_the_reason(vigil, tmp_path):
     out = tmp_path / "plan.json"
     # just south of the partition wall, facing the closet it hides
-    heading = math.degrees(math.atan2(5.8 - 2.2, 4.0 - 3.5))
+    heading = math.degrees(math.atan2(5.8 - 2.1, 4.0 - 3.5))
     res = vigil(
-        "plan", "datasets/scenes/obstacles.toml", "-o", str(out), "--start", f"3.5,2.2,{heading}"
+        "plan", "datasets/scenes/obstacles.toml", "-o", str(out), "--start", f"3.5,2.1,{heading}"
     )
     assert res.returncode == 1, res.stderr
     doc = json.loads(out.read_text())
