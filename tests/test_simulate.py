@@ -93,10 +93,10 @@ def test_detections_match_the_ground_truth(short_run):
 
 def test_a_scene_without_a_path_exits_1_and_writes_nothing(vigil, tmp_path):
     text = (REPO / "datasets/scenes/obstacles.toml").read_text()
-    heading = math.degrees(math.atan2(5.8 - 2.2, 4.0 - 3.5))
+    heading = math.degrees(math.atan2(5.8 - 2.1, 4.0 - 3.5))
     start = next(line for line in text.splitlines() if line.startswith("start = "))
     scene = tmp_path / "hidden_start.toml"
-    scene.write_text(text.replace(start, f"start = [3.5, 2.2, {heading}]"))
+    scene.write_text(text.replace(start, f"start = [3.5, 2.1, {heading}]"))
     out = tmp_path / "run"
     res = vigil("simulate", str(scene), "-o", str(out), "--quiet")
     assert res.returncode == 1, res.stderr

@@ -371,7 +371,7 @@ def measure(scenes: list[Path], seconds: float | None) -> dict[str, Any]:
         ],
         "arm_self_clearance_m": min(r["arm_self_clearance_m"] for r in runs),
         "definition": "walking_extent_m, head_camera_offset_m: largest horizontal distance from "
-        "the plan's path point the robot is at (vigil.clearance) to any robot geom / to the head "
+        "the nearest point of the plan's path (vigil.clearance) to any robot geom / to the head "
         "camera over vigil simulate's walks; standing_extent_m: the same standing in the walking "
         "keyframe, about the soles' midpoint (standing_extent); arm_self_clearance_m: smallest MuJoCo distance of an "
         "arm to the torso, head or legs (20 Hz)",
