@@ -97,46 +97,30 @@ fn digest(m: &WholeBodyMotion) -> u64 {
 /// The batch walks of the digests: (name, footprints, planar CoM, widened reach, digest of the
 /// pre-refactor `track`).
 fn cases() -> Vec<(&'static str, Vec<Footstep>, bool, bool, u64)> {
-    // Re-recorded on 2026-12-18 (third time) when the dot products of the Gram matrices and
-    // `XᵀY` products (`sot::dense::{gram, tr_product}`) and the column updates of the Cholesky
-    // factorisation, `‖L⁻¹‖_F` and `y ± Ax` became fused multiply-adds. Largest change of any
-    // q or CoM coordinate against the previous code: 8.0e-15 (ten steps), 2.0e-15 (four
-    // steps); the 0.7 m walk parts from sample 578 on (706 → 702 misses).
-    // Before: 0x93a8_ffcb_0bfa_234c, 0xb6a0_091f_04dc_3486, 0xa33b_2218_24f5_cdec.
-    // The second re-recording (2026-12-18) came when the stack's triangular products and solves
-    // moved from faer to `sot::dense::{times, solve_right_transposed}` (fused multiply-adds),
-    // the damped selection level's step lost a product with P, and the forward kinematics
-    // turned rotation matrices about axis-aligned hinges directly. Largest change of any q or
-    // CoM coordinate against the previous code: 7.0e-14 (ten steps), 7.0e-14 (four steps). The
-    // 0.7 m walk over-reaches and does not track: it agrees to 1e-14 up to sample 500 and
-    // parts from sample 640 on (712 → 706 misses), as under any change of rounding.
-    // Before: 0x3284_7f63_b5db_8993, 0x3a85_58a2_3655_b4b8, 0x8feb_f1cd_c529_eed6.
-    // The first re-recording (the Gram matrices and `Uᵀx` products from faer's matrix product
-    // to `sot::dense::{gram, tr_product}`) moved q and CoM by 1.2e-13 / 1.1e-13; before it:
-    // 0xe1c5_43c1_3800_54f5, 0xc93b_6163_bcfa_50c0, 0x1291_17da_009e_509d (the last one itself
-    // re-recorded when the joint limits became one-sided velocity bounds, which this walk
-    // drives the knees into; 0xceda_8809_9b0c_7f66 before that).
+    // Recorded for the model's `walk` keyframe (the arms in), which the stepper starts from and
+    // holds; the history of these numbers is in git. The 0.7 m walk over-reaches and does not
+    // track (752 misses): its digest moves under any change of rounding.
     vec![
         (
             "ten steps turning",
             forward_walk(10, 0.2, 0.05),
             false,
             false,
-            0x3d1a_fb41_69e1_b090,
+            0x82ca_a158_776a_38d9,
         ),
         (
             "four steps, planar CoM",
             forward_walk(4, 0.15, -0.1),
             true,
             false,
-            0xe74f_198e_844b_477c,
+            0x0924_ba4c_9601_ea1f,
         ),
         (
             "two 0.7 m steps (misses)",
             forward_walk(2, 0.7, 0.0),
             false,
             true,
-            0xf260_cfac_cc6d_bfa3,
+            0x3a39_025c_558f_645d,
         ),
     ]
 }
@@ -160,6 +144,7 @@ fn batch(model: &Model, steps: &[Footstep], planar: bool, wide: bool) -> WholeBo
 #[test]
 fn the_batch_walk_gives_the_numbers_it_gave_before_the_stepper() {
     let model = Model::from_json_file(MODEL).unwrap();
+    let mut wrong = Vec::new();
     for (name, steps, planar, wide, expected) in cases() {
         let m = batch(&model, &steps, planar, wide);
         let got = digest(&m);
@@ -169,11 +154,11 @@ fn the_batch_walk_gives_the_numbers_it_gave_before_the_stepper() {
             m.violations.len(),
             m.configuration(m.len() - 1)[0]
         );
-        assert_eq!(
-            got, expected,
-            "{name}: digest {got:#x}, expected {expected:#x}"
-        );
+        if got != expected {
+            wrong.push(format!("{name}: digest {got:#x}, expected {expected:#x}"));
+        }
     }
+    assert!(wrong.is_empty(), "{}", wrong.join("; "));
 }
 
 #[test]
