@@ -176,10 +176,10 @@ impl Sight {
                 // a sightline that enters the polygon crosses an edge facing the light
                 for i in 0..v.len() {
                     let (a, b) = (v[i], v[(i + 1) % v.len()]);
-                    if cross(sub(b, a), sub(s, a)) < 0.0 {
-                        if let Some(sh) = shapes::shadow(s, a, b, far, FACE_TOLERANCE) {
-                            out.extend(grow(sh).into_iter().map(|p| (Some(k), p)));
-                        }
+                    if cross(sub(b, a), sub(s, a)) < 0.0
+                        && let Some(sh) = shapes::shadow(s, a, b, far, FACE_TOLERANCE)
+                    {
+                        out.extend(grow(sh).into_iter().map(|p| (Some(k), p)));
                     }
                 }
             }
