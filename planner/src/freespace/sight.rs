@@ -19,8 +19,13 @@
 //!   polygon that happens exactly when (a) one of its edges crosses [c, S0] or [c, S1] — c is
 //!   in the shadow the edge casts from S0 or S1 — or (b) one of its vertices v lies inside the
 //!   triangle — c is in v's cone {v + λ (v − s) : s ∈ S, λ ≥ 0}. (An edge that crosses the
-//!   triangle's third side S only, without (a) or (b), would cut the face itself.) Those
-//!   shadows and cones, each convex, dilated by e, are removed. S is shrunk by
+//!   triangle's third side S only, without (a) or (b), would cut the face itself.) A sight
+//!   line entering a polygon crosses an edge facing the light, so only those cast shadows, and
+//!   a convex polygon's casts one: behind the chord between its silhouette vertices (the rest
+//!   of that shape lies inside the obstacle, which the disc avoids anyway, e ≤ radius). A
+//!   polygon inside the triangle with no edge across (a) has all its vertices there, so one
+//!   vertex's cone per obstacle covers (b). Those shadows and cones, each convex, dilated by
+//!   e, are removed. S is shrunk by
 //!   [`FACE_TOLERANCE`] at both ends and an edge within that distance of the light casts no
 //!   shadow, so the face a landmark is mounted on and its corners hide nothing. A point
 //!   landmark (w = 0) has S0 = S1 = L and no cones: the paper's rule.
