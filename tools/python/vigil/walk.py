@@ -21,6 +21,9 @@ import numpy as np
 from vigil import data
 from vigil.errors import UserError
 
+COORDINATE_LIMIT = 10_000.0
+"""Largest |x|, |y| of a footprint, metres: the scene files' coordinate range."""
+
 
 def read_footprints(path: str | Path) -> list[tuple[str, float, float, float]]:
     """The footprints of a JSON file ``{"footprints": [{"foot", "x", "y", "theta"}, …]}``: a
@@ -59,6 +62,16 @@ def read_footprints(path: str | Path) -> list[tuple[str, float, float, float]]:
             if isinstance(v, bool) or not isinstance(v, int | float):
                 raise UserError(
                     f"{path}: footprint {i}: field `{field}` must be a number, got {v!r}"
+                )
+            if not math.isfinite(v):
+                raise UserError(
+                    f"{path}: footprint {i}: field `{field}` must be a finite number, got {v!r}"
+                )
+            if field != "theta" and abs(v) > COORDINATE_LIMIT:
+                raise UserError(
+                    f"{path}: footprint {i}: field `{field}` must lie in "
+                    f"[-{COORDINATE_LIMIT:g}, {COORDINATE_LIMIT:g}] m (the scene files' range), "
+                    f"got {v!r}"
                 )
             values.append(float(v))
         out.append((foot, *values))
