@@ -162,7 +162,7 @@ def test_the_summary_reports_model_sole_timestep_margins_and_errors(ten_steps):
 @pytest.mark.parametrize(
     ("edit", "words"),
     [
-        (lambda p: p[3].update(x=float("nan")), ["footprint 3", "x", "not finite"]),
+        (lambda p: p[3].update(x=float("nan")), ["footprint 3", "x", "must be a finite number"]),
         (lambda p: p[4].update(foot=p[3]["foot"]), ["footprint 4"]),
         (lambda p: p[2].update(x=0.0, y=0.0), ["footprint 2", "overlap"]),
         (lambda p: p[3].update(x=p[3]["x"] + 0.5), ["footprint 3", "reach"]),
