@@ -35,13 +35,14 @@ SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 RUST_SOURCES := $(shell find planner wholebody servo vision tools -type f \( -name '*.rs' -o -name 'Cargo.toml' \
 	-o -name '*.c' -o -name '*.cpp' -o -name '*.h' \) -not -path '*/target/*' 2>/dev/null) Cargo.toml Cargo.lock
 
-.PHONY: help setup toolchain apt venv py demo test lint rust-test py-test bench bench-deps clean
+.PHONY: help setup toolchain apt venv py demo test lint rust-test py-test bench bench-deps figures clean
 
 help:
 	@echo "make demo   — set up, check the stack (vigil doctor) and run the demo"
 	@echo "make test   — set up, then lint and run every Rust and Python test"
 	@echo "make setup  — install Debian/PyPI packages and build the Python extension (idempotent)"
 	@echo "make bench  — run the benchmarks (numbers go to bench/README.md)"
+	@echo "make figures — walk the paper's scenes and redraw docs/img/paper/ (vigil figure paper)"
 
 setup: toolchain apt venv py
 
@@ -133,6 +134,16 @@ $(STAMP_BENCH): $(STAMP_PKGS) $(PYPROJECT)
 $(STAMP_CPP): $(STAMP_BENCH) bench/sot_cpp/sot_pinocchio.cpp bench/sot_cpp/build.sh
 	bench/sot_cpp/build.sh $(VENV) target/sot_cpp
 	@touch $@
+
+# The paper-style figures of docs/img/paper/: each scene walked (vigil simulate), then drawn.
+PAPER_SCENES := paper_fig7_hard two_landmarks four_landmarks paper_fig6_three_landmarks
+
+figures: setup
+	@for s in $(PAPER_SCENES); do \
+	  rm -rf out/figures/$$s; \
+	  $(VENV)/bin/vigil simulate datasets/scenes/$$s.toml -o out/figures/$$s --no-video --no-rerun --quiet; \
+	  $(VENV)/bin/vigil figure paper datasets/scenes/$$s.toml out/figures/$$s -o docs/img/paper/$$s; \
+	done
 
 clean:
 	rm -rf $(STAMP_PKGS) $(STAMP_EXT) target

@@ -52,6 +52,15 @@ def register(sub) -> None:
         "-o", "--output", required=True, type=Path, help="file (.png/.svg) or stem (both)"
     )
     q.set_defaults(func=run_q_effect)
+    pp = figs.add_parser(
+        "paper",
+        help="from a `vigil simulate` run: humanoid snapshots along the walk (paper Fig. 7), a "
+        "top view with the gaze rays (Fig. 10), head-camera frames at each switch (Fig. 9, 12)",
+    )
+    pp.add_argument("scene", type=Path, help="the scene file the run simulated")
+    pp.add_argument("run", type=Path, help="the `vigil simulate` output folder")
+    pp.add_argument("-o", "--output", required=True, type=Path, help="folder for the PNGs")
+    pp.set_defaults(func=run_paper)
 
 
 def _fov(text: str) -> tuple[float, float]:
@@ -108,5 +117,17 @@ def run_q_effect(args) -> int:
     except ValueError as err:
         raise UserError(str(err)) from None
     for f in plots.save(fig, args.output):
+        print(f)
+    return 0
+
+
+def run_paper(args) -> int:
+    from vigil import paper_figures, scene
+
+    try:
+        doc = scene.load(args.scene)
+    except ValueError as err:
+        raise UserError(str(err)) from None
+    for f in paper_figures.make(args.run, args.output, doc):
         print(f)
     return 0
