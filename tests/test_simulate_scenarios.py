@@ -55,7 +55,10 @@ def test_closed_loop_on_the_paper_scenario(tmp_path, name, simulate, settled, re
     assert v["guiding_detected_share"] >= DETECTED_SHARE, v
     # the body inside the planner's disc and clear of the obstacles, the camera within its offset
     scene = tomllib.loads((repo / "datasets/scenes" / name).read_text())
-    assert m["body_clearance"]["min_m"] > 0.0, m["body_clearance"]
+    if scene.get("obstacle"):
+        assert m["body_clearance"]["min_m"] > 0.0, m["body_clearance"]
+    else:
+        assert m["body_clearance"] is None, "no obstacle, no clearance"
     assert m["walking_extent"]["max_m"] <= scene["robot"]["radius"], m["walking_extent"]
     assert m["head_camera"]["offset_max_m"] <= scene["robot"]["camera_offset"], m["head_camera"]
     assert m["goal"]["position_error"] <= 0.05, m["goal"]
