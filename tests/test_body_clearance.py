@@ -172,6 +172,37 @@ def test_a_camera_offset_below_the_head_cameras_is_refused(vigil, repo, tmp_path
     assert sorted(p.name for p in tmp_path.iterdir()) == ["thin.toml"], "nothing written"
 
 
+def test_a_free_standing_board_without_a_facing_is_refused(vigil, repo, tmp_path):
+    # the planner sees a point from every side; a printed board is not seen edge-on
+    text = (repo / "datasets/scenes/free_space.toml").read_text()
+    old = "ids = [0, 1, 2, 3]"
+    assert old in text
+    scene = tmp_path / "board.toml"
+    scene.write_text(text.replace(old, "id = 0"))
+    out = tmp_path / "run"
+    res = vigil("simulate", str(scene), "-o", str(out), "--quiet", "--no-video", "--no-rerun")
+    assert res.returncode == 2, res.stderr
+    assert "landmark[0] 'tag0'" in res.stderr and "facing_deg" in res.stderr, res.stderr
+    assert "ids = [east, north, west, south]" in res.stderr, res.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["board.toml"], "nothing written"
+
+
+def test_a_screen_texture_that_cannot_be_read_is_refused(vigil, repo, tmp_path):
+    scenes = repo / "datasets/scenes"
+    for name in ("paper_fig12_closet_screen.toml", "closet.cao", "screen.cao"):
+        (tmp_path / name).write_bytes((scenes / name).read_bytes())
+    png = (scenes / "screen.png").read_bytes()
+    (tmp_path / "screen.png").write_bytes(png[: len(png) // 3])  # cut short: corrupt
+    out = tmp_path / "run"
+    scene = tmp_path / "paper_fig12_closet_screen.toml"
+    res = vigil("simulate", str(scene), "-o", str(out), "--quiet", "--no-video", "--no-rerun")
+    assert res.returncode == 2, res.stderr
+    assert re.search(
+        r"landmark\[1\] 'screen': texture '.*screen\.png' cannot be read", res.stderr
+    ), res.stderr
+    assert not out.exists() and not any(p.name.startswith(".") for p in tmp_path.iterdir())
+
+
 def test_a_short_run_measures_view_and_body(simulate, tmp_path):
     out = tmp_path / "run"
     m, frames = simulate("datasets/scenes/two_landmarks.toml", out, "--seconds", "3")

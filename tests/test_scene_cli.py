@@ -49,9 +49,13 @@ def test_load_returns_si_units(repo):
     assert s["landmarks"][0]["kind"] == {
         "kind": "apriltag",
         "family": "tag36h11",
-        "id": 0,
-        "size": 0.2,
+        "ids": [0, 1, 2, 3],
+        "size": 0.5,
     }
+    # a tag column: the board's side (tag image and two white cells: 14 cells of 8 across the
+    # tag), half of it; each face's incidence limit 60 degrees by default
+    assert s["landmarks"][0]["column"] == pytest.approx(0.5 * 0.5 * 14 / 8)
+    assert s["landmarks"][0]["max_incidence"] == pytest.approx(math.radians(60))
 
 
 def test_load_raises_with_every_problem(repo):

@@ -1,4 +1,4 @@
-"""End to end on the paper's scenarios (Figs. 6, 7, 9 and 10): the plan walked by the whole
+"""End to end on the paper's scenarios (Figs. 6, 7 and 9–12): the plan walked by the whole
 body while the gaze is servoed on the rendered head-camera frames. Each run must keep the
 paper's promise as the ground truth sees it — some landmark in the camera's view in at least
 99.5 % of the frames, never none for longer than 0.2 s, the guiding one detected in at least 99 %
@@ -25,21 +25,26 @@ SCENES = [
     "paper_fig7_free.toml",
     "paper_fig7_obstacles.toml",
     "paper_fig7_hard.toml",
+    "free_space.toml",
+    "fig9_columns.toml",
+    "paper_fig11_closet_wall.toml",
+    "paper_fig12_closet_screen.toml",
 ]
 # The promise (issue goals): the share of rendered frames with some landmark in view, the longest
 # stretch with none, and the guiding landmark detected of its in-view frames.
 IN_VIEW_SHARE = 0.995
 LONGEST_GAP_S = 0.2
 DETECTED_SHARE = 0.99
-# The centroid error, in normalised image coordinates (x = X/Z, y = Y/Z; the image's half-width
-# at 320×240 and 60° vertical field of view is 0.77). Where the landmark is seen, the error is
-# bounded by the image. Right after a change of guiding landmark the new one is servoed on its
+# The centroid error, in normalised image coordinates (x = X/Z, y = Y/Z; at 320×240 and 60°
+# vertical field of view the image's half-width is 0.77, its half-height 0.58, its
+# half-diagonal 0.96). Where the landmark is seen, the error is bounded by the image (a
+# landmark entering it at a corner after a switch comes close to the half-diagonal). Right after a change of guiding landmark the new one is servoed on its
 # map-predicted centroid until it enters the image: that error is bounded by the angle between
 # the two landmarks, which the planner keeps within its field of view's aperture (60°) from the
 # disc's centre; the camera rides up to 0.24 m off it, which adds a few degrees (tan 62° = 1.88
 # on the three-landmark scene), hence tan 65°. Settled (3 s after the start and after each detection that follows frames
 # without one) it stays below SETTLED_BOUND (≈ 10 px).
-IMAGE_BOUND = 0.8
+IMAGE_BOUND = 0.97
 PREDICTED_BOUND = math.tan(math.radians(65.0))
 SETTLE = 3.0
 SETTLED_BOUND = 0.05

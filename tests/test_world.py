@@ -84,9 +84,9 @@ def test_every_tag_of_every_shipped_scene_is_detected_where_the_geometry_puts_it
                     checked.append(f"{name}/{face.geom} {error:.3f}")
                     assert error <= 1.0, (name, face.geom, detected, expected)
     print(f"\n{len(checked)} tag faces, worst corner error {worst:.3f} px: " + ", ".join(checked))
-    # one face per landmark with a facing, two for a free-standing one
+    # one face per landmark with a facing, four for a tag column, two for a free-standing board
     expected = sum(
-        1 if raw["facing"] is not None else 2
+        1 if raw["facing"] is not None else 4 if raw["column"] is not None else 2
         for w in worlds.values()
         for raw, lm in zip(w.scene["landmarks"], w.landmarks, strict=True)
         if lm.kind == "apriltag"
@@ -108,6 +108,20 @@ def test_facing_follows_the_scene_then_the_face_then_the_room_centre(worlds):
             if raw["facing"] is not None:  # seen from the front only: printed on one side
                 assert lm.facing == pytest.approx(raw["facing"], abs=1e-12)
                 assert [f.side for f in lm.faces] == ["front"]
+                continue
+            if raw["column"] is not None:  # a tag column: a face to each side, ids in order
+                assert lm.facing_rule == "column"
+                assert [f.side for f in lm.faces] == ["east", "north", "west", "south"]
+                assert [f.tag_id for f in lm.faces] == raw["kind"]["ids"]
+                for face, heading in zip(lm.faces, (0.0, 90.0, 180.0, -90.0), strict=True):
+                    pose = w.face_pose(face)
+                    normal = math.radians(heading)
+                    np.testing.assert_allclose(
+                        pose[:3, 2], [math.cos(normal), math.sin(normal), 0.0], atol=1e-12
+                    )
+                    # on the column's side: its half side (the scene's) out from the centre
+                    out = (pose[:3, 3] - lm.position) @ pose[:3, 2]
+                    assert out == pytest.approx(raw["column"] + world.TAG_THICKNESS, abs=1e-9)
                 continue
             # free-standing: printed on both sides, the front towards the room centre (or the
             # start for a landmark at the centre)
@@ -347,11 +361,11 @@ def _with_landmark(kind: dict) -> dict:
     ("kind", "message"),
     [
         (
-            {"kind": "apriltag", "family": "tag99h99", "id": 0, "size": 0.2},
+            {"kind": "apriltag", "family": "tag99h99", "ids": [0], "size": 0.2},
             r"landmark\[0\] 'tag0': cannot draw tag: .*tag99h99",
         ),
         (
-            {"kind": "apriltag", "family": "tag36h11", "id": 100000, "size": 0.2},
+            {"kind": "apriltag", "family": "tag36h11", "ids": [100000], "size": 0.2},
             r"landmark\[0\] 'tag0': cannot draw tag: .*100000",
         ),
         (

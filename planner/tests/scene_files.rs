@@ -123,7 +123,7 @@ fn angles_are_converted_to_radians_and_clockwise_polygons_reoriented() {
         s.landmarks[0].kind,
         LandmarkKind::Apriltag {
             family: "tag36h11".into(),
-            id: 4,
+            ids: vec![4],
             size: 0.1
         }
     );
@@ -154,7 +154,9 @@ fn model_paths_resolve_against_the_scene_folder() {
         s.landmarks[0].kind,
         LandmarkKind::Model {
             model: dir.join("box.cao"),
-            init: None
+            init: None,
+            texture: None,
+            klt: true
         }
     );
     std::fs::remove_dir_all(&dir).unwrap();

@@ -187,6 +187,10 @@ fn family_grid<'py>(py: Python<'py>, family: &str) -> PyResult<Bound<'py, PyDict
     dict.set_item("width_at_border", grid.width_at_border)?;
     dict.set_item("border_start", grid.border_start())?;
     dict.set_item("reversed_border", grid.reversed_border)?;
+    dict.set_item(
+        "board_cells",
+        grid.total_width + 2 * vigil_vision::apriltag::BOARD_QUIET_CELLS,
+    )?;
     Ok(dict)
 }
 

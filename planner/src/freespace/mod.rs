@@ -84,13 +84,21 @@ impl FreeSpace {
             .fold(0.0, f64::max)
             * 2.0
             + 1.0;
-        let sight = sight::Sight::new(l, &scene.robot);
-        let mut region = collision.region.clone();
-        for keep in sight.kept(far) {
-            region = region.intersection(&MultiPolygon(vec![keep]));
+        // a tag column is seen from where any of its faces is
+        let mut region: Option<MultiPolygon<f64>> = None;
+        for sight in sight::sights(l, &scene.robot) {
+            let mut part = collision.region.clone();
+            for keep in sight.kept(far) {
+                part = part.intersection(&MultiPolygon(vec![keep]));
+            }
+            let removed = sight.removed_union(scene, far);
+            let part = shapes::minus(&part, &removed);
+            region = Some(match region {
+                None => part,
+                Some(r) => r.union(&part),
+            });
         }
-        let removed = sight.removed_union(scene, far);
-        let region = shapes::minus(&region, &removed);
+        let region = region.expect("a landmark has at least one sight rule");
         let mut edges = Vec::new();
         let mut piece_edges = Vec::with_capacity(region.0.len());
         for poly in &region.0 {

@@ -60,8 +60,40 @@ pub struct Sight {
     pub detect: Option<(P, f64)>,
 }
 
+/// The seen-rules of landmark `l`: one, or one per face of a tag column (seen from where any
+/// face is seen).
+pub fn sights(l: &Landmark, robot: &ReducedRobot) -> Vec<Sight> {
+    let faces = l.column_faces();
+    if faces.is_empty() {
+        vec![Sight::new(l, robot)]
+    } else {
+        faces.iter().map(|f| Sight::new(f, robot)).collect()
+    }
+}
+
+/// Why the robot's centre at `p` does not see landmark `l` ([`Sight::problem`]); for a tag
+/// column, None when some face is seen, else the problem of the face turned most towards `p`.
+pub fn problem(l: &Landmark, p: P, scene: &Scene) -> Option<String> {
+    let all = sights(l, &scene.robot);
+    if all.len() == 1 {
+        return all[0].problem(p, scene);
+    }
+    let mut best: Option<(f64, String)> = None;
+    for (j, sight) in all.iter().enumerate() {
+        let why = sight.problem(p, scene)?;
+        let n = sight.facing.unwrap_or(0.0);
+        let to_p = sub(p, [l.position[0], l.position[1]]);
+        let off = (to_p[1].atan2(to_p[0]) - n + PI).rem_euclid(2.0 * PI) - PI;
+        if best.as_ref().is_none_or(|(b, _)| off.abs() < *b) {
+            let side = ["east", "north", "west", "south"][j];
+            best = Some((off.abs(), format!("(its {side} face) {why}")));
+        }
+    }
+    best.map(|(_, why)| why)
+}
+
 impl Sight {
-    /// The rule of landmark `l` for the scene's `robot`.
+    /// The rule of landmark `l` for the scene's `robot` (a tag column's faces: [`sights`]).
     pub fn new(l: &Landmark, robot: &ReducedRobot) -> Sight {
         let c = [l.position[0], l.position[1]];
         let e = robot.camera.offset;

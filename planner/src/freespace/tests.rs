@@ -36,19 +36,33 @@ fn truly_free(s: &Scene, k: usize, p: P) -> bool {
         }
     }
     let e = s.robot.camera.offset;
-    std::iter::once(p)
+    let cameras: Vec<P> = std::iter::once(p)
         .chain((0..32).map(|i| {
             let a = std::f64::consts::TAU * f64::from(i) / 32.0;
             [p[0] + e * a.cos(), p[1] + e * a.sin()]
         }))
-        .all(|c| sees(s, k, c))
+        .collect();
+    let l = &s.landmarks[k];
+    match l.column {
+        None => cameras.iter().all(|&c| sees(s, l, c)),
+        // a tag column: one of its four faces (on the square's sides, normals along the axes,
+        // the column's incidence limit) seen from every camera position
+        Some(half) => (0..4).any(|j| {
+            let n = f64::from(j) * std::f64::consts::FRAC_PI_2;
+            let mut face = l.clone();
+            face.position[0] += half * n.cos();
+            face.position[1] += half * n.sin();
+            face.facing = Some(n);
+            face.column = None;
+            cameras.iter().all(|&c| sees(s, &face, c))
+        }),
+    }
 }
 
 /// Whether landmark `k` is seen from the camera at `c`: in range, within its incidence limit,
 /// at least the detector's pixels across, and its whole face (shrunk by 1 mm at both ends) in
 /// sight — no obstacle edge crosses the triangle's sides from `c` and no vertex lies inside.
-fn sees(s: &Scene, k: usize, c: P) -> bool {
-    let l = &s.landmarks[k];
+fn sees(s: &Scene, l: &crate::scene::Landmark, c: P) -> bool {
     let lp = [l.position[0], l.position[1]];
     let d = (c[0] - lp[0]).hypot(c[1] - lp[1]);
     if d < s.robot.range.0 || d > s.robot.range.1 || !l.faces(c) {
@@ -102,6 +116,9 @@ fn free_space_lies_inside_the_true_free_set_and_covers_most_of_it() {
         "obstacles.toml",
         "two_landmarks.toml",
         "four_landmarks.toml",
+        "fig9_columns.toml",
+        "paper_fig11_closet_wall.toml",
+        "paper_fig12_closet_screen.toml",
     ] {
         // as shipped, and with a camera riding 0.15 m from the centre and a 20 px size rule
         for camera in [None, Some(0.15)] {

@@ -536,10 +536,9 @@ impl Planner {
             .map(|(k, l)| {
                 let lp = convert::landmark_xy(&self.scene, k);
                 let phi = bearing(pose, lp);
-                let sight = crate::freespace::sight::Sight::new(l, &self.scene.robot);
                 let why = if !self.collision.contains(p) {
                     "too close to an obstacle or the bounds".to_string()
-                } else if let Some(why) = sight.problem(p, &self.scene) {
+                } else if let Some(why) = crate::freespace::sight::problem(l, p, &self.scene) {
                     why
                 } else if phi < self.fov.min || phi > self.fov.max {
                     format!("bearing {:.1}° outside the field of view", phi.to_degrees())

@@ -186,9 +186,45 @@ pub struct Landmark {
     /// (0, a point, when the file gives none). The whole of it must be unoccluded to count as
     /// seen, and it sets the landmark's apparent size for [`Detection`].
     pub width: f64,
+    /// For a tag column (an AprilTag landmark with four `ids`), the half side of its square,
+    /// metres: the column stands at `position`, its faces look east, north, west and south
+    /// (the order of `ids`), and each face is a landmark of its own with `facing` its normal
+    /// and `max_incidence` this landmark's ([`Landmark::column_faces`]).
+    pub column: Option<f64>,
 }
 
 impl Landmark {
+    /// The faces of a tag column as faced landmarks (centre on the column's side, normal
+    /// east, north, west, south); empty for any other landmark.
+    pub fn column_faces(&self) -> Vec<Landmark> {
+        let Some(half) = self.column else {
+            return Vec::new();
+        };
+        (0..4)
+            .map(|j| {
+                let n = f64::from(j) * std::f64::consts::FRAC_PI_2;
+                let (s, c) = n.sin_cos();
+                Landmark {
+                    name: self.name.clone(),
+                    position: [
+                        self.position[0] + half * c,
+                        self.position[1] + half * s,
+                        self.position[2],
+                    ],
+                    kind: self.kind.clone(),
+                    facing: Some(if j == 3 {
+                        -std::f64::consts::FRAC_PI_2
+                    } else {
+                        n
+                    }),
+                    max_incidence: self.max_incidence,
+                    width: self.width,
+                    column: None,
+                }
+            })
+            .collect()
+    }
+
     /// Whether the robot centre `p` (world x, y, metres) lies where the landmark's facing rule
     /// lets it be seen: always for a point landmark, otherwise when the angle between the
     /// outward normal and p − L is at most `max_incidence`. Occlusion, range and the field of
@@ -209,13 +245,24 @@ impl Landmark {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(tag = "kind", rename_all = "lowercase")]
 pub enum LandmarkKind {
-    /// An AprilTag of `family` and `id` whose black border has side `size` metres.
-    Apriltag { family: String, id: u32, size: f64 },
-    /// A CAD model tracked by ViSP: `.cao` file and optional initial pose file, as absolute
-    /// paths (the file gives them relative to the scene file).
+    /// AprilTags of `family` whose black border has side `size` metres: one board (one id)
+    /// or a column of four (ids of its east, north, west and south faces).
+    Apriltag {
+        family: String,
+        ids: Vec<u32>,
+        size: f64,
+    },
+    /// A CAD model tracked by ViSP: `.cao` file, optional initial pose file and optional image
+    /// its box shows in a rendered world (a screen's picture), as absolute paths (the file
+    /// gives them relative to the scene file).
     Model {
         model: PathBuf,
         init: Option<PathBuf>,
+        texture: Option<PathBuf>,
+        /// Whether ViSP's tracker adds KLT points to the moving edges (`tracker =
+        /// "edges+klt"`, the default); `tracker = "edges"` for a face without texture (a
+        /// screen showing one colour), where KLT would find no points.
+        klt: bool,
     },
 }
 

@@ -289,7 +289,12 @@ fn landmarks(
         }
         let kind = match l.kind {
             RawLandmarkKind::Apriltag => {
-                for (key, given) in [("model", l.model.is_some()), ("init", l.init.is_some())] {
+                for (key, given) in [
+                    ("model", l.model.is_some()),
+                    ("init", l.init.is_some()),
+                    ("texture", l.texture.is_some()),
+                    ("tracker", l.tracker.is_some()),
+                ] {
                     if given {
                         c.bad(&f(key), "only landmarks of kind \"model\" take this key");
                     }
@@ -313,11 +318,48 @@ fn landmarks(
                     }
                     Some(fam) => fam.clone(),
                 };
-                let id = l.id.unwrap_or_else(|| {
-                    c.bad(&f("kind"), "an apriltag landmark needs `id`");
-                    0
-                });
-                tag_id(c, &f("id"), &family, l.id);
+                let ids = match (l.id, &l.ids) {
+                    (Some(id), None) => {
+                        tag_id(c, &f("id"), &family, Some(id));
+                        vec![id]
+                    }
+                    (None, Some(ids)) => {
+                        if ids.len() != 4 {
+                            c.bad(
+                                &f("ids"),
+                                format!(
+                                    "a tag column has four faces: give four ids (east, north, west, south faces), got {}",
+                                    ids.len()
+                                ),
+                            );
+                        } else if (1..4).any(|j| ids[..j].contains(&ids[j])) {
+                            c.bad(
+                                &f("ids"),
+                                format!(
+                                    "the four ids must differ (the tracker tells the faces apart by id), got {ids:?}"
+                                ),
+                            );
+                        }
+                        for (j, &id) in ids.iter().enumerate() {
+                            tag_id(c, &format!("{}[{j}]", f("ids")), &family, Some(id));
+                        }
+                        ids.clone()
+                    }
+                    (Some(_), Some(_)) => {
+                        c.bad(
+                            &f("ids"),
+                            "give `id` (one board) or `ids` (a column of four), not both",
+                        );
+                        Vec::new()
+                    }
+                    (None, None) => {
+                        c.bad(
+                            &f("kind"),
+                            "an apriltag landmark needs `id` (one board) or `ids` (a column of four tags)",
+                        );
+                        Vec::new()
+                    }
+                };
                 let size = match l.size {
                     None => {
                         c.bad(&f("kind"), "an apriltag landmark needs `size` (metres)");
@@ -334,12 +376,13 @@ fn landmarks(
                         "an AprilTag's width is its `size`; `width` is for model landmarks",
                     );
                 }
-                LandmarkKind::Apriltag { family, id, size }
+                LandmarkKind::Apriltag { family, ids, size }
             }
             RawLandmarkKind::Model => {
                 for (key, given) in [
                     ("family", l.family.is_some()),
                     ("id", l.id.is_some()),
+                    ("ids", l.ids.is_some()),
                     ("size", l.size.is_some()),
                 ] {
                     if given {
@@ -366,10 +409,42 @@ fn landmarks(
                     Some(m) => file(c, "model", m),
                 };
                 let init = l.init.as_ref().map(|i| file(c, "init", i));
-                LandmarkKind::Model { model, init }
+                let texture = l.texture.as_ref().map(|t| file(c, "texture", t));
+                let klt = match l.tracker.as_deref() {
+                    None | Some("edges+klt") => true,
+                    Some("edges") => false,
+                    Some(other) => {
+                        c.bad(
+                            &f("tracker"),
+                            format!(
+                                "unknown tracker {other:?}; expected \"edges+klt\" (moving edges and KLT points, the default) or \"edges\" (for a face without texture)"
+                            ),
+                        );
+                        true
+                    }
+                };
+                LandmarkKind::Model {
+                    model,
+                    init,
+                    texture,
+                    klt,
+                }
             }
         };
-        let (facing, max_incidence) = facing(c, i, l, obstacles);
+        let column = match &kind {
+            LandmarkKind::Apriltag { family, ids, size } if l.ids.is_some() => {
+                let half = family
+                    .parse::<Family>()
+                    .map(|fam| 0.5 * fam.grid().board_side(*size))
+                    .unwrap_or(0.5 * size);
+                if ids.len() == 4 && size.is_finite() {
+                    column_clear_of_obstacles(c, i, l, half, obstacles);
+                }
+                Some(half)
+            }
+            _ => None,
+        };
+        let (facing, max_incidence) = facing(c, i, l, obstacles, column.is_some());
         if let Some(n) = facing {
             face_clear_of_obstacles(c, i, l, n, obstacles);
         }
@@ -390,6 +465,7 @@ fn landmarks(
             facing,
             max_incidence,
             width,
+            column,
         });
     }
     out
@@ -505,8 +581,12 @@ fn facing(
     i: usize,
     l: &super::raw::RawLandmark,
     obstacles: &[Obstacle],
+    column: bool,
 ) -> (Option<f64>, f64) {
     let f = |name: &str| format!("landmark[{i}].{name}");
+    if column {
+        return column_facing(c, i, l);
+    }
     let max_incidence = match l.max_incidence_deg {
         None => PI / 2.0,
         Some(a) => {
@@ -583,6 +663,69 @@ fn facing(
                 );
             }
             (None, max_incidence)
+        }
+    }
+}
+
+/// The incidence limit of each face of a tag column when the scene gives none, degrees.
+pub const COLUMN_INCIDENCE_DEG: f64 = 60.0;
+
+/// A tag column is seen from every side: no `facing_deg`, and each face's incidence limit in (45°, 90°] so that the four faces cover every
+/// direction with some margin (60° by default).
+fn column_facing(c: &mut Checker, i: usize, l: &super::raw::RawLandmark) -> (Option<f64>, f64) {
+    let f = |name: &str| format!("landmark[{i}].{name}");
+    if l.facing_deg.is_some() {
+        c.bad(
+            &f("facing_deg"),
+            "a tag column is seen from every side (its faces look east, north, west and south); for one board seen from one side give `id` and `facing_deg`",
+        );
+    }
+    let a = l.max_incidence_deg.unwrap_or(COLUMN_INCIDENCE_DEG);
+    if l.max_incidence_deg.is_some()
+        && c.finite(&f("max_incidence_deg"), &[a])
+        && !(a > 45.0 && a <= 90.0)
+    {
+        c.bad(
+            &f("max_incidence_deg"),
+            format!(
+                "a tag column's faces must each be seen up to more than 45° (so that the four cover every side) and at most 90°: must lie in (45°, 90°], got {a}°"
+            ),
+        );
+    }
+    (None, a.to_radians())
+}
+
+/// The square of a tag column (half side `half`) must not run into any obstacle: a face
+/// partly buried is never seen whole.
+fn column_clear_of_obstacles(
+    c: &mut Checker,
+    i: usize,
+    l: &super::raw::RawLandmark,
+    half: f64,
+    obstacles: &[Obstacle],
+) {
+    let (x, y) = (l.position[0], l.position[1]);
+    if !(x.is_finite() && y.is_finite() && half.is_finite()) {
+        return;
+    }
+    let square = to_geo(&[
+        [x - half, y - half],
+        [x + half, y - half],
+        [x + half, y + half],
+        [x - half, y + half],
+    ]);
+    for (k, o) in obstacles.iter().enumerate() {
+        if polygon_problem(&o.polygon).is_some() {
+            continue;
+        }
+        if Euclidean.distance(&square, &to_geo(&o.polygon)) <= super::FACE_TOLERANCE {
+            c.bad(
+                &format!("landmark[{i}].position"),
+                format!(
+                    "the tag column ({:.3} m square) at ({x}, {y}) runs into obstacle[{k}]",
+                    2.0 * half
+                ),
+            );
         }
     }
 }

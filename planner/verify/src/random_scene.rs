@@ -4,7 +4,8 @@
 //! lattice of [`crate::lattice`] that pass the scene file's validation
 //! (`Scene::from_toml_str`) and the plan checker's rules (disc free, some landmark seen).
 //! Seeds ≡ 2 (mod 3) also get a camera riding off the centre and a detector's size rule
-//! (`camera_offset` in [0.05, 0.2] m, focal length 200 px, `min_landmark_px` in [8, 16] px),
+//! (`camera_offset` in [0.05, 0.2] m, focal length 200 px, `min_landmark_px` in [8, 16] px)
+//! and half their free-standing landmarks are tag columns (four faces, 60° each),
 //! drawn from a second generator so that the rest of each scene does not depend on them.
 
 use rand::{RngExt, SeedableRng};
@@ -116,9 +117,21 @@ pub fn random_scene(seed: u64) -> RandomScene {
             } else {
                 [rng.random_range(0.0..w), rng.random_range(0.0..h)]
             };
+            // with the camera rules, half the free-standing landmarks are tag columns
+            let ids = if seed % 3 == 2 && !on_face && camera_rng.random_bool(0.5) {
+                format!(
+                    "ids = [{}, {}, {}, {}]",
+                    4 * i,
+                    4 * i + 1,
+                    4 * i + 2,
+                    4 * i + 3
+                )
+            } else {
+                format!("id = {i}")
+            };
             writeln!(
                 toml,
-                "[[landmark]]\nname = \"l{i}\"\nposition = [{}, {}, 1.2]\nkind = \"apriltag\"\nfamily = \"tag36h11\"\nid = {i}\nsize = 0.2\n",
+                "[[landmark]]\nname = \"l{i}\"\nposition = [{}, {}, 1.2]\nkind = \"apriltag\"\nfamily = \"tag36h11\"\n{ids}\nsize = 0.2\n",
                 xy[0], xy[1]
             )
             .unwrap();

@@ -23,6 +23,7 @@ pose (q is known in kinematic mode).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -64,14 +65,18 @@ class TagEye:
         self.camera = camera
         self._trackers: dict[str, Any] = {}
 
-    def see(self, image: np.ndarray, family: str, tag_id: int, size: float) -> Sighting:
+    def see(self, image: np.ndarray, family: str, ids: Sequence[int], size: float) -> Sighting:
+        """The landmark whose tags are ``ids`` (one board, or the four faces of a column: the
+        largest of its faces detected in this frame)."""
         from vigil._core.track import TagTracker
 
         key = f"{family}/{size!r}"
         if key not in self._trackers:
             self._trackers[key] = TagTracker(family, size, self.camera)
         found = self._trackers[key].process(np.ascontiguousarray(image))
-        det = next((d for d in found if d["id"] == tag_id), None)
+        ours = [d for d in found if d["id"] in ids]
+        detected = [d for d in ours if d["verdict"] == "detected"]
+        det = max(detected, key=_area, default=ours[0] if ours else None)
         seen = det is not None and det["verdict"] == "detected"
         listed = [
             {
@@ -94,6 +99,13 @@ class TagEye:
         )
 
 
+def _area(detection: dict[str, Any]) -> float:
+    """Area of a detection's quadrilateral (pixels²; shoelace formula)."""
+    c = np.asarray(detection["corners"], float)
+    x, y = c[:, 0], c[:, 1]
+    return 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
+
+
 def pose_from_pos(text: str) -> np.ndarray:
     """cMo (4×4) from ViSP ``.pos`` text (tx ty tz θux θuy θuz, metres and radians)."""
     import cv2
@@ -114,7 +126,7 @@ class ModelEye:
     ``front``: the box's front-face corners in the object frame (4×3, ``ModelBox.front()``);
     ``map_pose``: world_T_object from the scene (position and facing); ``start_pose``: cMo at
     the robot's known start pose (``World.initial_poses()``), used if the landmark guides at
-    the first frame."""
+    the first frame; ``klt``: KLT points besides the moving edges (the scene's ``tracker``)."""
 
     def __init__(
         self,
@@ -125,11 +137,12 @@ class ModelEye:
         map_pose: np.ndarray,
         start_pose: np.ndarray | None,
         camera,
+        klt: bool = True,
     ):
         from vigil._core import visp
 
         self.name = name
-        self.tracker = visp.ModelTracker(str(settings), str(cao))
+        self.tracker = visp.ModelTracker(str(settings), str(cao), klt=klt)
         self.front = np.asarray(front, float)
         self.map_pose = np.asarray(map_pose, float)
         self.start_pose = start_pose

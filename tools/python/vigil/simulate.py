@@ -122,13 +122,13 @@ def _yaw(q: np.ndarray) -> float:
     return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
-def _tag_of(scene: dict[str, Any], k: int) -> tuple[str, int, float] | None:
-    """(family, id, size) of an AprilTag landmark; None for a model landmark (tracked by
-    :class:`vigil.sight.ModelEye`)."""
+def _tag_of(scene: dict[str, Any], k: int) -> tuple[str, tuple[int, ...], float] | None:
+    """(family, ids, size) of an AprilTag landmark (one id, or a column's four); None for a
+    model landmark (tracked by :class:`vigil.sight.ModelEye`)."""
     kind = scene["landmarks"][k]["kind"]
     if "family" not in kind:
         return None
-    return kind["family"], int(kind["id"]), float(kind["size"])
+    return kind["family"], tuple(int(i) for i in kind["ids"]), float(kind["size"])
 
 
 def _staging(out_dir: Path) -> Path:
@@ -179,6 +179,7 @@ def run(scene_path: str | Path, out_dir: str | Path, options: Options | None = N
         raise UserError(f"{scene_path}: the scene has no [query] to simulate")
     if opt.check_extent:
         _check_radius(planner.scene, scene_path)
+    _check_sides(planner.scene, scene_path)
     plan = planner.plan()
     times.plan = time.perf_counter() - t0
     if not plan.ok:
@@ -231,6 +232,20 @@ def _check_radius(scene: dict[str, Any], scene_path: Path) -> None:
             "would count a landmark seen where the camera cannot see it; use "
             f"robot.camera_offset >= {math.ceil(camera * 100) / 100:g} (nothing written)"
         )
+
+
+def _check_sides(scene: dict[str, Any], scene_path: Path) -> None:
+    """Exit 2 for a free-standing landmark without a facing unless it is a tag column: the
+    planner sees such a point from every side, but a board or a model box drawn in the world is
+    not seen edge-on, so the promise could not hold (``docs/scene-format.md``)."""
+    for k, lm in enumerate(scene["landmarks"]):
+        if lm.get("facing") is None and lm.get("column") is None:
+            raise UserError(
+                f"{scene_path}: landmark[{k}] {lm['name']!r}: a free-standing landmark without "
+                "facing_deg is a point seen from every side to the planner, but a board or a "
+                "model is not seen edge-on: give facing_deg, or make it a tag column seen from "
+                "every side with ids = [east, north, west, south] (nothing written)"
+            )
 
 
 def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, times, tags) -> dict:
@@ -472,6 +487,7 @@ def _model_eye(w, k: int, staging: Path, camera):
         lm.pose(),
         None if start is None else sight.pose_from_pos(start),
         camera,
+        klt=bool(w.scene["landmarks"][k]["kind"].get("klt", True)),
     )
 
 

@@ -48,10 +48,20 @@ pub struct TagGrid {
     pub reversed_border: bool,
 }
 
+/// White cells printed round a tag image on the boards and columns vigil's worlds carry, so
+/// that the detector finds the border against a quiet margin.
+pub const BOARD_QUIET_CELLS: u32 = 2;
+
 impl TagGrid {
     /// The first cell (in x and in y) of the detected square.
     pub fn border_start(&self) -> u32 {
         (self.total_width - self.width_at_border) / 2
+    }
+
+    /// Side (metres) of the printed board that holds a tag whose detected square has side
+    /// `size`: the tag image and [`BOARD_QUIET_CELLS`] white cells round it.
+    pub fn board_side(&self, size: f64) -> f64 {
+        size / f64::from(self.width_at_border) * f64::from(self.total_width + 2 * BOARD_QUIET_CELLS)
     }
 }
 

@@ -16,7 +16,7 @@ mod tag_image;
 #[cfg(feature = "apriltag")]
 pub use detector::Detector;
 pub use detector::{Detection, DetectorOptions, LIBAPRILTAG_TO_PIXEL_CENTRE};
-pub use family::{Family, MAX_DECODE_TABLE_BYTES, TagGrid};
+pub use family::{BOARD_QUIET_CELLS, Family, MAX_DECODE_TABLE_BYTES, TagGrid};
 pub use pose::{TagPose, TagPoses, estimate_pose, refine_pose, visp_from_apriltag};
 #[cfg(feature = "apriltag")]
 pub use tag_image::tag_image;

@@ -59,7 +59,7 @@ pub use motion::{Motion, Pose3};
 pub const FACE_TOLERANCE: f64 = 1e-3;
 
 /// A landmark as the checker sees it.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Seen {
     /// Planar position, metres.
     pub xy: [f64; 2],
@@ -69,6 +69,9 @@ pub struct Seen {
     pub max_incidence: f64,
     /// Width across the face, metres (0: a point).
     pub width: f64,
+    /// The faces of a tag column, each a faced landmark of its own (empty otherwise): the
+    /// column is seen when one of them is.
+    pub faces: Vec<Seen>,
 }
 
 /// The scene rules, in the checker's own terms (world frame, metres, radians).
@@ -114,11 +117,29 @@ impl World {
                     l.facing.or_else(|| face_normal(xy, &obstacles)),
                     l.max_incidence,
                 );
+                // a tag column: four faces on the sides of its square, normals along the
+                // axes, each with the column's incidence limit
+                let faces = l
+                    .column
+                    .map(|half| {
+                        [0.0, 0.5 * PI, PI, 1.5 * PI]
+                            .iter()
+                            .map(|&n: &f64| Seen {
+                                xy: [xy[0] + half * n.cos(), xy[1] + half * n.sin()],
+                                facing: Some(n),
+                                max_incidence,
+                                width: l.width,
+                                faces: Vec::new(),
+                            })
+                            .collect()
+                    })
+                    .unwrap_or_default();
                 Seen {
                     xy,
                     facing,
                     max_incidence,
                     width: l.width,
+                    faces,
                 }
             })
             .collect();
@@ -157,14 +178,34 @@ impl World {
     /// The first rule that keeps landmark `l` from being seen from `pose`, if any.
     pub fn sight_violation(&self, l: usize, pose: Pose3, tol: &Tolerance) -> Option<Breach> {
         let seen = &self.landmarks[l];
-        let e = self.camera_offset;
         let p = [pose[0], pose[1]];
         let (dx, dy) = (seen.xy[0] - pose[0], seen.xy[1] - pose[1]);
-        let distance = dx.hypot(dy);
         let phi = wrap(dy.atan2(dx) - pose[2]);
         if phi < self.fov.0 - tol.angle || phi > self.fov.1 + tol.angle {
             return Some(Breach::OutsideFov { phi });
         }
+        if seen.faces.is_empty() {
+            return self.face_violation(seen, p, tol);
+        }
+        // a column: seen when some face is; else the breach of the face turned most towards p
+        let mut best: Option<(f64, Breach)> = None;
+        for face in &seen.faces {
+            let breach = self.face_violation(face, p, tol)?;
+            let n = face.facing.unwrap_or(0.0);
+            let off = wrap((pose[1] - seen.xy[1]).atan2(pose[0] - seen.xy[0]) - n).abs();
+            if best.as_ref().is_none_or(|(b, _)| off < *b) {
+                best = Some((off, breach));
+            }
+        }
+        best.map(|(_, b)| b)
+    }
+
+    /// The first rule other than the field of view that keeps `seen` (one landmark or one
+    /// face of a column) from being seen from the camera disc about `p`.
+    fn face_violation(&self, seen: &Seen, p: [f64; 2], tol: &Tolerance) -> Option<Breach> {
+        let e = self.camera_offset;
+        let (dx, dy) = (seen.xy[0] - p[0], seen.xy[1] - p[1]);
+        let distance = dx.hypot(dy);
         if distance - e < self.range.0 - tol.position || distance + e > self.range.1 + tol.position
         {
             return Some(Breach::OutOfRange { distance });

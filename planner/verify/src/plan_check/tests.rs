@@ -20,6 +20,7 @@ fn world() -> World {
             facing: None,
             max_incidence: FRAC_PI_2,
             width: 0.0,
+            faces: Vec::new(),
         }],
         camera_offset: 0.0,
         detection: None,
