@@ -136,7 +136,8 @@ $(STAMP_CPP): $(STAMP_BENCH) bench/sot_cpp/sot_pinocchio.cpp bench/sot_cpp/build
 	@touch $@
 
 # The paper-style figures of docs/img/paper/: each scene walked (vigil simulate), then drawn.
-PAPER_SCENES := paper_fig7_hard two_landmarks four_landmarks paper_fig6_three_landmarks
+PAPER_SCENES := paper_fig7_hard two_landmarks four_landmarks paper_fig6_three_landmarks \
+  fig9_columns fig10_wide_fov paper_fig11_closet_wall paper_fig12_closet_screen
 
 figures: setup
 	@for s in $(PAPER_SCENES); do \

@@ -32,7 +32,11 @@ SCENARIOS = [
     ("fig7-hard", "paper_fig7_hard.toml", "Fig. 7, row 3"),
     ("fig6-three", "paper_fig6_three_landmarks.toml", "Fig. 6"),
     ("fig9-two", "two_landmarks.toml", "Fig. 9"),
+    ("fig9-columns", "fig9_columns.toml", "Fig. 9, columns"),
     ("fig10-four", "four_landmarks.toml", "Fig. 10"),
+    ("fig10-wide", "fig10_wide_fov.toml", "Fig. 10, ±36°"),
+    ("fig11-wall", "paper_fig11_closet_wall.toml", "Fig. 11"),
+    ("fig12-screen", "paper_fig12_closet_screen.toml", "Fig. 12"),
 ]
 FIG5 = [
     "paper_fig7_free.toml",

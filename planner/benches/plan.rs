@@ -30,13 +30,17 @@ use vigil_planner_verify::lattice::{GridParams, Lattice};
 use vigil_planner_verify::plan_check::World;
 
 /// The paper's scenarios: label, scene file under `datasets/scenes/`.
-const SCENES: [(&str, &str); 6] = [
+const SCENES: [(&str, &str); 10] = [
     ("fig7-free", "paper_fig7_free.toml"),
     ("fig7-obstacles", "paper_fig7_obstacles.toml"),
     ("fig7-hard", "paper_fig7_hard.toml"),
     ("fig6-three", "paper_fig6_three_landmarks.toml"),
     ("fig9-two", "two_landmarks.toml"),
+    ("fig9-columns", "fig9_columns.toml"),
     ("fig10-four", "four_landmarks.toml"),
+    ("fig10-wide", "fig10_wide_fov.toml"),
+    ("fig11-wall", "paper_fig11_closet_wall.toml"),
+    ("fig12-screen", "paper_fig12_closet_screen.toml"),
 ];
 
 struct Case {

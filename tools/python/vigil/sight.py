@@ -50,12 +50,15 @@ class Sighting:
     model: dict[str, Any] | None = None
     """The model tracker's state for the record (``cMo``, ``lost``, ``projection_error``,
     ``initialised``: ``start`` / ``map`` / ``predicted`` / None) or None for a tag."""
+    centre: np.ndarray | None = None
+    """The landmark's centre in normalised image coordinates when it is not the corners'
+    centroid (a tag column's axis, from the seen face's pose), else None."""
 
     def detection(self) -> dict[str, Any] | None:
-        """The servo's input: ``{"corners", "cMo"}`` when seen, else None."""
+        """The servo's input: ``{"corners", "cMo", "centre"}`` when seen, else None."""
         if not self.seen:
             return None
-        return {"corners": self.corners, "cMo": self.c_m_o}
+        return {"corners": self.corners, "cMo": self.c_m_o, "centre": self.centre}
 
 
 class TagEye:
@@ -65,9 +68,13 @@ class TagEye:
         self.camera = camera
         self._trackers: dict[str, Any] = {}
 
-    def see(self, image: np.ndarray, family: str, ids: Sequence[int], size: float) -> Sighting:
+    def see(
+        self, image: np.ndarray, family: str, ids: Sequence[int], size: float, depth: float = 0.0
+    ) -> Sighting:
         """The landmark whose tags are ``ids`` (one board, or the four faces of a column: the
-        largest of its faces detected in this frame)."""
+        largest of its faces detected in this frame). ``depth``: how far the landmark's centre
+        lies behind the printed face (a column's axis); its pose is then the face's moved
+        there, and its ``centre`` is that point in normalised image coordinates."""
         from vigil._core.track import TagTracker
 
         key = f"{family}/{size!r}"
@@ -88,14 +95,22 @@ class TagEye:
             if d["verdict"] == "detected"
         ]
         c_m_o = None
+        centre = None
         if seen and det.get("cMo") is not None:
             c_m_o = np.asarray(det["cMo"], float)
+            if depth > 0.0:  # the tag frame's z points out of the face (ViSP's convention)
+                behind = np.eye(4)
+                behind[2, 3] = -depth
+                c_m_o = c_m_o @ behind
+                if c_m_o[2, 3] > 0:
+                    centre = c_m_o[:2, 3] / c_m_o[2, 3]
         return Sighting(
             seen=seen,
             corners=np.asarray(det["corners"], float) if seen else None,
             c_m_o=c_m_o,
             state=det["state"] if det is not None else "unseen",
             detections=listed,
+            centre=centre,
         )
 
 

@@ -122,13 +122,19 @@ def _yaw(q: np.ndarray) -> float:
     return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
-def _tag_of(scene: dict[str, Any], k: int) -> tuple[str, tuple[int, ...], float] | None:
-    """(family, ids, size) of an AprilTag landmark (one id, or a column's four); None for a
-    model landmark (tracked by :class:`vigil.sight.ModelEye`)."""
-    kind = scene["landmarks"][k]["kind"]
+def _tag_of(scene: dict[str, Any], k: int) -> tuple[str, tuple[int, ...], float, float] | None:
+    """(family, ids, size, depth) of an AprilTag landmark: one id, or a column's four, and
+    how far the landmark's centre lies behind a printed face (a column's half side and the
+    tag panel; 0 for a board); None for a model landmark (tracked by
+    :class:`vigil.sight.ModelEye`)."""
+    from vigil import world
+
+    lm = scene["landmarks"][k]
+    kind = lm["kind"]
     if "family" not in kind:
         return None
-    return kind["family"], tuple(int(i) for i in kind["ids"]), float(kind["size"])
+    depth = 0.0 if lm.get("column") is None else float(lm["column"]) + world.TAG_THICKNESS
+    return kind["family"], tuple(int(i) for i in kind["ids"]), float(kind["size"]), depth
 
 
 def _staging(out_dir: Path) -> Path:
@@ -721,8 +727,7 @@ class _Servo:
         if landmark != self._guiding:
             self._guiding, self._guiding_since = landmark, t
         if detection is not None:
-            corners = np.asarray(detection["corners"], float)
-            centroid = np.asarray(camera.unproject(corners))[:, :2].mean(axis=0)
+            centroid = _centering_error(detection, camera)
             c_m_o = detection.get("cMo")
             if c_m_o is not None and np.asarray(c_m_o)[2, 3] > 0:
                 c_m_o = np.asarray(c_m_o, float)
@@ -804,8 +809,11 @@ class _Kinematics:
 
 
 def _centering_error(detection: dict[str, Any], camera) -> np.ndarray:
-    """The centroid of the tag's corners in normalised coordinates (the centering feature;
-    its desired value is the optical axis, (0, 0))."""
+    """The centering feature in normalised coordinates, its desired value the optical axis
+    (0, 0): the landmark's ``centre`` when the sighting gives one (a tag column's axis, the
+    same whichever face is seen), else the centroid of its corners."""
+    if detection.get("centre") is not None:
+        return np.asarray(detection["centre"], float)
     corners = np.asarray(detection["corners"], float)
     xy = np.asarray(camera.unproject(corners))[:, :2]
     return xy.mean(axis=0)
