@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from vigil import clearance, data, in_view
+from vigil.errors import UserError
 
 ROBOT_AND_OBSTACLES = """
 <mujoco>
@@ -231,3 +232,59 @@ def test_a_short_run_measures_view_and_body(simulate, tmp_path):
     assert cam["offset_max_m"] <= body["head_camera_offset_m"] <= 0.24
     assert 1.0 < cam["height_m"][0] <= cam["height_m"][1] < 1.6
     assert json.loads((out / "metrics.json").read_text())["in_view"] == v
+
+
+NECK = """
+<mujoco>
+  <worldbody>
+    <body name="pelvis" pos="0 0 1">
+      <freejoint/>
+      <geom type="box" size="0.1 0.1 0.1"/>
+      <body name="chest">
+        <joint name="chest_yaw" axis="0 0 1" range="-20 20"/>
+        <joint name="chest_pitch" axis="0 1 0" range="-5 40"/>
+        <geom type="sphere" size="0.05"/>
+        <body name="head" pos="0 0 0.4">
+          <joint name="neck_yaw" axis="0 0 -1" range="-5 15"/>
+          <geom type="sphere" size="0.05"/>
+          <camera name="head_camera" xyaxes="0 -1 0 0 0 1" fovy="60"/>
+        </body>
+      </body>
+    </body>
+    <body name="arm" pos="0 0.3 1">
+      <joint name="elsewhere_yaw" axis="0 0 1" range="-90 90"/>
+      <geom type="sphere" size="0.05"/>
+    </body>
+  </worldbody>
+</mujoco>
+"""
+
+
+def test_the_gaze_reach_sums_the_yaw_joints_between_root_and_camera():
+    model = mujoco.MjModel.from_xml_string(NECK)
+    lo, hi, names = clearance.gaze_yaw_reach(model, "head_camera")
+    # chest ±20°, neck [−5°, 15°] about −z: [−15°, 5°] about +z; pitch and the arm left out
+    assert names == ["chest_yaw", "neck_yaw"]
+    assert (math.degrees(lo), math.degrees(hi)) == pytest.approx((-35.0, 25.0))
+
+
+def test_a_field_of_view_beyond_the_heads_reach_is_refused(monkeypatch, tmp_path):
+    from vigil import simulate
+
+    robot = tmp_path / "neck.xml"
+    robot.write_text(NECK)
+    monkeypatch.setattr(data, "robot_mjcf", lambda: robot)
+    # 320×240 at 60° vertical: ±37.6° of image; offset 0.24 m at r_min 1 m: 11.2° less
+    scene = {"robot": {"fov": [-math.radians(65), math.radians(30)], "range": [1.0, 8.0]}}
+    scene["robot"]["camera"] = {"offset": 0.24}
+    with pytest.raises(UserError, match=r"robot\.fov_deg: a landmark 65\.0° off"):
+        simulate._check_gaze_reach(scene, Path("s.toml"), (320, 240))  # 35 + 37.6 − 11.2 = 61.4
+    scene["robot"]["fov"] = [-math.radians(40), math.radians(55)]
+    with pytest.raises(UserError, match=r"55\.0° off .*chest_yaw, neck_yaw"):
+        simulate._check_gaze_reach(scene, Path("s.toml"), (320, 240))  # 25 + 37.6 − 11.2 = 51.4
+    scene["robot"]["fov"] = [-math.radians(60), math.radians(50)]
+    simulate._check_gaze_reach(scene, Path("s.toml"), (320, 240))  # both within reach
+    # the shipped robot turns its head camera ±90°: any field of view a scene may have
+    monkeypatch.undo()
+    scene["robot"]["fov"] = [-math.radians(89.9), math.radians(89.9)]
+    simulate._check_gaze_reach(scene, Path("s.toml"), (320, 240))

@@ -307,6 +307,36 @@ def arm_self_clearance(model, root: int, q: np.ndarray) -> dict[str, Any]:
 # --- the robot's body properties -----------------------------------------------------------
 
 
+def gaze_yaw_reach(model, camera: str) -> tuple[float, float, list[str]]:
+    """How far the joints between the robot's root and ``camera`` can turn it about the
+    vertical: the sums of the lower and of the upper limits (radians) of the limited hinge
+    joints on that chain whose axis is vertical at the model's reference pose, and their names.
+    A joint without limits counts as a full turn either way."""
+    import mujoco
+
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    lo = hi = 0.0
+    names = []
+    body = int(model.cam_bodyid[model.camera(camera).id])
+    while body > 0:
+        for j in range(model.body_jntadr[body], model.body_jntadr[body] + model.body_jntnum[body]):
+            if model.jnt_type[j] != mujoco.mjtJoint.mjJNT_HINGE:
+                continue
+            axis = data.xaxis[j]
+            if abs(axis[2]) < 1.0 - 1e-6:  # not a yaw joint
+                continue
+            sign = 1.0 if axis[2] > 0 else -1.0
+            if model.jnt_limited[j]:
+                a, b = (sign * float(v) for v in model.jnt_range[j])
+                lo, hi = lo + min(a, b), hi + max(a, b)
+            else:
+                lo, hi = lo - math.pi, hi + math.pi
+            names.append(mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j))
+        body = int(model.body_parentid[body])
+    return lo, hi, names[::-1]
+
+
 def standing_extent(mjcf: str | Path) -> tuple[float, str]:
     """The robot standing in its walking keyframe (``walk``, else ``home``: the pose the stepper
     places on the path's start): the largest horizontal distance from the midpoint of its

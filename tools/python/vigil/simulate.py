@@ -186,6 +186,7 @@ def run(scene_path: str | Path, out_dir: str | Path, options: Options | None = N
     if opt.check_extent:
         _check_radius(planner.scene, scene_path)
     _check_sides(planner.scene, scene_path)
+    _check_gaze_reach(planner.scene, scene_path, opt.size)
     plan = planner.plan()
     times.plan = time.perf_counter() - t0
     if not plan.ok:
@@ -237,6 +238,42 @@ def _check_radius(scene: dict[str, Any], scene_path: Path) -> None:
             f"camera's largest distance from the path, {camera:.3f} m ({name}): the planner "
             "would count a landmark seen where the camera cannot see it; use "
             f"robot.camera_offset >= {math.ceil(camera * 100) / 100:g} (nothing written)"
+        )
+
+
+def _check_gaze_reach(scene: dict[str, Any], scene_path: Path, size: tuple[int, int]) -> None:
+    """Exit 2 when the planner's field of view asks more of the head than it has: a landmark at
+    bearing φ from the heading is brought into the image if the yaw joints between the root and
+    the head camera (their limits) plus the image's half-width, less the camera's bearing error
+    asin(e / (r_min + e)) (it rides e off the disc's centre), reach |φ| (``docs/planner.md``,
+    "Where the camera is")."""
+    import mujoco
+
+    from vigil import clearance, data
+
+    model = mujoco.MjModel.from_xml_path(str(data.robot_mjcf()))
+    lo, hi, joints = clearance.gaze_yaw_reach(model, HEAD_CAMERA)
+    fovy = math.radians(float(model.cam_fovy[model.camera(HEAD_CAMERA).id]))
+    width, height = size
+    half = math.atan(math.tan(fovy / 2) * width / height)
+    robot = scene["robot"]
+    e = float(robot.get("camera", {}).get("offset", 0.0))
+    r_min = float(robot["range"][0])
+    slack = math.asin(min(1.0, e / (r_min + e))) if e > 0 else 0.0
+    phi_lo, phi_hi = (float(v) for v in robot["fov"])
+    short = [
+        (phi, reach)
+        for phi, reach in ((-phi_lo, -lo + half - slack), (phi_hi, hi + half - slack))
+        if phi > reach
+    ]
+    if short:
+        phi, reach = short[0]
+        raise UserError(
+            f"{scene_path}: robot.fov_deg: a landmark {math.degrees(phi):.1f}° off the heading "
+            f"is out of the head camera's reach: its yaw joints ({', '.join(joints) or 'none'}) "
+            f"turn it {math.degrees(lo):.0f}° to {math.degrees(hi):.0f}° and its image spans "
+            f"±{math.degrees(half):.1f}°, less {math.degrees(slack):.1f}° for its offset: "
+            f"{math.degrees(reach):.1f}° (nothing written)"
         )
 
 
