@@ -27,6 +27,8 @@ DESIGN = {
     "paper_fig7_obstacles.toml": ["post"],
     "paper_fig7_hard.toml": ["wall-tag"],
     "paper_fig6_three_landmarks.toml": ["west", "north", "east"],
+    "paper_fig11_closet_wall.toml": ["closet"],
+    "paper_fig12_closet_screen.toml": ["closet", "screen"],
 }
 
 
