@@ -1020,30 +1020,11 @@ def _landmarks(spec, scene: dict, assets: Path) -> list[Landmark]:
             for side, rot in sides:
                 name = f"tag:{slug}" if side == "front" else f"tag:{slug}:back"
                 centre = board_centre + rot[:, 2] * (BOARD_THICKNESS + TAG_THICKNESS) / 2
-                render.add_tag(
-                    spec,
-                    name=name,
-                    family=family,
-                    tag_id=tag_id,
-                    size=size,
-                    pos=tuple(centre.tolist()),
-                    quat=tuple(_quat(rot)),
-                    thickness=TAG_THICKNESS,
-                    emission=TAG_EMISSION,
-                    texture_file=assets / f"{name.replace(':', '-')}.png",
+                faces.append(
+                    _print_tag(spec, name, family, tag_id, size, side, centre, rot, assets)
                 )
-                faces.append(TagFace(name, family, tag_id, size, side))
-            bottom = position[2] - board_half
-            if not mounted and bottom > 0.05:
-                spec.worldbody.add_geom(
-                    name=f"post:{slug}",
-                    type=mujoco.mjtGeom.mjGEOM_CYLINDER,
-                    size=[0.02, bottom / 2, 0],
-                    pos=[position[0], position[1], bottom / 2],
-                    material="post",
-                    contype=0,
-                    conaffinity=0,
-                )
+            if not mounted:
+                _post(spec, slug, position, position[2] - board_half)
             built.append(Landmark(kind="apriltag", faces=tuple(faces), **common))
         else:
             if mounted:  # the front face a little off the obstacle's, not in the same plane
@@ -1098,6 +1079,40 @@ def _board_side(family: str, size: float) -> float:
     return size / grid["width_at_border"] * grid["board_cells"]
 
 
+def _print_tag(spec, name, family, tag_id, size, side, centre, rot, assets: Path) -> TagFace:
+    """One printed tag panel (``render.add_tag``) at ``centre`` turned by ``rot``, its texture a
+    PNG under ``assets``; returns its :class:`TagFace`."""
+    render.add_tag(
+        spec,
+        name=name,
+        family=family,
+        tag_id=tag_id,
+        size=size,
+        pos=tuple(centre.tolist()),
+        quat=tuple(_quat(rot)),
+        thickness=TAG_THICKNESS,
+        emission=TAG_EMISSION,
+        texture_file=assets / f"{name.replace(':', '-')}.png",
+    )
+    return TagFace(name, family, tag_id, size, side)
+
+
+def _post(spec, slug: str, position: np.ndarray, bottom: float) -> None:
+    """The post a free-standing landmark stands on, up to its ``bottom`` (none below 5 cm)."""
+    import mujoco
+
+    if bottom > 0.05:
+        spec.worldbody.add_geom(
+            name=f"post:{slug}",
+            type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+            size=[0.02, bottom / 2, 0],
+            pos=[position[0], position[1], bottom / 2],
+            material="post",
+            contype=0,
+            conaffinity=0,
+        )
+
+
 def _tag_column(spec, lm: dict, slug: str, common: dict, assets: Path) -> Landmark:
     """A tag column: a square white column (side ``2 · lm["column"]``, as the scene validator
     sized it) standing on a post, a tag on each of its four faces, which look east, north, west
@@ -1127,30 +1142,8 @@ def _tag_column(spec, lm: dict, slug: str, common: dict, assets: Path) -> Landma
         rot = facing_rotation(heading)
         name = f"tag:{slug}:{side}"
         centre = position + rot[:, 2] * (half + TAG_THICKNESS / 2)
-        render.add_tag(
-            spec,
-            name=name,
-            family=family,
-            tag_id=int(tag_id),
-            size=size,
-            pos=tuple(centre.tolist()),
-            quat=tuple(_quat(rot)),
-            thickness=TAG_THICKNESS,
-            emission=TAG_EMISSION,
-            texture_file=assets / f"{name.replace(':', '-')}.png",
-        )
-        faces.append(TagFace(name, family, int(tag_id), size, side))
-    bottom = position[2] - half
-    if bottom > 0.05:
-        spec.worldbody.add_geom(
-            name=f"post:{slug}",
-            type=mujoco.mjtGeom.mjGEOM_CYLINDER,
-            size=[0.02, bottom / 2, 0],
-            pos=[position[0], position[1], bottom / 2],
-            material="post",
-            contype=0,
-            conaffinity=0,
-        )
+        faces.append(_print_tag(spec, name, family, int(tag_id), size, side, centre, rot, assets))
+    _post(spec, slug, position, position[2] - half)
     common = {**common, "rotation": facing_rotation(0.0), "facing": 0.0, "facing_rule": "column"}
     return Landmark(kind="apriltag", faces=tuple(faces), **common)
 
