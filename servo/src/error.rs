@@ -35,4 +35,7 @@ pub enum ServoError {
     /// The stack of tasks rejected what the servo fed it.
     #[error("servo → stack of tasks: {0}")]
     Stack(#[from] vigil_wholebody::sot::SotError),
+    /// The whole-body walk rejected a command or failed a tick.
+    #[error("servo → walk: {0}")]
+    Walk(#[from] vigil_wholebody::walk::WalkError),
 }

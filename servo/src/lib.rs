@@ -12,6 +12,7 @@
 
 #![warn(missing_docs)]
 
+pub mod controller;
 mod error;
 pub mod feature;
 pub mod gaze;

@@ -1,8 +1,9 @@
-//! The walking closed loop (`walking_common`): the synthetic camera at 30 Hz, the whole-body
-//! stepper at 200 Hz with the servo's visual and centering tasks below feet + CoM, standing 5 s
-//! then six steps. Standing, the true visual error decays at ≈ λ; walking, the tag stays in the
-//! image and the error stays bounded; a 1 s occlusion is bridged by prediction; a switch of the
-//! guiding tag with the continuity term does not make the joint velocity jump.
+//! The product's walking closed loop (`walking_common`: `GazeWalk`, the gaze controller, the
+//! schedule and the whole-body stepper that `vigil simulate` runs), with a synthetic camera at
+//! 30 Hz instead of rendered images: standing 5 s then six steps. Standing, the true centering
+//! error decays at ≈ λ; walking, the tag stays in the image and the error stays bounded; a 1 s
+//! occlusion is bridged by prediction; a switch of the guiding tag with the continuity term
+//! does not make the joint velocity jump, without it the head does.
 
 mod walking_common;
 
@@ -81,8 +82,9 @@ fn standing_the_error_decays_at_its_rate_and_walking_it_stays_bounded_through_an
 
 #[test]
 fn a_switch_of_the_guiding_tag_with_the_continuity_term_keeps_the_joint_velocity_continuous() {
-    // Between two camera frames (frames at k/30 s), so that the change at the switch is the
-    // switch's, not a new measurement's.
+    // The schedule switches between two camera frames; the controller takes the new landmark
+    // at the next frame, where the gaze tasks' features change anyway (a new measurement):
+    // the switch's change is compared with those of the frames around it.
     let switch = 8.51;
     let mut jumps = Vec::new();
     for continuity in [true, false] {
@@ -90,13 +92,14 @@ fn a_switch_of_the_guiding_tag_with_the_continuity_term_keeps_the_joint_velocity
             switch: Some(switch),
             continuity,
         });
-        let at = r.iter().position(|x| x.guiding == 1).unwrap();
-        assert!(!r[at].frame);
-        // The largest tick-to-tick change between frames over the 0.5 s before and after.
+        let scheduled = r.iter().position(|x| x.guiding == 1).unwrap();
+        assert!(!r[scheduled].frame);
+        let at = scheduled + r[scheduled..].iter().position(|x| x.frame).unwrap();
+        // The largest tick-to-tick change at the frames over the 0.5 s before and after.
         let between = |range: std::ops::Range<usize>| {
             r[range]
                 .iter()
-                .filter(|x| !x.frame)
+                .filter(|x| x.frame)
                 .map(|x| x.gaze_qdot_change)
                 .fold(0.0_f64, f64::max)
         };
@@ -104,7 +107,7 @@ fn a_switch_of_the_guiding_tag_with_the_continuity_term_keeps_the_joint_velocity
         let settled = r[r.len() - 1].true_error;
         println!(
             "switch A → B at t = {:.3} s (continuity {continuity}): chest + neck ‖Δq̇‖∞ at the \
-             switch {:.3e} rad/s (all joints {:.3e}), largest tick-to-tick change between frames over the 0.5 s before \
+             switch {:.3e} rad/s (all joints {:.3e}), largest change at the other frames over the 0.5 s before \
              {before:.3e} and after {after:.3e}; B's true error {:.3e} → {settled:.3e} at the end",
             r[at].t, r[at].gaze_qdot_change, r[at].qdot_change, r[at].true_error,
         );
@@ -112,10 +115,14 @@ fn a_switch_of_the_guiding_tag_with_the_continuity_term_keeps_the_joint_velocity
         jumps.push((r[at].gaze_qdot_change, before, settled, r[at].true_error));
     }
     let (with, without) = (jumps[0], jumps[1]);
-    // The continuity term removes most of the jump but not all of it: its reference is the
-    // features' velocity before the switch, which the damped inverse of the gaze levels
-    // (k = 1e-2) reproduces only in their well-conditioned directions (docs/servo.md).
-    assert!(with.0 < 0.08, "with continuity: {} rad/s", with.0);
+    // With the continuity term the error fed is continuous at the switch: the joint velocity
+    // changes there no more than at an ordinary frame; without it, the head jumps.
+    assert!(
+        with.0 <= 1.5 * with.1,
+        "with continuity: {} rad/s at the switch, {} at the frames before",
+        with.0,
+        with.1
+    );
     assert!(
         without.0 > 2.0 * with.0,
         "without: {} vs with: {}",

@@ -9,6 +9,7 @@
 use pyo3::prelude::*;
 
 mod camera;
+mod gaze;
 mod planner;
 mod scene;
 mod sequence;
@@ -43,6 +44,7 @@ fn add_submodule(
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     add_submodule(m, "camera", camera::register)?;
+    add_submodule(m, "gaze", gaze::register)?;
     add_submodule(m, "planner", planner::register)?;
     add_submodule(m, "scene", scene::register)?;
     add_submodule(m, "sequence", sequence::register)?;

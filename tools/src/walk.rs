@@ -34,31 +34,34 @@ use vigil_wholebody::walk::{
 };
 use vigil_wholebody::{Data, Frame, Model, ModelError};
 
-fn value_error(e: impl std::fmt::Display) -> PyErr {
+pub(crate) fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
 
-fn load_model(path: &str) -> PyResult<Model> {
+pub(crate) fn load_model(path: &str) -> PyResult<Model> {
     Model::from_json_file(path).map_err(|e| match e {
         ModelError::Io { .. } => PyOSError::new_err(e.to_string()),
         _ => value_error(e),
     })
 }
 
-fn rows<'py, const N: usize>(py: Python<'py>, data: &[[f64; N]]) -> Bound<'py, PyArray2<f64>> {
+pub(crate) fn rows<'py, const N: usize>(
+    py: Python<'py>,
+    data: &[[f64; N]],
+) -> Bound<'py, PyArray2<f64>> {
     let flat: Vec<f64> = data.iter().flatten().copied().collect();
     Array2::from_shape_vec((data.len(), N), flat)
         .expect("rows of N")
         .into_pyarray(py)
 }
 
-fn column<'py>(py: Python<'py>, data: &[f64]) -> Bound<'py, PyArray1<f64>> {
+pub(crate) fn column<'py>(py: Python<'py>, data: &[f64]) -> Bound<'py, PyArray1<f64>> {
     Array1::from_vec(data.to_vec()).into_pyarray(py)
 }
 
 /// Signed distance (metres, positive inside) of each ground point `points` (N×2, one per
 /// sample of `pattern`) to that sample's support polygon.
-fn support_margins(
+pub(crate) fn support_margins(
     pattern: &Pattern,
     sole: &SoleRectangle,
     points: &PyReadonlyArray2<'_, f64>,
@@ -235,7 +238,7 @@ impl PyWalk {
 
 /// The pattern of `footprints` (`(foot, x, y, theta)`) for `model`, with the parameters it
 /// was generated with; ValueError naming a bad footprint or parameter.
-fn pattern_for(
+pub(crate) fn pattern_for(
     model: &Model,
     footprints: Vec<(String, f64, f64, f64)>,
     step_period: Option<f64>,

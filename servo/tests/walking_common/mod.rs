@@ -1,30 +1,30 @@
 //! The walking closed loop without rendering, shared by `tests/walking_loop.rs` and
-//! `examples/walking_loop.rs`: the whole-body [`Stepper`] at 200 Hz (5 s of standing, then six
-//! 0.15 m steps forward) with its gaze slot (centering + visual, λ = 2 /s) fed by the servo; a
-//! synthetic head camera at 30 Hz (the true tag corners projected through the head camera's
-//! pose with vigil-vision's camera model, 0.3 px noise, 10 % dropped frames, the guiding tag
-//! occluded for 1 s while walking); the tag pose estimated from those pixels by vigil-vision;
-//! between frames and while the tag is not seen, the last pose is predicted from the robot's own
-//! camera motion (`LandmarkPrediction`). Two tags: A guides first, B from `switch` on, with or
-//! without the continuity term.
+//! `examples/walking_loop.rs`: the product's loop ([`GazeWalk`]: the whole-body stepper at
+//! 200 Hz with its centering task, λ = 2 /s, fed by the gaze controller, and the landmark
+//! schedule) on 5 s of standing, then six 0.15 m steps forward; the eye is a synthetic head
+//! camera at 30 Hz (the true tag corners projected through the head camera's pose with
+//! vigil-vision's camera model, 0.3 px noise, 10 % dropped frames, the guiding tag occluded for
+//! 1 s while walking), the tag pose estimated from those pixels by vigil-vision. While the tag
+//! is not seen the controller servoes on its prediction from the robot's own camera motion.
+//! Two tags: A guides first, B from the point the pattern's CoM passes at `switch` seconds on,
+//! with or without the continuity term.
 //!
 //! The loop never reads the tags' true poses: they only make the pixels and the recorded truth.
 
 #![allow(dead_code)]
 
-use nalgebra::{DMatrix, Isometry3, Matrix6xX, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use vigil_servo::feature::{DepthChoice, PointFeatures, centroid, tag_corners};
-use vigil_servo::gaze::GazeFeed;
-use vigil_servo::law::InteractionChoice;
-use vigil_servo::predict::{LandmarkPrediction, PoseSource};
+use vigil_servo::controller::{
+    GazeController, GazeParams, GazeWalk, Schedule, ScheduleSample, Sighting,
+};
+use vigil_servo::feature::{PointFeatures, centroid, tag_corners};
+use vigil_servo::predict::PoseSource;
 use vigil_vision::apriltag::estimate_pose;
 use vigil_vision::camera::Camera;
 use vigil_wholebody::Model;
-use vigil_wholebody::kinematics::camera_jacobian;
 use vigil_wholebody::pattern::{Foot, Footstep, PatternGenerator};
-use vigil_wholebody::sot::GazeTask;
 use vigil_wholebody::walk::{GazeSlot, Stepper, TrackingParams, pattern_params_for};
 
 pub const MODEL: &str = concat!(
@@ -65,7 +65,8 @@ pub struct Record {
     pub detected: bool,
     /// Where the guiding tag's pose came from.
     pub source: PoseSource,
-    /// ‖s − s*‖ of the features the servo used, and of the true features.
+    /// ‖s‖ of the centering feature the controller used at the last frame (its desired value
+    /// is the optical axis), and of the true centroid of the guiding tag's corners.
     pub error: f64,
     pub true_error: f64,
     /// The smallest distance of a true corner of the guiding tag to the image border, pixels.
@@ -130,54 +131,27 @@ pub fn stepper(model: &Model) -> Stepper {
     .unwrap()
 }
 
-/// ‖a − b‖ over the point features.
-fn distance(a: &PointFeatures, b: &PointFeatures) -> f64 {
-    a.points()
-        .iter()
-        .zip(b.points())
-        .map(|(p, q)| (p.x - q.x).powi(2) + (p.y - q.y).powi(2))
-        .sum::<f64>()
-        .sqrt()
-}
-
-/// An offset applied to the error fed to a gaze task after a switch (continuity term):
-/// `e_fed = e − exp(−μ(t − t_s)) c` with `c = e(t_s) + ṡ(t_s⁻)/λ`, so that the level's
-/// reference `−λ e_fed` starts at the features' velocity just before the switch and blends into
-/// `−λ e` (ViSP's `computeControlLaw(t)` is the case ṡ(t_s⁻) = 0, a switch from rest).
-struct Continuity {
-    start: f64,
-    offset: Vec<f64>,
-}
-
-impl Continuity {
-    fn begin(
-        task: &GazeTask,
-        camera_velocity: &nalgebra::Vector6<f64>,
-        t: f64,
-        error: &[f64],
-    ) -> Continuity {
-        let sdot = task.interaction() * camera_velocity;
-        Continuity {
-            start: t,
-            offset: error
-                .iter()
-                .zip(sdot.iter())
-                .map(|(e, v)| e + v / RATE)
-                .collect(),
-        }
-    }
-
-    /// Re-feeds `task` with its error minus the decaying offset.
-    fn apply(&self, task: &mut GazeTask, t: f64, error: &[f64]) {
-        let w = (-MU * (t - self.start)).exp();
-        let fed: Vec<f64> = error
-            .iter()
-            .zip(&self.offset)
-            .map(|(e, c)| e - w * c)
-            .collect();
-        let l: DMatrix<f64> = task.interaction().clone();
-        task.set_features(l.as_view(), &fed).unwrap();
-    }
+/// The schedule: tag A until the pattern's CoM passes its position at `switch` seconds, then B
+/// (samples every millimetre along the walk's straight line, heading 0).
+fn schedule(stepper: &Stepper, switch: Option<f64>) -> Schedule {
+    let p = stepper.pattern();
+    let x_switch = switch.map(|ts| {
+        let k = p.t.iter().position(|&t| t >= ts).unwrap();
+        p.com[k][0]
+    });
+    let (x0, x1) = (p.com[0][0] - 0.2, p.com[p.len() - 1][0] + 0.2);
+    let samples = (0..=((x1 - x0) / 1e-3) as usize)
+        .map(|i| {
+            let x = x0 + i as f64 * 1e-3;
+            ScheduleSample {
+                x,
+                y: 0.0,
+                theta: 0.0,
+                landmark: usize::from(x_switch.is_some_and(|xs| x >= xs)),
+            }
+        })
+        .collect();
+    Schedule::new(samples, 2).unwrap()
 }
 
 /// Runs the loop; returns one record per tick.
@@ -187,11 +161,11 @@ pub fn run(options: Options) -> Vec<Record> {
     let spec = &model.cameras[cam];
     let (width, height) = (spec.resolution[0] as f64, spec.resolution[1] as f64);
     let camera = Camera::from_fovy(spec.resolution[0], spec.resolution[1], spec.fovy).unwrap();
-    let mut stepper = stepper(&model);
+    let stepper = stepper(&model);
     let start_com = stepper.com();
 
     // The tags, placed from the start camera: A seen 6 cm / 5 cm off and turned from its desired
-    // view 2.5 m ahead; B 0.45 m to the right of it, 2.7 m ahead. Desired: each centred, 2.5 m.
+    // view 2.5 m ahead; B 0.45 m to the right of it, 2.7 m ahead.
     let c0 = stepper.data().camera_optical_pose(cam);
     let off = |t: [f64; 3], w: [f64; 3]| {
         Isometry3::from_parts(
@@ -203,41 +177,44 @@ pub fn run(options: Options) -> Vec<Record> {
         c0 * off([0.06, 0.05, 0.1], [0.0, 0.1, 0.04]) * facing(0.0, 2.5),
         c0 * off([0.45, -0.05, 0.2], [0.0, -0.1, 0.0]) * facing(0.0, 2.5),
     ];
+    // The map the controller is given: the tags' poses (as a scene gives them).
+    let params = GazeParams {
+        mu: MU,
+        continuity: options.continuity,
+        ..GazeParams::default()
+    };
+    let controller = GazeController::new(tags.to_vec(), params).unwrap();
+    let schedule = schedule(&stepper, options.switch);
+    let mut walk = GazeWalk::new(stepper, schedule, controller).unwrap();
     let corners = tag_corners(TAG);
 
-    let mut feed = GazeFeed::new(8, InteractionChoice::Current, DepthChoice::Current).unwrap();
-    let mut predictions = [LandmarkPrediction::new(), LandmarkPrediction::new()];
-    let mut current = PointFeatures::new("current", 4);
     let mut truth = PointFeatures::new("truth", 4);
-    let mut desired = PointFeatures::new("desired", 4);
-    let mut truth_desired = PointFeatures::new("desired", 4);
     let mut rng = ChaCha8Rng::seed_from_u64(23);
-    let mut jc = Matrix6xX::zeros(model.nv);
-    let mut last_qdot = stepper.qdot().clone();
+    let mut last_qdot = walk.stepper().qdot().clone();
     let gaze_dofs: Vec<usize> = ["chest_yaw", "chest_pitch", "neck_yaw", "neck_pitch"]
         .iter()
         .map(|n| model.joints[model.joint_id(n).unwrap()].dof_adr)
         .collect();
-    let mut guiding = 0;
-    let mut continuity: Option<(Continuity, Continuity)> = None;
     let mut frames = 0_u64;
+    let mut source = PoseSource::Unknown;
+    let mut error = f64::NAN;
     let mut out = Vec::new();
     loop {
-        let t = stepper.time();
-        let w_m_c = stepper.data().camera_optical_pose(cam);
-        // A camera frame at 30 Hz: each tag detected unless the frame is dropped (10 %) or,
-        // for the guiding one, occluded.
+        let t = walk.stepper().time();
+        let guiding = walk.guiding();
+        let w_m_c = walk.camera_pose();
+        // A camera frame at 30 Hz (t_k = k / 30 s, taken at the first tick at or after it): the
+        // guiding tag detected unless the frame is dropped (10 %) or the tag occluded.
         let frame = (t * CAMERA_HZ).floor() as u64 >= frames;
         if frame {
             frames += 1;
         }
         let dropped = frame && rng.random_range(0.0..1.0) < 0.1;
         let occluded = t >= OCCLUSION.0 && t < OCCLUSION.1;
+        let c_m_o = w_m_c.inverse() * tags[guiding];
         let mut detected = false;
-        for (k, w_m_o) in tags.iter().enumerate() {
-            let c_m_o = w_m_c.inverse() * w_m_o;
-            let seen = frame && !dropped && !(occluded && k == guiding);
-            let measured = seen
+        if frame {
+            let measured = (!dropped && !occluded)
                 .then(|| {
                     let pixels = corners.map(|p| {
                         let c = c_m_o * p;
@@ -247,95 +224,45 @@ pub fn run(options: Options) -> Vec<Record> {
                         p.is_some_and(|[u, v]| u > 0.0 && v > 0.0 && u < width && v < height)
                     });
                     inside.then(|| {
-                        let noisy = pixels.map(|p| {
+                        pixels.map(|p| {
                             let [u, v] = p.unwrap();
                             [
                                 u + rng.random_range(-0.5..0.5) * 0.6,
                                 v + rng.random_range(-0.5..0.5) * 0.6,
                             ]
-                        });
-                        let previous = predictions[k].update(None, &w_m_c).0.unwrap_or(c_m_o);
-                        estimate_pose(&noisy, TAG, &camera)
-                            .unwrap()
-                            .closest_to(&previous)
-                            .c_m_o
+                        })
                     })
                 })
                 .flatten();
-            if k == guiding {
-                detected = measured.is_some();
-            }
-            predictions[k].update(measured, &w_m_c);
+            // The eye: the corners' centroid (normalised) and the pose estimated from the
+            // pixels, the planar ambiguity resolved by the controller's prediction.
+            let sighting = measured.map(|noisy| {
+                let mut centre = [0.0; 2];
+                for uv in &noisy {
+                    let p = camera.unproject(*uv);
+                    centre[0] += 0.25 * p[0] / p[2];
+                    centre[1] += 0.25 * p[1] / p[2];
+                }
+                let previous = walk.predicted_pose().unwrap();
+                let pose = estimate_pose(&noisy, TAG, &camera)
+                    .unwrap()
+                    .closest_to(&previous)
+                    .c_m_o;
+                Sighting {
+                    centre,
+                    c_m_o: Some(pose),
+                }
+            });
+            detected = sighting.is_some();
+            let answer = walk.frame(sighting.as_ref()).unwrap();
+            source = answer.source;
+            error = answer.error_norm().unwrap_or(f64::NAN);
         }
-        let (pose, source) = predictions[guiding].update(None, &w_m_c);
-        let source = if detected {
-            PoseSource::Measured
-        } else {
-            source
-        };
-        let pose = pose.expect("the guiding tag was seen once");
-        // Desired: the tag centred and facing the camera at its current (estimated) distance —
-        // the distance is the walk's to change, not the gaze's.
-        desired
-            .set_from_pose(&facing(0.0, pose.translation.z), &corners)
-            .unwrap();
-        let target = centroid(desired.points()).0;
-        current.set_from_pose(&pose, &corners).unwrap();
-        feed.feed_visual(
-            stepper.visual_task().unwrap(),
-            current.points(),
-            desired.points(),
-        )
-        .unwrap();
-        feed.feed_centering(stepper.centering_task().unwrap(), current.points(), target)
-            .unwrap();
-        // The switch: B guides from now on; with the continuity term, the offsets are taken
-        // from B's features and the camera velocity of the last tick.
-        if let Some(ts) = options.switch
-            && guiding == 0
-            && t >= ts
-        {
-            guiding = 1;
-            let pose = predictions[1].update(None, &w_m_c).0.unwrap();
-            desired
-                .set_from_pose(&facing(0.0, pose.translation.z), &corners)
-                .unwrap();
-            current.set_from_pose(&pose, &corners).unwrap();
-            feed.feed_visual(
-                stepper.visual_task().unwrap(),
-                current.points(),
-                desired.points(),
-            )
-            .unwrap();
-            feed.feed_centering(stepper.centering_task().unwrap(), current.points(), target)
-                .unwrap();
-            if options.continuity {
-                camera_jacobian(stepper.model(), stepper.data(), cam, &mut jc).unwrap();
-                let v = &jc * &last_qdot;
-                let visual_error = feed.error().to_vec();
-                let c = centroid(current.points()).0;
-                let centering_error = [c[0] - target[0], c[1] - target[1]];
-                let vis = Continuity::begin(stepper.visual_task().unwrap(), &v, t, &visual_error);
-                let cen =
-                    Continuity::begin(stepper.centering_task().unwrap(), &v, t, &centering_error);
-                continuity = Some((vis, cen));
-            }
-        }
-        if let Some((vis, cen)) = &continuity {
-            let visual_error = feed.error().to_vec();
-            let c = centroid(current.points()).0;
-            vis.apply(stepper.visual_task().unwrap(), t, &visual_error);
-            cen.apply(
-                stepper.centering_task().unwrap(),
-                t,
-                &[c[0] - target[0], c[1] - target[1]],
-            );
-        }
-        let c_m_o = w_m_c.inverse() * tags[guiding];
         truth.set_from_pose(&c_m_o, &corners).unwrap();
-        truth_desired
-            .set_from_pose(&facing(0.0, c_m_o.translation.z), &corners)
-            .unwrap();
+        let true_error = {
+            let c = centroid(truth.points()).0;
+            c[0].hypot(c[1])
+        };
         let margin = corners
             .iter()
             .map(|p| {
@@ -344,22 +271,20 @@ pub fn run(options: Options) -> Vec<Record> {
                 u.min(v).min(width - u).min(height - v)
             })
             .fold(f64::INFINITY, f64::min);
-        let walking = (stepper.com() - start_com).xy().norm() > 1e-3;
-        let (qdot_change, gaze_qdot_change, foot_error) = if stepper.done() {
+        let walking = (walk.stepper().com() - start_com).xy().norm() > 1e-3;
+        let (qdot_change, gaze_qdot_change, foot_error) = if walk.stepper().done() {
             (0.0, 0.0, 0.0)
         } else {
-            let tick = stepper.step().unwrap().clone();
-            let change = (stepper.qdot() - &last_qdot).amax();
+            walk.step().unwrap();
+            let qdot = walk.stepper().qdot();
+            let change = (qdot - &last_qdot).amax();
             let gaze_change = gaze_dofs
                 .iter()
-                .map(|&d| (stepper.qdot()[d] - last_qdot[d]).abs())
+                .map(|&d| (qdot[d] - last_qdot[d]).abs())
                 .fold(0.0, f64::max);
-            last_qdot.copy_from(stepper.qdot());
-            (
-                change,
-                gaze_change,
-                tick.errors.feet[0].0.max(tick.errors.feet[1].0),
-            )
+            last_qdot.copy_from(qdot);
+            let errors = walk.stepper().tick().errors;
+            (change, gaze_change, errors.feet[0].0.max(errors.feet[1].0))
         };
         out.push(Record {
             t,
@@ -367,15 +292,15 @@ pub fn run(options: Options) -> Vec<Record> {
             frame,
             detected,
             source,
-            error: distance(&current, &desired),
-            true_error: distance(&truth, &truth_desired),
+            error,
+            true_error,
             margin,
             walking,
             qdot_change,
             gaze_qdot_change,
             foot_error,
         });
-        if out.len() == stepper.pattern().len() {
+        if out.len() == walk.stepper().pattern().len() {
             break;
         }
     }

@@ -2,8 +2,9 @@
 
 Both kinds of landmark end in the same :class:`Sighting`: the landmark's points in pixels (a
 tag's four detected corners; a model's front-face corners projected through the tracked pose)
-and its pose ``cMo``. The servo turns those points into normalised coordinates and their
-centroid into the centering task, whatever the kind (``vigil.simulate._Servo.servo``).
+and its pose ``cMo``. The gaze controller (``vigil._core.gaze.GazeWalk``, in Rust) turns those
+points into normalised coordinates and their centroid into the centering task, whatever the
+kind.
 
 - :class:`TagEye`: libapriltag through ``vigil._core.track.TagTracker`` (one per family and
   size), the guiding tag picked by id.
@@ -13,8 +14,10 @@ centroid into the centering task, whatever the kind (``vigil.simulate._Servo.ser
   when it becomes the guiding landmark later (a switch), from its map pose (the scene's position
   and facing) seen from the camera pose the robot's kinematics give. A lost frame (ViSP gave up,
   or its projection error is above the tracker's threshold) is reported as not seen; the next
-  frame re-initialises the tracker at the predicted pose — the last tracked pose, fixed in the
-  world, seen from where the kinematics put the camera now — and tracks from there.
+  frame re-initialises the tracker at the gaze controller's prediction — the last tracked pose,
+  fixed in the world, seen from where the kinematics put the camera now — and tracks from there.
+  Both poses come from the controller (``map_view()``, ``predicted_pose()``): the loop has one
+  landmark prediction, in Rust.
 
 No ground truth enters: the inputs are the image, the map (the scene) and the kinematic camera
 pose (q is known in kinematic mode).
@@ -139,9 +142,9 @@ class ModelEye:
 
     ``settings``: the tracker XML (``world.tracker_xml``); ``cao``: the box's ``.cao``;
     ``front``: the box's front-face corners in the object frame (4×3, ``ModelBox.front()``);
-    ``map_pose``: world_T_object from the scene (position and facing); ``start_pose``: cMo at
-    the robot's known start pose (``World.initial_poses()``), used if the landmark guides at
-    the first frame; ``klt``: KLT points besides the moving edges (the scene's ``tracker``)."""
+    ``start_pose``: cMo at the robot's known start pose (``World.initial_poses()``), used if
+    the landmark guides at the first frame; ``klt``: KLT points besides the moving edges (the
+    scene's ``tracker``)."""
 
     def __init__(
         self,
@@ -149,7 +152,6 @@ class ModelEye:
         settings: Path,
         cao: Path,
         front: np.ndarray,
-        map_pose: np.ndarray,
         start_pose: np.ndarray | None,
         camera,
         klt: bool = True,
@@ -159,40 +161,38 @@ class ModelEye:
         self.name = name
         self.tracker = visp.ModelTracker(str(settings), str(cao), klt=klt)
         self.front = np.asarray(front, float)
-        self.map_pose = np.asarray(map_pose, float)
         self.start_pose = start_pose
         self.camera = camera
         self._active = False
         self._lost = False
-        self._world_estimate: np.ndarray | None = None
         self.initialisations = {"start": 0, "map": 0, "predicted": 0}
 
     def release(self) -> None:
         """The landmark stops guiding: the next :meth:`see` initialises from the map again."""
         self._active = False
 
-    def _init(self, image: np.ndarray, w_t_c: np.ndarray, first_frame: bool) -> str | None:
+    def _init(self, image: np.ndarray, poses, first_frame: bool) -> str | None:
         if not self._active:
             self._active, self._lost = True, False
             if first_frame and self.start_pose is not None:
                 c_m_o, how = self.start_pose, "start"
             else:
-                c_m_o, how = np.linalg.solve(w_t_c, self.map_pose), "map"
+                c_m_o, how = poses.map_view(), "map"
         elif self._lost:
             self._lost = False
-            known = self._world_estimate if self._world_estimate is not None else self.map_pose
-            c_m_o, how = np.linalg.solve(w_t_c, known), "predicted"
+            c_m_o, how = poses.predicted_pose(), "predicted"
         else:
             return None
         self.tracker.init_from_pose(np.ascontiguousarray(c_m_o), np.ascontiguousarray(image))
         self.initialisations[how] += 1
         return how
 
-    def see(self, image: np.ndarray, w_t_c: np.ndarray, first_frame: bool = False) -> Sighting:
-        """Tracks the model in ``image``; ``w_t_c`` is the camera pose (world_T_optical) from
-        the robot's kinematics at this frame."""
+    def see(self, image: np.ndarray, poses, first_frame: bool = False) -> Sighting:
+        """Tracks the model in ``image``; ``poses`` is the gaze controller (its ``map_view()``
+        and ``predicted_pose()``: this landmark's map pose and prediction, cMo, from the camera
+        pose the robot's kinematics give at this frame)."""
         image = np.ascontiguousarray(image)
-        how = self._init(image, w_t_c, first_frame)
+        how = self._init(image, poses, first_frame)
         try:
             result = self.tracker.track(image)
             c_m_o = np.asarray(result["cMo"], float)
@@ -219,7 +219,6 @@ class ModelEye:
         if lost:
             self._lost = True
             return Sighting(False, None, None, "lost", [], model)
-        self._world_estimate = w_t_c @ c_m_o
         state = "reacquired" if how == "predicted" else "tracking"
         listed = [{"model": self.name, "state": state, "corners": corners.tolist()}]
         return Sighting(True, corners, c_m_o, state, listed, model)

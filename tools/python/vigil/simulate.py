@@ -21,7 +21,7 @@ import os
 import shutil
 import tempfile
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -84,42 +84,6 @@ class StageTimes:
 
     def as_dict(self) -> dict[str, float]:
         return {k: float(v) for k, v in self.__dict__.items()}
-
-
-@dataclass
-class Guide:
-    """Which landmark guides at each point of the walk: the plan's samples, followed by the
-    robot's planar pose (the nearest sample ahead of the last one matched, so the schedule only
-    moves forward). Poses are compared in (x, y, θ) with ``HEADING_WEIGHT`` metres per radian:
-    at a switch the plan turns in place, and only the heading tells the turn's samples apart."""
-
-    HEADING_WEIGHT = 0.5
-    xy: np.ndarray
-    theta: np.ndarray
-    landmark: np.ndarray
-    _cursor: int = 0
-    window: int = field(default=400)
-
-    @classmethod
-    def from_plan(cls, plan: dict[str, Any], names: list[str]) -> Guide:
-        index = {n: i for i, n in enumerate(names)}
-        xy = np.array([[s["x"], s["y"]] for s in plan["samples"]], float)
-        theta = np.array([s["theta"] for s in plan["samples"]], float)
-        lm = np.array([index[s["landmark"]] for s in plan["samples"]], int)
-        return cls(xy=xy, theta=theta, landmark=lm)
-
-    def at(self, p: np.ndarray, heading: float) -> int:
-        lo, hi = self._cursor, min(len(self.xy), self._cursor + self.window)
-        d = np.hypot(*(self.xy[lo:hi] - p[:2]).T)
-        turn = np.abs((self.theta[lo:hi] - heading + np.pi) % (2 * np.pi) - np.pi)
-        self._cursor = lo + int(np.argmin(d + self.HEADING_WEIGHT * turn))
-        return int(self.landmark[self._cursor])
-
-
-def _yaw(q: np.ndarray) -> float:
-    """Heading of the floating base from its quaternion (w, x, y, z) in qpos[3:7]."""
-    w, x, y, z = q[3:7]
-    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
 def _tag_of(scene: dict[str, Any], k: int) -> tuple[str, tuple[int, ...], float, float] | None:
@@ -320,7 +284,10 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
     model_json = staging / "robot.model.json"
 
     footprints = [(f["foot"], f["x"], f["y"], f["theta"]) for f in doc["footprints"]]
-    controller = _controller(footprints, model_json, opt, times, w)
+    width, height = opt.size
+    head_fovy = math.radians(float(w.model.cam_fovy[w.model.camera(HEAD_CAMERA).id]))
+    camera = render.camera_intrinsics(width, height, head_fovy)
+    controller = _Controller(footprints, model_json, opt, times, w, doc, camera)
     dt = controller.dt
     n_ticks = controller.ticks
     if opt.seconds is not None:
@@ -328,11 +295,12 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
     every = max(1, round(1.0 / (opt.camera_hz * dt)))
     every_outside = max(1, round(1.0 / (opt.outside_hz * dt)))
 
-    guide = Guide.from_plan(doc, names)
+    index = {n: i for i, n in enumerate(names)}
+    path_xy = np.array([[s["x"], s["y"]] for s in doc["samples"]], float)
+    path_landmark = np.array([index[s["landmark"]] for s in doc["samples"]], int)
     body = clearance.BodyMonitor(
-        w, HEAD_CAMERA, float(scene["robot"]["radius"]), guide.xy, guide.landmark
+        w, HEAD_CAMERA, float(scene["robot"]["radius"]), path_xy, path_landmark
     )
-    width, height = opt.size
     cam_model = None
     tag_eye = None
     model_eyes: dict[int, Any] = {}
@@ -362,7 +330,7 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
             t = tick * dt
             q = controller.q
             base = q[:3]
-            k = guide.at(base, _yaw(q))
+            k = controller.guiding
             t1 = time.perf_counter()
             body.update(t, q, k)
             times.body += time.perf_counter() - t1
@@ -408,7 +376,7 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
                 else:
                     if k not in model_eyes:
                         model_eyes[k] = _model_eye(w, k, staging, cam_model)
-                    seen_k = model_eyes[k].see(image, controller.camera_pose(), tick == 0)
+                    seen_k = model_eyes[k].see(image, controller, tick == 0)
                 guiding_before = k
                 times.detect += time.perf_counter() - t1
                 t1 = time.perf_counter()
@@ -527,7 +495,6 @@ def _model_eye(w, k: int, staging: Path, camera):
         settings,
         staging / f"{slug}.cao",
         lm.box.front(),
-        lm.pose(),
         None if start is None else sight.pose_from_pos(start),
         camera,
         klt=bool(w.scene["landmarks"][k]["kind"].get("klt", True)),
@@ -615,245 +582,6 @@ def _front_face(gt: dict[str, Any]) -> dict[str, Any] | None:
         if f.get("visible"):
             return f
     return faces[0] if faces else None
-
-
-# --- the controllers -----------------------------------------------------------------------
-
-
-def _pattern_rows(pattern: dict, com: np.ndarray, n: int) -> dict[str, np.ndarray]:
-    """The first n ticks' CoM (``com``), cart-table ZMP and its margin (from ``pattern``)."""
-    return {"com": com[:n], "zmp": pattern["zmp"][:n], "zmp_margin": pattern["zmp_margin"][:n]}
-
-
-def _support_margins(pattern: dict, margins, zmp: np.ndarray) -> np.ndarray:
-    """``margins`` (a walk's per-sample support-polygon distance) of the first len(zmp) ticks'
-    ZMP, the pattern's cart-table ZMP standing in for the ticks not simulated."""
-    n = len(zmp)
-    full = np.array(pattern["zmp"], float)
-    full[:n] = zmp
-    return np.asarray(margins(full))[:n]
-
-
-class _Playback:
-    """The batch whole-body walk (``vigil._core.walk.track``) replayed tick by tick; the gaze
-    is the posture's (no servo)."""
-
-    def __init__(self, footprints, model_json: Path, times: StageTimes, model=None):
-        from vigil._core import walk as core
-
-        self._fk = None if model is None else _Kinematics(model)
-        t0 = time.perf_counter()
-        try:
-            self.walk = core.track(footprints, str(model_json))
-        except ValueError as e:
-            raise UserError(f"walk: {e}") from None
-        times.pattern += time.perf_counter() - t0
-        self._arrays = self.walk.arrays()
-        self.dt = float(self.walk.summary()["sample_period"])
-        self.ticks = len(self._arrays["t"])
-        self._i = 0
-        self.errors: list[tuple[float, float]] = []
-        self.predicted = False
-
-    @property
-    def q(self) -> np.ndarray:
-        return self._arrays["q"][self._i]
-
-    def step(self) -> None:
-        self._i = min(self._i + 1, self.ticks - 1)
-
-    def camera_pose(self) -> np.ndarray:
-        """The head camera's optical frame in the world at the current q, from the robot's
-        kinematics (not from the rendered image)."""
-        return self._fk.camera_pose(self.q)
-
-    def servo(self, detection, camera, opt: Options, landmark: int | None = None) -> float | None:
-        if detection is None:
-            return None
-        e = _centering_error(detection, camera)
-        self.errors.append((self._i * self.dt, float(np.linalg.norm(e))))
-        return float(np.linalg.norm(e))
-
-    def arrays(self, n: int) -> dict[str, np.ndarray]:
-        return _pattern_rows(self._arrays, self._arrays["com"], n)
-
-    def margins(self, zmp: np.ndarray) -> np.ndarray:
-        """Support-polygon margins of the first len(zmp) ticks' ZMP."""
-        return _support_margins(self._arrays, self.walk.margins, zmp)
-
-
-class _Servo:
-    """The whole body stepped tick by tick (``vigil.stepper.WalkStepper``) with the gaze slot
-    fed by the servo: the centering task on the guiding landmark's centroid, below feet + CoM.
-    A landmark arrives as points in pixels and a pose (``vigil.sight.Sighting``: a tag's
-    corners, or a model's front-face corners projected through the tracked cMo); from there on
-    both kinds take the one path below.
-
-    While walking, the distance and the orientation to the landmark are the walk's; what the
-    head can do is keep the landmark centred, so the servo drives the centroid of the tag's
-    corners (normalised coordinates, depth of the tag's centre from its pose estimate) to the
-    optical axis. Between camera frames the last features are held. A frame without the tag
-    (occluded, out of view) is servoed on the predicted centre: the tag's last pose estimate,
-    fixed in the world, seen from the camera pose the kinematics give now (the paper's answer
-    to an obstacle crossing the view), for up to ``PREDICT`` seconds; past that, or without an
-    estimate of this landmark, the gaze is released to the posture after ``HOLD`` seconds. A
-    landmark not seen since it became the guiding one (at a switch, before it enters the image)
-    is predicted from its map pose (the scene's, as the planner has it) for up to ``PREDICT``
-    seconds, so that the head turns towards it at once. At a change of guiding landmark the
-    commanded error is made continuous: ``e − exp(−μ (t − t_s)) · (e(t_s) − e_prev(t_s))``, the
-    continuity term of ViSP's ``computeControlLaw(t)`` applied to the error."""
-
-    HOLD = 0.5
-    PREDICT = 3.0
-    MU = 4.0
-
-    def __init__(
-        self,
-        footprints,
-        model_json: Path,
-        opt: Options,
-        times: StageTimes,
-        map_poses: list[np.ndarray] | None = None,
-    ):
-        from vigil.stepper import WalkStepper
-
-        t0 = time.perf_counter()
-        try:
-            self.walker = WalkStepper(
-                footprints, model_json, gaze_camera=HEAD_CAMERA, gaze_gain=opt.gain, centering=True
-            )
-        except ValueError as e:
-            raise UserError(f"walk: {e}") from None
-        times.pattern += time.perf_counter() - t0
-        self._arrays = self.walker.pattern_arrays()
-        self.dt = float(self.walker.dt)
-        self.ticks = len(self.walker)
-        self._i = 0
-        self.errors: list[tuple[float, float]] = []
-        self._com = [np.array(self.walker.com)]
-        self._last_seen = -math.inf
-        self._landmark = None
-        self._last_cmd = None
-        self._jump = np.zeros(2)
-        self._t_switch = 0.0
-        self._tag_world = None
-        self._last_depth = 3.0
-        self._map = None if map_poses is None else [np.asarray(p, float) for p in map_poses]
-        self._guiding = None
-        self._guiding_since = 0.0
-        self.predicted = False
-
-    @property
-    def q(self) -> np.ndarray:
-        return np.asarray(self.walker.q)
-
-    def camera_pose(self) -> np.ndarray:
-        return np.asarray(self.walker.camera_pose(HEAD_CAMERA), float)
-
-    def step(self) -> None:
-        self.walker.step()
-        self._i += 1
-        self._com.append(np.array(self.walker.com))
-
-    def servo(self, detection, camera, opt: Options, landmark: int | None = None) -> float | None:
-        from vigil import servo
-
-        t = self.walker.t
-        w_t_c = np.asarray(self.walker.camera_pose(HEAD_CAMERA), float)
-        self.predicted = False
-        if landmark != self._guiding:
-            self._guiding, self._guiding_since = landmark, t
-        if detection is not None:
-            centroid = _centering_error(detection, camera)
-            c_m_o = detection.get("cMo")
-            if c_m_o is not None and np.asarray(c_m_o)[2, 3] > 0:
-                c_m_o = np.asarray(c_m_o, float)
-                depth = float(c_m_o[2, 3])
-                # the tag's pose in the world, from this frame's camera pose (kinematics)
-                self._tag_world = (landmark, w_t_c @ c_m_o)
-            else:
-                depth = self._last_depth
-            self._last_seen = t
-        else:
-            # Lost: the last estimate of the tag's pose, seen from where the robot's own
-            # kinematics put the camera now (the landmark does not move).
-            # Not seen since it became the guiding landmark: its map pose.
-            known, since = self._tag_world, self._last_seen
-            if known is None or known[0] != landmark:
-                since = max(self._last_seen, self._guiding_since)
-                known = None if self._map is None else (landmark, self._map[landmark])
-            if known is None or t - since > self.PREDICT:
-                if t - self._last_seen > self.HOLD:
-                    self.walker.clear_gaze()
-                return None
-            centre = np.linalg.solve(w_t_c, known[1][:, 3])[:3]
-            if centre[2] <= 0:
-                self.walker.clear_gaze()
-                return None
-            centroid, depth = centre[:2] / centre[2], float(centre[2])
-            self.predicted = True
-        self._last_depth = depth
-        L = servo.interaction_matrix(centroid[None, :], np.array([depth]))
-        e = centroid.copy()
-        if landmark != self._landmark:
-            if self._landmark is not None and self._last_cmd is not None:
-                self._jump = e - self._last_cmd
-                self._t_switch = t
-            self._landmark = landmark
-        cmd = e - math.exp(-self.MU * (t - self._t_switch)) * self._jump
-        self.walker.set_centering(L, cmd)
-        self._last_cmd = cmd
-        self.errors.append((t, float(np.linalg.norm(e))))
-        return float(np.linalg.norm(e))
-
-    def arrays(self, n: int) -> dict[str, np.ndarray]:
-        return _pattern_rows(self._arrays, np.array(self._com[:n]), n)
-
-    def margins(self, zmp: np.ndarray) -> np.ndarray:
-        """Support-polygon margins of the first len(zmp) ticks' ZMP."""
-        return _support_margins(self._arrays, self.walker.margins, zmp)
-
-
-def _controller(footprints, model_json: Path, opt: Options, times: StageTimes, w):
-    if opt.servo:
-        return _Servo(footprints, model_json, opt, times, [lm.pose() for lm in w.landmarks])
-    return _Playback(footprints, model_json, times, w.model)
-
-
-class _Kinematics:
-    """Forward kinematics of the simulated model at a known q (the playback controller's
-    camera pose; the servoing controller has its own, from the Rust model)."""
-
-    def __init__(self, model):
-        import mujoco
-
-        self.model = model
-        self.data = mujoco.MjData(model)
-        self.cam = model.camera(HEAD_CAMERA).id
-
-    def camera_pose(self, q: np.ndarray) -> np.ndarray:
-        import mujoco
-
-        from vigil import render
-
-        self.data.qpos[:] = q
-        mujoco.mj_kinematics(self.model, self.data)
-        mujoco.mj_camlight(self.model, self.data)
-        out = np.eye(4)
-        out[:3, :3] = self.data.cam_xmat[self.cam].reshape(3, 3) @ render.OPTICAL_FROM_MUJOCO
-        out[:3, 3] = self.data.cam_xpos[self.cam]
-        return out
-
-
-def _centering_error(detection: dict[str, Any], camera) -> np.ndarray:
-    """The centering feature in normalised coordinates, its desired value the optical axis
-    (0, 0): the landmark's ``centre`` when the sighting gives one (a tag column's axis, the
-    same whichever face is seen), else the centroid of its corners."""
-    if detection.get("centre") is not None:
-        return np.asarray(detection["centre"], float)
-    corners = np.asarray(detection["corners"], float)
-    xy = np.asarray(camera.unproject(corners))[:, :2]
-    return xy.mean(axis=0)
 
 
 # --- outputs -------------------------------------------------------------------------------
@@ -1111,3 +839,93 @@ class _Recording:
     def close(self) -> None:
         self.rec.flush()
         self.rec.disconnect()
+
+
+# --- the controller ------------------------------------------------------------------------
+
+
+class _Controller:
+    """The controller side of the loop, in Rust (``vigil._core.gaze.GazeWalk``): the whole
+    body stepped tick by tick with its centering task below feet + CoM, the plan's landmark
+    schedule, and the gaze controller — the feature of the guiding landmark from what the eye
+    saw (a tag's corners or a model face's, a tag column's axis), its prediction while it is
+    not seen (last estimate, or map pose after a switch), hold and release, the continuity term
+    at switches (``docs/servo.md``, "The gaze controller"). Python calls :meth:`step` once per
+    control tick and :meth:`servo` once per rendered frame. Without ``opt.servo`` the walk
+    keeps the posture's gaze (a comparison run)."""
+
+    def __init__(self, footprints, model_json: Path, opt: Options, times: StageTimes, w, doc, cam):
+        from vigil._core import gaze
+
+        index = {lm.name: i for i, lm in enumerate(w.landmarks)}
+        schedule = [(s["x"], s["y"], s["theta"], index[s["landmark"]]) for s in doc["samples"]]
+        t0 = time.perf_counter()
+        try:
+            self.walk = gaze.GazeWalk(
+                footprints,
+                str(model_json),
+                schedule,
+                [np.ascontiguousarray(lm.pose(), float) for lm in w.landmarks],
+                cam,
+                gaze_camera=HEAD_CAMERA,
+                gaze_gain=opt.gain,
+                servo=opt.servo,
+            )
+        except ValueError as e:
+            raise UserError(f"walk: {e}") from None
+        times.pattern += time.perf_counter() - t0
+        self._arrays = self.walk.pattern_arrays()
+        self.dt = float(self.walk.dt)
+        self.ticks = len(self.walk)
+        self.q = np.asarray(self.walk.q)
+        self.guiding = int(self.walk.guiding)
+        self.predicted = False
+
+    def step(self) -> None:
+        self.q, self.guiding = self.walk.step()
+
+    def camera_pose(self) -> np.ndarray:
+        """The head camera's optical frame in the world at the current q, from the robot's
+        kinematics (not from the rendered image)."""
+        return self.walk.camera_pose()
+
+    def predicted_pose(self) -> np.ndarray | None:
+        """The guiding landmark's predicted cMo now (where a lost model tracker restarts)."""
+        return self.walk.predicted_pose()
+
+    def map_view(self) -> np.ndarray | None:
+        """The guiding landmark's map pose seen from the camera now (cMo)."""
+        return self.walk.map_view()
+
+    def servo(self, detection, camera=None, opt=None, landmark=None) -> float | None:
+        """This frame's sighting of the guiding landmark (``Sighting.detection()``, None when
+        not seen) into the controller; returns ‖feature‖ (None when there is none)."""
+        if detection is None:
+            out = self.walk.frame()
+        else:
+            c_m_o = detection.get("cMo")
+            centre = detection.get("centre")
+            out = self.walk.frame(
+                corners=np.ascontiguousarray(detection["corners"], float),
+                c_m_o=None if c_m_o is None else np.ascontiguousarray(c_m_o, float),
+                centre=None if centre is None else (float(centre[0]), float(centre[1])),
+            )
+        self.predicted = bool(out["predicted"])
+        return out["error"]
+
+    def arrays(self, n: int) -> dict[str, np.ndarray]:
+        """The first n ticks' achieved CoM, cart-table ZMP and its support margin."""
+        com = np.asarray(self.walk.com_log())[:n]
+        return {
+            "com": com,
+            "zmp": self._arrays["zmp"][:n],
+            "zmp_margin": self._arrays["zmp_margin"][:n],
+        }
+
+    def margins(self, zmp: np.ndarray) -> np.ndarray:
+        """Support-polygon margins of the first len(zmp) ticks' ZMP, the pattern's cart-table
+        ZMP standing in for the ticks not simulated."""
+        n = len(zmp)
+        full = np.array(self._arrays["zmp"], float)
+        full[:n] = zmp
+        return np.asarray(self.walk.margins(full))[:n]

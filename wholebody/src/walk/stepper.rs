@@ -227,6 +227,8 @@ pub struct Stepper {
     /// Levels of the centering and visual tasks and of the attitudes.
     centering_level: Option<usize>,
     visual_level: Option<usize>,
+    /// The gaze slot's camera.
+    gaze_camera: Option<usize>,
     attitude_level: usize,
     q: DVector<f64>,
     next: DVector<f64>,
@@ -352,6 +354,7 @@ impl Stepper {
             right,
             centering_level,
             visual_level,
+            gaze_camera: gaze.map(|g| g.camera),
             attitude_level,
             q,
             next: DVector::zeros(nq),
@@ -625,6 +628,11 @@ impl Stepper {
     /// Whether the stepper has a gaze slot.
     pub fn has_gaze(&self) -> bool {
         self.visual_level.is_some()
+    }
+
+    /// The gaze slot's camera (a model camera index), or `None` without a gaze slot.
+    pub fn gaze_camera(&self) -> Option<usize> {
+        self.gaze_camera
     }
 
     /// The visual task of the gaze slot (to feed with the servo's `GazeFeed::feed_visual`), or

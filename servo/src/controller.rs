@@ -1,0 +1,566 @@
+//! The gaze controller of the closed loop: everything between "a detection or a track of the
+//! guiding landmark arrived" and "the gaze tasks' features for this tick".
+//!
+//! - [`Schedule`]: which landmark guides at each point of the walk — the plan's samples
+//!   followed by the robot's planar pose.
+//! - [`GazeController`]: the centering feature of the guiding landmark from a [`Sighting`], its
+//!   prediction from the robot's own motion while it is not seen ([`LandmarkPrediction`]: its
+//!   last estimated pose, or its map pose after a switch, so the head turns towards the next
+//!   landmark at once), hold and release, and the continuity term at switches.
+//! - [`GazeWalk`]: the controller, the schedule and the whole-body [`Stepper`] together — the
+//!   loop `vigil simulate` runs (one call per rendered frame, one per control tick) and the
+//!   Rust tests drive with projected instead of rendered landmarks.
+//!
+//! `docs/servo.md` ("The gaze controller") has the laws and the constants.
+
+use crate::ServoError;
+use crate::feature::ImagePoint;
+use crate::predict::{LandmarkPrediction, PoseSource};
+use nalgebra::{DMatrixView, Isometry3, Point3};
+use vigil_wholebody::walk::Stepper;
+
+/// `a` wrapped into [−π, π).
+fn wrap(a: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    (a + PI).rem_euclid(TAU) - PI
+}
+
+/// One sample of the plan: the planar pose of the robot's centre and the landmark guiding there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ScheduleSample {
+    /// Position, metres (world frame).
+    pub x: f64,
+    /// Position, metres.
+    pub y: f64,
+    /// Heading, radians.
+    pub theta: f64,
+    /// Index of the guiding landmark (the scene's order).
+    pub landmark: usize,
+}
+
+/// Which landmark guides: the plan's samples followed by the robot's planar pose. Each call
+/// takes, among the next [`Schedule::WINDOW`] samples from the last one matched, the one nearest
+/// the pose in (x, y, θ) with [`Schedule::HEADING_WEIGHT`] metres per radian — at a switch the
+/// plan turns in place and only the heading tells the turn's samples apart — so the schedule
+/// only moves forward.
+#[derive(Clone, Debug)]
+pub struct Schedule {
+    samples: Vec<ScheduleSample>,
+    cursor: usize,
+}
+
+impl Schedule {
+    /// Metres per radian of heading difference when matching the pose to a sample.
+    pub const HEADING_WEIGHT: f64 = 0.5;
+    /// Samples searched ahead of the last one matched.
+    pub const WINDOW: usize = 400;
+
+    /// The schedule of `samples` for a scene with `landmarks` landmarks: at least one sample,
+    /// every number finite, every landmark index below `landmarks`.
+    pub fn new(samples: Vec<ScheduleSample>, landmarks: usize) -> Result<Self, ServoError> {
+        if samples.is_empty() {
+            return Err(ServoError::Count {
+                what: "schedule samples",
+                reason: "a schedule needs at least one sample".into(),
+            });
+        }
+        for (i, s) in samples.iter().enumerate() {
+            for (field, v) in [("x", s.x), ("y", s.y), ("theta", s.theta)] {
+                if !v.is_finite() {
+                    return Err(ServoError::Feature {
+                        feature: format!("schedule sample {i}"),
+                        field,
+                        reason: format!("{v} is not finite"),
+                    });
+                }
+            }
+            if s.landmark >= landmarks {
+                return Err(ServoError::Feature {
+                    feature: format!("schedule sample {i}"),
+                    field: "landmark",
+                    reason: format!("index {} with {landmarks} landmark(s)", s.landmark),
+                });
+            }
+        }
+        Ok(Schedule { samples, cursor: 0 })
+    }
+
+    /// The guiding landmark at the planar pose (`x`, `y`, `heading`); moves the cursor.
+    pub fn at(&mut self, x: f64, y: f64, heading: f64) -> usize {
+        let lo = self.cursor;
+        let hi = self.samples.len().min(lo + Self::WINDOW);
+        let mut best = (f64::INFINITY, lo);
+        for (i, s) in self.samples[lo..hi].iter().enumerate() {
+            let cost =
+                (s.x - x).hypot(s.y - y) + Self::HEADING_WEIGHT * wrap(s.theta - heading).abs();
+            if cost < best.0 {
+                best = (cost, lo + i);
+            }
+        }
+        self.cursor = best.1;
+        self.samples[self.cursor].landmark
+    }
+
+    /// The index of the sample last matched.
+    pub fn cursor(&self) -> usize {
+        self.cursor
+    }
+
+    /// The samples.
+    pub fn samples(&self) -> &[ScheduleSample] {
+        &self.samples
+    }
+}
+
+/// The guiding landmark in one camera frame, as the eye (a tag detector, a model tracker) gives
+/// it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sighting {
+    /// The centering feature: the landmark's centre in normalised image coordinates (a tag's
+    /// corner centroid, a tag column's axis, a model face's centroid).
+    pub centre: [f64; 2],
+    /// The landmark's pose in the optical frame (the point servoed on at its origin), when the
+    /// eye estimated one in front of the camera.
+    pub c_m_o: Option<Isometry3<f64>>,
+}
+
+/// The controller's constants.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GazeParams {
+    /// A lost landmark without a prediction keeps the last features this long (s), then the
+    /// gaze is released to the posture.
+    pub hold: f64,
+    /// A lost landmark is servoed on its prediction for at most this long (s).
+    pub predict: f64,
+    /// Decay rate μ of the continuity term at a switch (1/s).
+    pub mu: f64,
+    /// Whether switches use the continuity term.
+    pub continuity: bool,
+    /// The depth assumed (m) until a pose has been estimated.
+    pub initial_depth: f64,
+}
+
+impl Default for GazeParams {
+    fn default() -> Self {
+        GazeParams {
+            hold: 0.5,
+            predict: 3.0,
+            mu: 4.0,
+            continuity: true,
+            initial_depth: 3.0,
+        }
+    }
+}
+
+impl GazeParams {
+    fn check(&self) -> Result<(), ServoError> {
+        for (option, v) in [
+            ("hold", self.hold),
+            ("predict", self.predict),
+            ("mu", self.mu),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(ServoError::Option {
+                    option,
+                    reason: format!("{v} is not finite and ≥ 0"),
+                });
+            }
+        }
+        if !(self.initial_depth.is_finite() && self.initial_depth > 0.0) {
+            return Err(ServoError::Option {
+                option: "initial_depth",
+                reason: format!("{} m is not finite and > 0", self.initial_depth),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// What the gaze tasks get from one frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum GazeCommand {
+    /// The centering task's interaction matrix (the point's at its depth) and the error fed to
+    /// it (the feature, less the decaying continuity offset after a switch).
+    Centering {
+        /// 2×6, optical-frame screw (v, ω).
+        interaction: [[f64; 6]; 2],
+        /// The error fed to the task.
+        error: [f64; 2],
+    },
+    /// Nothing new: the tasks keep the last features (lost for less than `hold`).
+    Hold,
+    /// Nothing to servo on: the gaze tasks are made inactive, the posture holds the head.
+    Release,
+}
+
+/// The controller's answer for one frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GazeFrame {
+    /// The guiding landmark.
+    pub landmark: usize,
+    /// Where the feature came from.
+    pub source: PoseSource,
+    /// The centering feature (normalised coordinates; its desired value is (0, 0)).
+    pub feature: Option<[f64; 2]>,
+    /// The depth used in the interaction matrix, metres.
+    pub depth: Option<f64>,
+    /// What the gaze tasks get.
+    pub command: GazeCommand,
+}
+
+impl GazeFrame {
+    /// ‖feature‖: how far the landmark's centre is from the optical axis (normalised).
+    pub fn error_norm(&self) -> Option<f64> {
+        self.feature.map(|[x, y]| x.hypot(y))
+    }
+
+    /// Whether the feature was predicted (the landmark not seen in this frame).
+    pub fn predicted(&self) -> bool {
+        self.source == PoseSource::Predicted
+    }
+}
+
+/// The gaze controller: from the guiding landmark's sighting (or its absence) in each frame to
+/// the centering task's features.
+///
+/// - **Seen**: the feature is the sighting's centre, its depth the pose's (the last one when the
+///   sighting has none); the landmark's pose in the world is kept (`wMc · cMo`).
+/// - **Not seen**: the feature is predicted — the kept pose of this landmark (or, not seen since
+///   it became the guiding one, its map pose) seen from the camera pose the kinematics give now —
+///   for at most `predict` s since it was last seen (or became the guiding one); past that the
+///   last features are held for `hold` s since the last sighting, then the gaze is released.
+///   A prediction behind the camera releases at once.
+/// - **A switch** (the servoed landmark changes): the error fed is made continuous,
+///   `e − exp(−μ (t − t_s)) · (e(t_s) − e_fed(t_s⁻))`, the continuity term of ViSP's
+///   `computeControlLaw(t)` applied to the error.
+#[derive(Clone, Debug)]
+pub struct GazeController {
+    params: GazeParams,
+    map: Vec<Isometry3<f64>>,
+    estimate: Option<(usize, LandmarkPrediction)>,
+    guiding: Option<usize>,
+    guiding_since: f64,
+    last_seen: f64,
+    last_depth: f64,
+    servoed: Option<usize>,
+    last_error: Option<[f64; 2]>,
+    jump: [f64; 2],
+    t_switch: f64,
+}
+
+impl GazeController {
+    /// A controller for landmarks whose map poses (`wMo`, the scene's position and facing) are
+    /// `map`.
+    pub fn new(map: Vec<Isometry3<f64>>, params: GazeParams) -> Result<Self, ServoError> {
+        params.check()?;
+        if map.is_empty() {
+            return Err(ServoError::Count {
+                what: "landmarks",
+                reason: "the gaze controller needs at least one landmark".into(),
+            });
+        }
+        Ok(GazeController {
+            last_depth: params.initial_depth,
+            params,
+            map,
+            estimate: None,
+            guiding: None,
+            guiding_since: 0.0,
+            last_seen: f64::NEG_INFINITY,
+            servoed: None,
+            last_error: None,
+            jump: [0.0; 2],
+            t_switch: 0.0,
+        })
+    }
+
+    /// The constants.
+    pub fn params(&self) -> &GazeParams {
+        &self.params
+    }
+
+    /// The number of landmarks.
+    pub fn landmarks(&self) -> usize {
+        self.map.len()
+    }
+
+    fn check_landmark(&self, landmark: usize) -> Result<(), ServoError> {
+        if landmark >= self.map.len() {
+            return Err(ServoError::Feature {
+                feature: "guiding landmark".into(),
+                field: "index",
+                reason: format!("{landmark} with {} landmark(s)", self.map.len()),
+            });
+        }
+        Ok(())
+    }
+
+    /// The map pose of `landmark` seen from the camera pose `w_m_c` (`cMo`).
+    pub fn map_view(&self, landmark: usize, w_m_c: &Isometry3<f64>) -> Option<Isometry3<f64>> {
+        self.map.get(landmark).map(|w_m_o| {
+            LandmarkPrediction::with_prior(*w_m_o)
+                .predict(w_m_c)
+                .unwrap()
+        })
+    }
+
+    /// The predicted `cMo` of `landmark` from the camera pose `w_m_c`: its last estimate when
+    /// it was the last landmark seen, else its map pose (what a model tracker re-initialises
+    /// from).
+    pub fn predicted_pose(
+        &self,
+        landmark: usize,
+        w_m_c: &Isometry3<f64>,
+    ) -> Option<Isometry3<f64>> {
+        match &self.estimate {
+            Some((k, p)) if *k == landmark => p.predict(w_m_c),
+            _ => self.map_view(landmark, w_m_c),
+        }
+    }
+
+    /// The controller's answer for the frame at time `t` (s) of the guiding `landmark`, seen
+    /// from the camera pose `w_m_c` (from the kinematics), with its `sighting` when the eye
+    /// found it.
+    pub fn frame(
+        &mut self,
+        t: f64,
+        landmark: usize,
+        w_m_c: &Isometry3<f64>,
+        sighting: Option<&Sighting>,
+    ) -> Result<GazeFrame, ServoError> {
+        self.check_landmark(landmark)?;
+        if !t.is_finite() {
+            return Err(ServoError::Option {
+                option: "t",
+                reason: format!("{t} s is not finite"),
+            });
+        }
+        if self.guiding != Some(landmark) {
+            self.guiding = Some(landmark);
+            self.guiding_since = t;
+        }
+        let idle = |source, command| GazeFrame {
+            landmark,
+            source,
+            feature: None,
+            depth: None,
+            command,
+        };
+        let (feature, depth, source) = match sighting {
+            Some(s) => {
+                for (k, v) in s.centre.iter().enumerate() {
+                    if !v.is_finite() {
+                        return Err(ServoError::Feature {
+                            feature: "sighting centre".into(),
+                            field: ["x", "y"][k],
+                            reason: format!("{v} is not finite"),
+                        });
+                    }
+                }
+                let depth = match s.c_m_o {
+                    Some(c_m_o) if c_m_o.translation.z > 0.0 => {
+                        let mut p = LandmarkPrediction::new();
+                        p.update(Some(c_m_o), w_m_c);
+                        self.estimate = Some((landmark, p));
+                        c_m_o.translation.z
+                    }
+                    _ => self.last_depth,
+                };
+                self.last_seen = t;
+                (s.centre, depth, PoseSource::Measured)
+            }
+            None => {
+                let (known, since) = match &self.estimate {
+                    Some((k, p)) if *k == landmark => (p.world_pose(), self.last_seen),
+                    _ => (
+                        Some(self.map[landmark]),
+                        self.last_seen.max(self.guiding_since),
+                    ),
+                };
+                let Some(w_m_o) = known.filter(|_| t - since <= self.params.predict) else {
+                    let command = if t - self.last_seen > self.params.hold {
+                        GazeCommand::Release
+                    } else {
+                        GazeCommand::Hold
+                    };
+                    return Ok(idle(PoseSource::Unknown, command));
+                };
+                let centre = w_m_c.inverse() * Point3::from(w_m_o.translation.vector);
+                if centre.z <= 0.0 {
+                    return Ok(idle(PoseSource::Unknown, GazeCommand::Release));
+                }
+                (
+                    [centre.x / centre.z, centre.y / centre.z],
+                    centre.z,
+                    PoseSource::Predicted,
+                )
+            }
+        };
+        self.last_depth = depth;
+        let interaction = ImagePoint {
+            x: feature[0],
+            y: feature[1],
+            z: depth,
+        }
+        .interaction();
+        if self.servoed != Some(landmark) {
+            if self.params.continuity
+                && let (Some(_), Some(last)) = (self.servoed, self.last_error)
+            {
+                self.jump = [feature[0] - last[0], feature[1] - last[1]];
+                self.t_switch = t;
+            }
+            self.servoed = Some(landmark);
+        }
+        let w = (-self.params.mu * (t - self.t_switch)).exp();
+        let error = [feature[0] - w * self.jump[0], feature[1] - w * self.jump[1]];
+        self.last_error = Some(error);
+        Ok(GazeFrame {
+            landmark,
+            source,
+            feature: Some(feature),
+            depth: Some(depth),
+            command: GazeCommand::Centering { interaction, error },
+        })
+    }
+}
+
+/// The closed loop's controller side: the whole-body [`Stepper`] (with a gaze slot that has the
+/// centering task), the [`Schedule`] and the [`GazeController`]. Per control tick,
+/// [`GazeWalk::step`]; per camera frame, [`GazeWalk::frame`] with what the eye saw of
+/// [`GazeWalk::guiding`].
+pub struct GazeWalk {
+    stepper: Stepper,
+    schedule: Schedule,
+    controller: GazeController,
+    camera: usize,
+    guiding: usize,
+    servo: bool,
+}
+
+/// Heading of the floating base from its quaternion (w, x, y, z) in `q[3..7]` (MuJoCo's order).
+fn base_yaw(q: &[f64]) -> f64 {
+    let (w, x, y, z) = (q[3], q[4], q[5], q[6]);
+    (2.0 * (w * z + x * y)).atan2(1.0 - 2.0 * (y * y + z * z))
+}
+
+impl GazeWalk {
+    /// The loop of `stepper` (its gaze slot's camera is the one servoed), `schedule` and
+    /// `controller`; the schedule is matched at the stepper's current configuration.
+    pub fn new(
+        stepper: Stepper,
+        schedule: Schedule,
+        controller: GazeController,
+    ) -> Result<Self, ServoError> {
+        let Some(camera) = stepper.gaze_camera() else {
+            return Err(ServoError::Count {
+                what: "gaze tasks",
+                reason: "the stepper has no gaze slot".into(),
+            });
+        };
+        if let Some(s) = schedule
+            .samples()
+            .iter()
+            .find(|s| s.landmark >= controller.landmarks())
+        {
+            return Err(ServoError::Count {
+                what: "landmarks",
+                reason: format!(
+                    "the schedule names landmark {} and the controller has {}",
+                    s.landmark,
+                    controller.landmarks()
+                ),
+            });
+        }
+        let mut walk = GazeWalk {
+            stepper,
+            schedule,
+            controller,
+            camera,
+            guiding: 0,
+            servo: true,
+        };
+        walk.guiding = walk.match_schedule();
+        Ok(walk)
+    }
+
+    fn match_schedule(&mut self) -> usize {
+        let q = self.stepper.q().as_slice();
+        self.schedule.at(q[0], q[1], base_yaw(q))
+    }
+
+    /// Whether the controller's commands reach the gaze tasks (default); without, the walk
+    /// keeps the posture's gaze while the controller still follows the landmark (a comparison
+    /// run).
+    pub fn set_servo(&mut self, servo: bool) -> Result<(), ServoError> {
+        self.servo = servo;
+        if !servo {
+            self.stepper.clear_gaze()?;
+        }
+        Ok(())
+    }
+
+    /// The landmark guiding at the current configuration.
+    pub fn guiding(&self) -> usize {
+        self.guiding
+    }
+
+    /// The stepper.
+    pub fn stepper(&self) -> &Stepper {
+        &self.stepper
+    }
+
+    /// The controller.
+    pub fn controller(&self) -> &GazeController {
+        &self.controller
+    }
+
+    /// The schedule.
+    pub fn schedule(&self) -> &Schedule {
+        &self.schedule
+    }
+
+    /// The servoed camera's optical frame in the world at the current configuration.
+    pub fn camera_pose(&self) -> Isometry3<f64> {
+        self.stepper.data().camera_optical_pose(self.camera)
+    }
+
+    /// The frame taken now (the stepper's time and configuration) of the guiding landmark,
+    /// `sighting` when the eye found it: the controller's answer, applied to the gaze tasks.
+    pub fn frame(&mut self, sighting: Option<&Sighting>) -> Result<GazeFrame, ServoError> {
+        let w_m_c = self.camera_pose();
+        let out = self
+            .controller
+            .frame(self.stepper.time(), self.guiding, &w_m_c, sighting)?;
+        match out.command {
+            _ if !self.servo => {}
+            GazeCommand::Centering { interaction, error } => {
+                let l: [f64; 12] = std::array::from_fn(|i| interaction[i % 2][i / 2]);
+                self.stepper
+                    .set_centering(DMatrixView::from_slice(&l, 2, 6), &error)?;
+            }
+            GazeCommand::Hold => {}
+            GazeCommand::Release => self.stepper.clear_gaze()?,
+        }
+        Ok(out)
+    }
+
+    /// The predicted `cMo` of the guiding landmark now ([`GazeController::predicted_pose`]).
+    pub fn predicted_pose(&self) -> Option<Isometry3<f64>> {
+        self.controller
+            .predicted_pose(self.guiding, &self.camera_pose())
+    }
+
+    /// The map pose of the guiding landmark seen from the camera now.
+    pub fn map_view(&self) -> Option<Isometry3<f64>> {
+        self.controller.map_view(self.guiding, &self.camera_pose())
+    }
+
+    /// One control tick of the whole body, then the schedule at the new configuration; returns
+    /// the guiding landmark.
+    pub fn step(&mut self) -> Result<usize, ServoError> {
+        self.stepper.step()?;
+        self.guiding = self.match_schedule();
+        Ok(self.guiding)
+    }
+}

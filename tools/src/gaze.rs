@@ -1,0 +1,329 @@
+//! Python bindings: `vigil._core.gaze`, the closed loop's controller side
+//! (`vigil_servo::controller`).
+//!
+//! - `Schedule(samples, landmarks)`: which landmark guides at each point of the walk.
+//! - `GazeWalk(...)`: the whole-body stepper, the schedule and the gaze controller together;
+//!   `vigil simulate` calls `step()` once per control tick and `frame(...)` once per rendered
+//!   frame.
+
+use crate::camera::PyCamera;
+use crate::walk::{column, load_model, pattern_for, rows, support_margins, value_error};
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2, PyReadonlyArrayDyn};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::time::Instant;
+use vigil_servo::controller::{
+    GazeCommand, GazeController, GazeParams, GazeWalk, Schedule, ScheduleSample, Sighting,
+};
+use vigil_servo::predict::PoseSource;
+use vigil_wholebody::nalgebra::Isometry3;
+use vigil_wholebody::pattern::SoleRectangle;
+use vigil_wholebody::walk::{GazeSlot, Stepper, TrackingParams};
+
+fn samples(rows: Vec<(f64, f64, f64, usize)>) -> Vec<ScheduleSample> {
+    rows.into_iter()
+        .map(|(x, y, theta, landmark)| ScheduleSample {
+            x,
+            y,
+            theta,
+            landmark,
+        })
+        .collect()
+}
+
+fn isometry(a: &PyReadonlyArray2<'_, f64>, name: &str) -> PyResult<Isometry3<f64>> {
+    let a = a.as_array();
+    if a.shape() != [4, 4] {
+        return Err(value_error(format!(
+            "{name} must be a 4x4 array, got shape {:?}",
+            a.shape()
+        )));
+    }
+    let rows = std::array::from_fn(|r| std::array::from_fn(|c| a[[r, c]]));
+    vigil_vision::isometry_from_rows(&rows).map_err(|e| value_error(format!("{name}: {e}")))
+}
+
+fn matrix<'py>(py: Python<'py>, t: &Isometry3<f64>) -> Bound<'py, PyArray2<f64>> {
+    let rows = vigil_vision::rows_from_isometry(t);
+    Array2::from_shape_fn((4, 4), |(r, c)| rows[r][c]).into_pyarray(py)
+}
+
+/// Which landmark guides at each point of the walk: `samples` are the plan's
+/// `(x, y, theta, landmark)` (metres, radians, landmark index below `landmarks`); `at(x, y,
+/// heading)` matches the robot's planar pose among the samples ahead of the last one matched.
+#[pyclass(module = "vigil._core.gaze", name = "Schedule")]
+struct PySchedule(Schedule);
+
+#[pymethods]
+impl PySchedule {
+    #[new]
+    fn new(samples_: Vec<(f64, f64, f64, usize)>, landmarks: usize) -> PyResult<Self> {
+        Schedule::new(samples(samples_), landmarks)
+            .map(PySchedule)
+            .map_err(value_error)
+    }
+
+    /// The guiding landmark at the planar pose; moves the schedule forward.
+    fn at(&mut self, x: f64, y: f64, heading: f64) -> usize {
+        self.0.at(x, y, heading)
+    }
+
+    /// The index of the sample last matched.
+    #[getter]
+    fn cursor(&self) -> usize {
+        self.0.cursor()
+    }
+}
+
+/// The closed loop's controller: a whole-body walk along `footprints` (`(foot, x, y, theta)`,
+/// as `walk.track`) with the model at `model_path`, its gaze slot on `gaze_camera` (the
+/// centering task at rate `gaze_gain`, 1/s), the landmark schedule `schedule`
+/// (`(x, y, theta, landmark)` per plan sample) and the landmarks' map poses `map_poses`
+/// (world_T_landmark, 4×4 each). `camera` is the head camera's model (vigil._core.camera.Camera:
+/// corners in pixels become normalised coordinates through it). `hold`, `predict`, `mu`,
+/// `continuity`: the controller's constants (`docs/servo.md`). `servo=False` keeps the
+/// posture's gaze (the controller still follows the landmark; a comparison run).
+#[pyclass(module = "vigil._core.gaze", name = "GazeWalk", unsendable)]
+struct PyGazeWalk {
+    walk: GazeWalk,
+    camera: vigil_vision::camera::Camera,
+    sole: SoleRectangle,
+    com: Vec<[f64; 3]>,
+    seconds: f64,
+}
+
+fn source_name(s: PoseSource) -> &'static str {
+    match s {
+        PoseSource::Measured => "measured",
+        PoseSource::Predicted => "predicted",
+        PoseSource::Unknown => "unknown",
+    }
+}
+
+#[pymethods]
+impl PyGazeWalk {
+    #[new]
+    #[pyo3(signature = (footprints, model_path, schedule, map_poses, camera, *,
+        gaze_camera="head_camera", gaze_gain=2.0, hold=0.5, predict=3.0, mu=4.0,
+        continuity=true, servo=true))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        footprints: Vec<(String, f64, f64, f64)>,
+        model_path: &str,
+        schedule: Vec<(f64, f64, f64, usize)>,
+        map_poses: Vec<PyReadonlyArray2<'_, f64>>,
+        camera: PyRef<'_, PyCamera>,
+        gaze_camera: &str,
+        gaze_gain: f64,
+        hold: f64,
+        predict: f64,
+        mu: f64,
+        continuity: bool,
+        servo: bool,
+    ) -> PyResult<Self> {
+        let model = load_model(model_path)?;
+        let (pattern, params) = pattern_for(&model, footprints, None, None, None)?;
+        let slot = GazeSlot {
+            gain: gaze_gain,
+            ..GazeSlot::new(model.camera_id(gaze_camera).map_err(value_error)?)
+        };
+        let stepper = Stepper::new(model, pattern, TrackingParams::default(), Some(slot))
+            .map_err(value_error)?;
+        let map = map_poses
+            .iter()
+            .enumerate()
+            .map(|(k, a)| isometry(a, &format!("map_poses[{k}]")))
+            .collect::<PyResult<Vec<_>>>()?;
+        let controller = GazeController::new(
+            map,
+            GazeParams {
+                hold,
+                predict,
+                mu,
+                continuity,
+                ..GazeParams::default()
+            },
+        )
+        .map_err(value_error)?;
+        let schedule =
+            Schedule::new(samples(schedule), controller.landmarks()).map_err(value_error)?;
+        let mut walk = GazeWalk::new(stepper, schedule, controller).map_err(value_error)?;
+        walk.set_servo(servo).map_err(value_error)?;
+        let com = vec![walk.stepper().com().into()];
+        Ok(PyGazeWalk {
+            walk,
+            camera: camera.0,
+            sole: params.sole,
+            com,
+            seconds: 0.0,
+        })
+    }
+
+    /// One control tick of the whole body, then the schedule at the new configuration; returns
+    /// `(q, guiding)` of the new state (q: nq, MuJoCo qpos order).
+    fn step<'py>(&mut self, py: Python<'py>) -> PyResult<(Bound<'py, PyArray1<f64>>, usize)> {
+        let t0 = Instant::now();
+        let guiding = self.walk.step().map_err(value_error)?;
+        self.com.push(self.walk.stepper().com().into());
+        self.seconds += t0.elapsed().as_secs_f64();
+        Ok((column(py, self.walk.stepper().q().as_slice()), guiding))
+    }
+
+    /// The frame taken now of the guiding landmark. Seen: `corners` (N×2 pixels, vigil's
+    /// pixel-centre convention; their centroid in normalised coordinates is the feature unless
+    /// `centre` gives it, e.g. a tag column's axis) and `c_m_o` (its pose, 4×4, or None). Not
+    /// seen: no arguments. Returns `{"source": "measured" | "predicted" | "unknown",
+    /// "predicted": bool, "error": ‖feature‖ or None, "feature", "depth", "command":
+    /// "centering" | "hold" | "release"}`, the command applied to the gaze tasks.
+    #[pyo3(signature = (corners=None, c_m_o=None, centre=None))]
+    fn frame<'py>(
+        &mut self,
+        py: Python<'py>,
+        corners: Option<PyReadonlyArrayDyn<'_, f64>>,
+        c_m_o: Option<PyReadonlyArray2<'_, f64>>,
+        centre: Option<(f64, f64)>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let t0 = Instant::now();
+        let sighting = match (corners, centre) {
+            (None, None) => None,
+            (corners, centre) => {
+                let centre = match (centre, corners) {
+                    (Some((x, y)), _) => [x, y],
+                    (None, Some(c)) => {
+                        let c = c.as_array();
+                        if c.ndim() != 2 || c.shape()[1] != 2 || c.shape()[0] == 0 {
+                            return Err(value_error(format!(
+                                "corners must have shape (N ≥ 1, 2), got {:?}",
+                                c.shape()
+                            )));
+                        }
+                        let n = c.shape()[0] as f64;
+                        let mut m = [0.0; 2];
+                        for r in 0..c.shape()[0] {
+                            let p = self.camera.unproject([c[[r, 0]], c[[r, 1]]]);
+                            m[0] += p[0] / n;
+                            m[1] += p[1] / n;
+                        }
+                        m
+                    }
+                    (None, None) => unreachable!(),
+                };
+                let c_m_o = c_m_o.map(|a| isometry(&a, "c_m_o")).transpose()?;
+                Some(Sighting { centre, c_m_o })
+            }
+        };
+        let out = self.walk.frame(sighting.as_ref()).map_err(value_error)?;
+        self.seconds += t0.elapsed().as_secs_f64();
+        let d = PyDict::new(py);
+        d.set_item("source", source_name(out.source))?;
+        d.set_item("predicted", out.predicted())?;
+        d.set_item("error", out.error_norm())?;
+        d.set_item("feature", out.feature)?;
+        d.set_item("depth", out.depth)?;
+        let command = match out.command {
+            GazeCommand::Centering { .. } => "centering",
+            GazeCommand::Hold => "hold",
+            GazeCommand::Release => "release",
+        };
+        d.set_item("command", command)?;
+        Ok(d)
+    }
+
+    /// The guiding landmark's predicted pose in the camera now (4×4; its last estimate, or its
+    /// map pose when not seen since it became the guiding one): where a model tracker is
+    /// re-initialised after a loss.
+    fn predicted_pose<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        self.walk.predicted_pose().map(|p| matrix(py, &p))
+    }
+
+    /// The guiding landmark's map pose seen from the camera now (4×4).
+    fn map_view<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        self.walk.map_view().map(|p| matrix(py, &p))
+    }
+
+    /// The head camera's optical frame in the world (4×4) at the current configuration.
+    fn camera_pose<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        matrix(py, &self.walk.camera_pose())
+    }
+
+    /// The landmark guiding at the current configuration.
+    #[getter]
+    fn guiding(&self) -> usize {
+        self.walk.guiding()
+    }
+
+    /// The configuration (nq, MuJoCo qpos order).
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        column(py, self.walk.stepper().q().as_slice())
+    }
+
+    /// The current time, seconds.
+    #[getter]
+    fn t(&self) -> f64 {
+        self.walk.stepper().time()
+    }
+
+    /// The control period, seconds.
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.walk.stepper().dt()
+    }
+
+    /// Number of pattern samples (control ticks of the whole walk).
+    fn __len__(&self) -> usize {
+        self.walk.stepper().pattern().len()
+    }
+
+    /// Whether the last sample is reached.
+    #[getter]
+    fn done(&self) -> bool {
+        self.walk.stepper().done()
+    }
+
+    /// Wall-clock seconds spent in `step` and `frame` (the controller and the stack of tasks).
+    #[getter]
+    fn seconds(&self) -> f64 {
+        self.seconds
+    }
+
+    /// The achieved CoM of every tick so far (N×3, metres).
+    fn com_log<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        rows(py, &self.com)
+    }
+
+    /// The pattern's `t` (N), `com` (N×3), cart-table `zmp` (N×2) and `zmp_margin` (N, metres,
+    /// positive inside the support polygon).
+    fn pattern_arrays<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let p = self.walk.stepper().pattern();
+        let d = PyDict::new(py);
+        d.set_item("t", column(py, &p.t))?;
+        d.set_item("com", rows(py, &p.com))?;
+        d.set_item("zmp", rows(py, &p.zmp))?;
+        let margins: Vec<f64> = (0..p.len())
+            .map(|k| p.support_margin(k, &self.sole))
+            .collect();
+        d.set_item("zmp_margin", column(py, &margins))?;
+        Ok(d)
+    }
+
+    /// Signed distance (metres, positive inside) of ground points (N×2, one per sample) to each
+    /// sample's support polygon.
+    fn margins<'py>(
+        &self,
+        py: Python<'py>,
+        points: PyReadonlyArray2<'_, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        Ok(column(
+            py,
+            &support_margins(self.walk.stepper().pattern(), &self.sole, &points)?,
+        ))
+    }
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PySchedule>()?;
+    m.add_class::<PyGazeWalk>()?;
+    Ok(())
+}
