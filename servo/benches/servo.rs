@@ -10,6 +10,10 @@
 //!   kinematics, the tag's features at the head camera, both feeds and the solve; and the
 //!   solve alone.
 //!
+//! - `gaze controller`: one frame of `GazeController` (schedule match included), seen and
+//!   predicted — the controller's own time per frame in the closed loop, beside the stack's
+//!   step above.
+//!
 //! `cargo bench -p vigil-servo --bench servo`
 
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -198,5 +202,48 @@ fn sot(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, law, sot);
+fn controller(c: &mut Criterion) {
+    use vigil_servo::controller::{GazeController, GazeParams, Schedule, ScheduleSample, Sighting};
+    let samples: Vec<ScheduleSample> = (0..4000)
+        .map(|i| ScheduleSample {
+            x: i as f64 * 2e-3,
+            y: 0.0,
+            theta: 0.0,
+            landmark: usize::from(i >= 2000),
+        })
+        .collect();
+    let map = vec![
+        Isometry3::translation(3.0, 0.5, 1.2),
+        Isometry3::translation(6.0, -0.5, 1.2),
+    ];
+    let looking = UnitQuaternion::from_euler_angles(
+        -std::f64::consts::FRAC_PI_2,
+        0.0,
+        -std::f64::consts::FRAC_PI_2,
+    );
+    let w_m_c = Isometry3::from_parts(Translation3::new(0.5, 0.0, 1.2), looking);
+    let sighting = Sighting {
+        centre: [0.05, -0.02],
+        c_m_o: Some(w_m_c.inverse() * map[0]),
+    };
+    let mut group = c.benchmark_group("gaze controller");
+    group.bench_function("frame, seen (schedule match + feature + L)", |b| {
+        let mut schedule = Schedule::new(samples.clone(), 2).unwrap();
+        let mut ctl = GazeController::new(map.clone(), GazeParams::default()).unwrap();
+        let mut t = 0.0;
+        b.iter(|| {
+            t += 1.0 / 30.0;
+            let k = schedule.at(black_box(0.5), 0.01, 0.0);
+            black_box(ctl.frame(t % 2.0, k, &w_m_c, Some(&sighting)).unwrap());
+        })
+    });
+    group.bench_function("frame, predicted", |b| {
+        let mut ctl = GazeController::new(map.clone(), GazeParams::default()).unwrap();
+        ctl.frame(0.0, 0, &w_m_c, Some(&sighting)).unwrap();
+        b.iter(|| black_box(ctl.frame(0.5, 0, black_box(&w_m_c), None).unwrap()))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, law, sot, controller);
 criterion_main!(benches);
