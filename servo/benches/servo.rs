@@ -222,10 +222,7 @@ fn controller(c: &mut Criterion) {
         -std::f64::consts::FRAC_PI_2,
     );
     let w_m_c = Isometry3::from_parts(Translation3::new(0.5, 0.0, 1.2), looking);
-    let sighting = Sighting {
-        centre: [0.05, -0.02],
-        c_m_o: Some(w_m_c.inverse() * map[0]),
-    };
+    let sighting = Sighting::new([0.05, -0.02], Some(w_m_c.inverse() * map[0]));
     let mut group = c.benchmark_group("gaze controller");
     group.bench_function("frame, seen (schedule match + feature + L)", |b| {
         let mut schedule = Schedule::new(samples.clone(), 2).unwrap();

@@ -120,8 +120,24 @@ pub struct Sighting {
     /// corner centroid, a tag column's axis, a model face's centroid).
     pub centre: [f64; 2],
     /// The landmark's pose in the optical frame (the point servoed on at its origin), when the
-    /// eye estimated one in front of the camera.
+    /// eye estimated one in front of the camera: its depth goes into the interaction matrix.
     pub c_m_o: Option<Isometry3<f64>>,
+    /// Whether the pose is good enough to be kept as the landmark's estimate (what the
+    /// controller predicts from while the landmark is lost, and a lost model tracker restarts
+    /// from); an eye unsure of its pose (a model tracked with a large projection error) says
+    /// false and the estimate stays the last confident one, or the map pose.
+    pub confident: bool,
+}
+
+impl Sighting {
+    /// A confident sighting of `centre` with the pose `c_m_o`.
+    pub fn new(centre: [f64; 2], c_m_o: Option<Isometry3<f64>>) -> Self {
+        Sighting {
+            centre,
+            c_m_o,
+            confident: true,
+        }
+    }
 }
 
 /// The controller's constants.
@@ -359,9 +375,11 @@ impl GazeController {
                 }
                 let depth = match s.c_m_o {
                     Some(c_m_o) if c_m_o.translation.z > 0.0 => {
-                        let mut p = LandmarkPrediction::new();
-                        p.update(Some(c_m_o), w_m_c);
-                        self.estimate = Some((landmark, p));
+                        if s.confident {
+                            let mut p = LandmarkPrediction::new();
+                            p.update(Some(c_m_o), w_m_c);
+                            self.estimate = Some((landmark, p));
+                        }
                         c_m_o.translation.z
                     }
                     _ => self.last_depth,

@@ -23,10 +23,7 @@ fn seen(w_m_o: &Isometry3<f64>, w_m_c: &Isometry3<f64>) -> [f64; 2] {
 }
 
 fn sighting(w_m_o: &Isometry3<f64>, w_m_c: &Isometry3<f64>) -> Sighting {
-    Sighting {
-        centre: seen(w_m_o, w_m_c),
-        c_m_o: Some(w_m_c.inverse() * w_m_o),
-    }
+    Sighting::new(seen(w_m_o, w_m_c), Some(w_m_c.inverse() * w_m_o))
 }
 
 fn error(frame: &vigil_servo::controller::GazeFrame) -> [f64; 2] {
@@ -242,10 +239,7 @@ fn after_a_switch_the_new_landmark_is_predicted_from_its_map_pose_and_the_error_
     // Bad input is refused, naming what.
     let e = c.frame(1.2, 2, &camera, None).unwrap_err().to_string();
     assert!(e.contains("guiding landmark"), "{e}");
-    let nan = Sighting {
-        centre: [f64::NAN, 0.0],
-        c_m_o: None,
-    };
+    let nan = Sighting::new([f64::NAN, 0.0], None);
     let e = c
         .frame(1.2, 0, &camera, Some(&nan))
         .unwrap_err()

@@ -173,16 +173,18 @@ impl PyGazeWalk {
     /// The frame taken now of the guiding landmark. Seen: `corners` (N×2 pixels, vigil's
     /// pixel-centre convention; their centroid in normalised coordinates is the feature unless
     /// `centre` gives it, e.g. a tag column's axis) and `c_m_o` (its pose, 4×4, or None). Not
-    /// seen: no arguments. Returns `{"source": "measured" | "predicted" | "unknown",
+    /// seen: no arguments. `confident=False`: the pose gives the depth but is not kept as the
+    /// landmark's estimate (an eye unsure of it). Returns `{"source": "measured" | "predicted" | "unknown",
     /// "predicted": bool, "error": ‖feature‖ or None, "feature", "depth", "command":
     /// "centering" | "hold" | "release"}`, the command applied to the gaze tasks.
-    #[pyo3(signature = (corners=None, c_m_o=None, centre=None))]
+    #[pyo3(signature = (corners=None, c_m_o=None, centre=None, confident=true))]
     fn frame<'py>(
         &mut self,
         py: Python<'py>,
         corners: Option<PyReadonlyArrayDyn<'_, f64>>,
         c_m_o: Option<PyReadonlyArray2<'_, f64>>,
         centre: Option<(f64, f64)>,
+        confident: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
         let t0 = Instant::now();
         let sighting = match (corners, centre) {
@@ -210,7 +212,11 @@ impl PyGazeWalk {
                     (None, None) => unreachable!(),
                 };
                 let c_m_o = c_m_o.map(|a| isometry(&a, "c_m_o")).transpose()?;
-                Some(Sighting { centre, c_m_o })
+                Some(Sighting {
+                    centre,
+                    c_m_o,
+                    confident,
+                })
             }
         };
         let out = self.walk.frame(sighting.as_ref()).map_err(value_error)?;

@@ -248,10 +248,7 @@ pub fn run(options: Options) -> Vec<Record> {
                     .unwrap()
                     .closest_to(&previous)
                     .c_m_o;
-                Sighting {
-                    centre,
-                    c_m_o: Some(pose),
-                }
+                Sighting::new(centre, Some(pose))
             });
             detected = sighting.is_some();
             let answer = walk.frame(sighting.as_ref()).unwrap();

@@ -56,12 +56,23 @@ class Sighting:
     centre: np.ndarray | None = None
     """The landmark's centre in normalised image coordinates when it is not the corners'
     centroid (a tag column's axis, from the seen face's pose), else None."""
+    confident: bool = True
+    """Whether the pose is good enough to become the controller's estimate of the landmark
+    (what it predicts from, and a lost model tracker restarts from); a model tracked with a
+    projection error above half the tracker's lost threshold is servoed on (its depth too) but
+    not kept."""
 
     def detection(self) -> dict[str, Any] | None:
-        """The servo's input: ``{"corners", "cMo", "centre"}`` when seen, else None."""
+        """The servo's input: ``{"corners", "cMo", "centre", "confident"}`` when seen, else
+        None."""
         if not self.seen:
             return None
-        return {"corners": self.corners, "cMo": self.c_m_o, "centre": self.centre}
+        return {
+            "corners": self.corners,
+            "cMo": self.c_m_o,
+            "centre": self.centre,
+            "confident": self.confident,
+        }
 
 
 class TagEye:
@@ -160,6 +171,7 @@ class ModelEye:
 
         self.name = name
         self.tracker = visp.ModelTracker(str(settings), str(cao), klt=klt)
+        self.lost_threshold = float(self.tracker.lost_threshold)
         self.front = np.asarray(front, float)
         self.start_pose = start_pose
         self.camera = camera
@@ -221,4 +233,5 @@ class ModelEye:
             return Sighting(False, None, None, "lost", [], model)
         state = "reacquired" if how == "predicted" else "tracking"
         listed = [{"model": self.name, "state": state, "corners": corners.tolist()}]
-        return Sighting(True, corners, c_m_o, state, listed, model)
+        confident = error <= 0.5 * self.lost_threshold
+        return Sighting(True, corners, c_m_o, state, listed, model, confident=confident)

@@ -909,6 +909,7 @@ class _Controller:
                 corners=np.ascontiguousarray(detection["corners"], float),
                 c_m_o=None if c_m_o is None else np.ascontiguousarray(c_m_o, float),
                 centre=None if centre is None else (float(centre[0]), float(centre[1])),
+                confident=bool(detection.get("confident", True)),
             )
         self.predicted = bool(out["predicted"])
         return out["error"]
