@@ -9,6 +9,7 @@
 use crate::camera::PyCamera;
 use crate::walk::{column, load_model, pattern_for, rows, support_margins, value_error};
 use numpy::ndarray::Array2;
+use numpy::prelude::*;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -17,6 +18,9 @@ use vigil_servo::controller::{
     GazeCommand, GazeController, GazeParams, GazeWalk, Schedule, ScheduleSample, Sighting,
 };
 use vigil_servo::predict::PoseSource;
+use vigil_vision::GrayView;
+use vigil_vision::apriltag::{DetectorOptions, Family};
+use vigil_vision::track::{TagTracker, TrackOptions, TrackState, sight_landmark};
 use vigil_wholebody::nalgebra::Isometry3;
 use vigil_wholebody::pattern::SoleRectangle;
 use vigil_wholebody::walk::{GazeSlot, Stepper, TrackingParams};
@@ -91,6 +95,37 @@ struct PyGazeWalk {
     sole: SoleRectangle,
     com: Vec<[f64; 3]>,
     seconds: f64,
+    /// One tag tracker per (family, tag size): the eye of tag landmarks.
+    tags: Vec<(String, f64, TagTracker)>,
+}
+
+fn state_name(s: TrackState) -> &'static str {
+    match s {
+        TrackState::Searching => "searching",
+        TrackState::Tracking => "tracking",
+        TrackState::Reacquired => "reacquired",
+        TrackState::Lost => "lost",
+    }
+}
+
+/// The controller's answer as Python sees it.
+fn answer<'py>(
+    py: Python<'py>,
+    out: &vigil_servo::controller::GazeFrame,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("source", source_name(out.source))?;
+    d.set_item("predicted", out.predicted())?;
+    d.set_item("error", out.error_norm())?;
+    d.set_item("feature", out.feature)?;
+    d.set_item("depth", out.depth)?;
+    let command = match out.command {
+        GazeCommand::Centering { .. } => "centering",
+        GazeCommand::Hold => "hold",
+        GazeCommand::Release => "release",
+    };
+    d.set_item("command", command)?;
+    Ok(d)
 }
 
 fn source_name(s: PoseSource) -> &'static str {
@@ -157,16 +192,15 @@ impl PyGazeWalk {
             sole: params.sole,
             com,
             seconds: 0.0,
+            tags: Vec::new(),
         })
     }
 
     /// One control tick of the whole body, then the schedule at the new configuration; returns
     /// `(q, guiding)` of the new state (q: nq, MuJoCo qpos order).
     fn step<'py>(&mut self, py: Python<'py>) -> PyResult<(Bound<'py, PyArray1<f64>>, usize)> {
-        let t0 = Instant::now();
         let guiding = self.walk.step().map_err(value_error)?;
         self.com.push(self.walk.stepper().com().into());
-        self.seconds += t0.elapsed().as_secs_f64();
         Ok((column(py, self.walk.stepper().q().as_slice()), guiding))
     }
 
@@ -221,18 +255,103 @@ impl PyGazeWalk {
         };
         let out = self.walk.frame(sighting.as_ref()).map_err(value_error)?;
         self.seconds += t0.elapsed().as_secs_f64();
-        let d = PyDict::new(py);
-        d.set_item("source", source_name(out.source))?;
-        d.set_item("predicted", out.predicted())?;
-        d.set_item("error", out.error_norm())?;
-        d.set_item("feature", out.feature)?;
-        d.set_item("depth", out.depth)?;
-        let command = match out.command {
-            GazeCommand::Centering { .. } => "centering",
-            GazeCommand::Hold => "hold",
-            GazeCommand::Release => "release",
+        answer(py, &out)
+    }
+
+    /// The frame `image` (2-D uint8, C-contiguous) taken now, of the guiding landmark when it
+    /// is an AprilTag landmark whose faces are `ids` (`family`, detected square `size` metres;
+    /// a board, or a column's four faces with its centre `depth` metres behind them): detects
+    /// and tracks the tags (libapriltag; one tracker per family and size, kept across frames),
+    /// takes the largest detected face of the landmark (`vigil_vision::track::sight_landmark`)
+    /// and gives it to the controller, in one call. Returns the controller's answer (as
+    /// `frame`) with `seen`, `state` (the face's track state, or "unseen"), `id`, `corners`,
+    /// `cMo` (the landmark's pose, 4×4, or None), `centre` and `detections` (every tag
+    /// detected: `{id, state, corners}`).
+    #[pyo3(signature = (image, family, ids, size, depth=0.0))]
+    fn see_tags<'py>(
+        &mut self,
+        py: Python<'py>,
+        image: PyReadonlyArray2<'py, u8>,
+        family: &str,
+        ids: Vec<u32>,
+        size: f64,
+        depth: f64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let shape = image.shape();
+        let (h, w) = (shape[0] as u32, shape[1] as u32);
+        let data = image
+            .as_slice()
+            .map_err(|_| value_error("image: must be C-contiguous"))?;
+        let view = GrayView::new(data, w, h, w).map_err(value_error)?;
+        let k = match self
+            .tags
+            .iter()
+            .position(|(f, s, _)| f == family && *s == size)
+        {
+            Some(k) => k,
+            None => {
+                let parsed: Family = family.parse().map_err(value_error)?;
+                let tracker = TagTracker::new(
+                    parsed,
+                    size,
+                    self.camera,
+                    // as vigil._core.track.TagTracker's defaults: full resolution, one thread
+                    DetectorOptions {
+                        decimate: 1.0,
+                        threads: 1,
+                        ..DetectorOptions::default()
+                    },
+                    TrackOptions::default(),
+                )
+                .map_err(value_error)?;
+                self.tags.push((family.to_string(), size, tracker));
+                self.tags.len() - 1
+            }
         };
-        d.set_item("command", command)?;
+        let observations = self.tags[k].2.process(view, None);
+        let t0 = Instant::now();
+        let (seen, state) = sight_landmark(&observations, &ids, depth);
+        let sighting = seen.map(|s| {
+            let centre = s.centre.unwrap_or_else(|| {
+                let mut m = [0.0; 2];
+                for uv in &s.corners {
+                    let p = self.camera.unproject(*uv);
+                    m[0] += 0.25 * p[0];
+                    m[1] += 0.25 * p[1];
+                }
+                m
+            });
+            Sighting {
+                centre,
+                c_m_o: s.c_m_o,
+                confident: true,
+            }
+        });
+        let out = self.walk.frame(sighting.as_ref()).map_err(value_error)?;
+        self.seconds += t0.elapsed().as_secs_f64();
+        let d = answer(py, &out)?;
+        d.set_item("seen", seen.is_some())?;
+        d.set_item("state", state.map_or("unseen", state_name))?;
+        d.set_item("id", seen.map(|s| s.id))?;
+        d.set_item("corners", seen.map(|s| s.corners))?;
+        d.set_item(
+            "cMo",
+            seen.and_then(|s| s.c_m_o)
+                .map(|p| vigil_vision::rows_from_isometry(&p)),
+        )?;
+        d.set_item("centre", seen.and_then(|s| s.centre))?;
+        let detections = observations
+            .iter()
+            .filter(|(_, o)| o.verdict == vigil_vision::track::Verdict::Detected)
+            .map(|(id, o)| {
+                let e = PyDict::new(py);
+                e.set_item("id", id)?;
+                e.set_item("state", state_name(o.state))?;
+                e.set_item("corners", o.corners)?;
+                Ok(e)
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        d.set_item("detections", detections)?;
         Ok(d)
     }
 
@@ -288,7 +407,8 @@ impl PyGazeWalk {
         self.walk.stepper().done()
     }
 
-    /// Wall-clock seconds spent in `step` and `frame` (the controller and the stack of tasks).
+    /// Wall-clock seconds spent in the gaze controller (`frame`, and `see_tags` past the tag
+    /// detector), the whole-body step excluded.
     #[getter]
     fn seconds(&self) -> f64 {
         self.seconds

@@ -6,8 +6,8 @@ and its pose ``cMo``. The gaze controller (``vigil._core.gaze.GazeWalk``, in Rus
 points into normalised coordinates and their centroid into the centering task, whatever the
 kind.
 
-- :class:`TagEye`: libapriltag through ``vigil._core.track.TagTracker`` (one per family and
-  size), the guiding tag picked by id.
+- Tags: libapriltag and the face's choice run in Rust with the controller, in one call
+  (``vigil._core.gaze.GazeWalk.see_tags``); it fills a :class:`Sighting` for the record.
 - :class:`ModelEye`: ViSP's model-based tracker (``vigil._core.visp.ModelTracker``) on the box
   ``vigil.world`` drew and wrote as ``.cao``. It is initialised from the robot's known start pose
   (``World.initial_poses()``, as the paper does) when the landmark guides from the first frame;
@@ -26,7 +26,6 @@ pose (q is known in kinematic mode).
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -73,66 +72,6 @@ class Sighting:
             "centre": self.centre,
             "confident": self.confident,
         }
-
-
-class TagEye:
-    """AprilTag landmarks: one ``TagTracker`` per (family, size)."""
-
-    def __init__(self, camera):
-        self.camera = camera
-        self._trackers: dict[str, Any] = {}
-
-    def see(
-        self, image: np.ndarray, family: str, ids: Sequence[int], size: float, depth: float = 0.0
-    ) -> Sighting:
-        """The landmark whose tags are ``ids`` (one board, or the four faces of a column: the
-        largest of its faces detected in this frame). ``depth``: how far the landmark's centre
-        lies behind the printed face (a column's axis); its pose is then the face's moved
-        there, and its ``centre`` is that point in normalised image coordinates."""
-        from vigil._core.track import TagTracker
-
-        key = f"{family}/{size!r}"
-        if key not in self._trackers:
-            self._trackers[key] = TagTracker(family, size, self.camera)
-        found = self._trackers[key].process(np.ascontiguousarray(image))
-        ours = [d for d in found if d["id"] in ids]
-        detected = [d for d in ours if d["verdict"] == "detected"]
-        det = max(detected, key=_area, default=ours[0] if ours else None)
-        seen = det is not None and det["verdict"] == "detected"
-        listed = [
-            {
-                "id": int(d["id"]),
-                "state": d["state"],
-                "corners": np.asarray(d["corners"], float).tolist(),
-            }
-            for d in found
-            if d["verdict"] == "detected"
-        ]
-        c_m_o = None
-        centre = None
-        if seen and det.get("cMo") is not None:
-            c_m_o = np.asarray(det["cMo"], float)
-            if depth > 0.0:  # the tag frame's z points out of the face (ViSP's convention)
-                behind = np.eye(4)
-                behind[2, 3] = -depth
-                c_m_o = c_m_o @ behind
-                if c_m_o[2, 3] > 0:
-                    centre = c_m_o[:2, 3] / c_m_o[2, 3]
-        return Sighting(
-            seen=seen,
-            corners=np.asarray(det["corners"], float) if seen else None,
-            c_m_o=c_m_o,
-            state=det["state"] if det is not None else "unseen",
-            detections=listed,
-            centre=centre,
-        )
-
-
-def _area(detection: dict[str, Any]) -> float:
-    """Area of a detection's quadrilateral (pixels²; shoelace formula)."""
-    c = np.asarray(detection["corners"], float)
-    x, y = c[:, 0], c[:, 1]
-    return 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
 
 
 def pose_from_pos(text: str) -> np.ndarray:

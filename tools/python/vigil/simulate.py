@@ -258,7 +258,7 @@ def _check_sides(scene: dict[str, Any], scene_path: Path) -> None:
 def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, times, tags) -> dict:
     import mujoco
 
-    from vigil import clearance, degrade, in_view, progress, render, sight, world
+    from vigil import clearance, degrade, in_view, progress, render, world
     from vigil.output import write_json
     from vigil.plotting.plan import plan_figure
     from vigil.plotting.synthesis import save
@@ -302,7 +302,6 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
         w, HEAD_CAMERA, float(scene["robot"]["radius"]), path_xy, path_landmark
     )
     cam_model = None
-    tag_eye = None
     model_eyes: dict[int, Any] = {}
     guiding_before = None
     degrader = degrade.Degrader(opt.blur, opt.exposure)
@@ -370,18 +369,17 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
                 if guiding_before != k and guiding_before in model_eyes:
                     model_eyes[guiding_before].release()
                 if tags[k] is not None:
-                    if tag_eye is None:
-                        tag_eye = sight.TagEye(cam_model)
-                    seen_k = tag_eye.see(image, *tags[k])
+                    # detection and controller in one call (the controller's share is
+                    # counted by the controller and moved to `servo` at the end)
+                    seen_k, error = controller.see_tags(image, *tags[k])
+                    times.detect += time.perf_counter() - t1
                 else:
                     if k not in model_eyes:
                         model_eyes[k] = _model_eye(w, k, staging, cam_model)
                     seen_k = model_eyes[k].see(image, controller, tick == 0)
+                    times.detect += time.perf_counter() - t1
+                    error = controller.servo(seen_k.detection())
                 guiding_before = k
-                times.detect += time.perf_counter() - t1
-                t1 = time.perf_counter()
-                error = controller.servo(seen_k.detection(), cam_model, opt, k)
-                times.servo += time.perf_counter() - t1
                 t1 = time.perf_counter()
                 truth = w.truth(frame, renderer.data)
                 gt = truth["landmarks"][k]
@@ -436,6 +434,9 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
             times.sot += time.perf_counter() - t1
             bar.update(1)
         wall = time.perf_counter() - wall0
+        # the controller's own time, measured in Rust, out of the detection stage's
+        times.servo = float(controller.walk.seconds)
+        times.detect -= times.servo
         for v in videos:
             v.close()
         if seq is not None:
@@ -913,6 +914,29 @@ class _Controller:
             )
         self.predicted = bool(out["predicted"])
         return out["error"]
+
+    def see_tags(self, image, family: str, ids, size: float, depth: float):
+        """This frame of a tag landmark (``_tag_of``'s family, ids, size, depth) through the
+        tag detector and the controller in one call into Rust; returns the
+        :class:`vigil.sight.Sighting` and ‖feature‖ (None when there is none)."""
+        from vigil import sight
+
+        out = self.walk.see_tags(np.ascontiguousarray(image), family, list(ids), size, depth)
+        self.predicted = bool(out["predicted"])
+        seen = bool(out["seen"])
+        listed = [
+            {"id": int(d["id"]), "state": d["state"], "corners": [list(c) for c in d["corners"]]}
+            for d in out["detections"]
+        ]
+        found = sight.Sighting(
+            seen=seen,
+            corners=np.asarray(out["corners"], float) if seen else None,
+            c_m_o=None if out["cMo"] is None else np.asarray(out["cMo"], float),
+            state=out["state"],
+            detections=listed,
+            centre=None if out["centre"] is None else np.asarray(out["centre"], float),
+        )
+        return found, out["error"]
 
     def arrays(self, n: int) -> dict[str, np.ndarray]:
         """The first n ticks' achieved CoM, cart-table ZMP and its support margin."""

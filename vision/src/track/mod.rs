@@ -20,11 +20,13 @@
 //! Prediction: the last measured pose, moved by the camera's own motion when the caller knows
 //! it (`c_k M_c_{k−1}`, e.g. from the robot's kinematics): `ĉ_k M_o = c_k M_c_{k−1} · c_{k−1} M_o`.
 
+mod landmark;
 #[cfg(feature = "apriltag")]
 mod tags;
 
 use nalgebra::Isometry3;
 
+pub use landmark::{LandmarkSighting, sight_landmark};
 #[cfg(feature = "apriltag")]
 pub use tags::TagTracker;
 
