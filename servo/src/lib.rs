@@ -17,6 +17,10 @@ mod error;
 pub mod feature;
 pub mod gaze;
 pub mod law;
-pub mod predict;
+
+/// The landmark prediction (`vigil_vision::track`'s, the one of the tree).
+pub mod predict {
+    pub use vigil_vision::track::{LandmarkPrediction, PoseSource};
+}
 
 pub use error::ServoError;

@@ -21,12 +21,14 @@
 //! it (`c_k M_c_{k−1}`, e.g. from the robot's kinematics): `ĉ_k M_o = c_k M_c_{k−1} · c_{k−1} M_o`.
 
 mod landmark;
+mod predict;
 #[cfg(feature = "apriltag")]
 mod tags;
 
 use nalgebra::Isometry3;
 
 pub use landmark::{LandmarkSighting, sight_landmark};
+pub use predict::{LandmarkPrediction, PoseSource};
 #[cfg(feature = "apriltag")]
 pub use tags::TagTracker;
 
@@ -117,7 +119,11 @@ pub struct TagTrack {
     pub size: f64,
     pub options: TrackOptions,
     state: TrackState,
-    last: Option<Isometry3<f64>>,
+    /// The landmark's pose kept in the frame of the first camera (`wMo`), predicted at
+    /// `camera`, the current camera in that frame (the product of the motions given so far;
+    /// the identity when none are).
+    prediction: LandmarkPrediction,
+    camera: Isometry3<f64>,
     frames_since_measured: u32,
 }
 
@@ -130,7 +136,8 @@ impl TagTrack {
             size,
             options,
             state: TrackState::Searching,
-            last: None,
+            prediction: LandmarkPrediction::new(),
+            camera: Isometry3::identity(),
             frames_since_measured: 0,
         }
     }
@@ -140,9 +147,9 @@ impl TagTrack {
         self.state
     }
 
-    /// The last measured pose, if any.
+    /// The last measured pose, moved by the camera motions given since, if any.
     pub fn last_pose(&self) -> Option<Isometry3<f64>> {
-        self.last
+        self.prediction.predict(&self.camera)
     }
 
     /// Updates the track with this frame's detections. `camera` must be in the detections'
@@ -153,10 +160,10 @@ impl TagTrack {
         camera: &Camera,
         camera_motion: Option<&Isometry3<f64>>,
     ) -> Observation {
-        if let (Some(last), Some(motion)) = (self.last.as_mut(), camera_motion) {
-            *last = motion * *last;
+        if let Some(motion) = camera_motion {
+            self.camera *= motion.inverse();
         }
-        let predicted = self.last;
+        let predicted = self.prediction.predict(&self.camera);
         let found = detections
             .iter()
             .find(|d| d.family == self.family && d.id == self.id);
@@ -216,12 +223,12 @@ impl TagTrack {
         };
         match verdict {
             Ok(pose) => {
-                self.state = if self.frames_since_measured > 0 && self.last.is_some() {
+                self.state = if self.frames_since_measured > 0 && self.prediction.measured() {
                     TrackState::Reacquired
                 } else {
                     TrackState::Tracking
                 };
-                self.last = Some(pose.c_m_o);
+                self.prediction.update(Some(pose.c_m_o), &self.camera);
                 self.frames_since_measured = 0;
                 self.observation(
                     Verdict::Detected,

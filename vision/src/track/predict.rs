@@ -1,7 +1,9 @@
-//! [`LandmarkPrediction`]: the landmark pose to servo on when the tracker loses it — the last
-//! measured pose, fixed in the world, seen from where the kinematics put the camera now. This is
-//! the one landmark prediction of vigil: the gaze controller ([`crate::controller`]) predicts
-//! with it, and the model tracker is re-initialised from what it predicts.
+//! [`LandmarkPrediction`]: a landmark's pose when the tracker does not measure it — the last
+//! measured pose, fixed in the world, seen from where the camera is now. This is the one
+//! landmark prediction of vigil: the tag tracks ([`super::TagTrack`]) compare each detection
+//! with it, the gaze controller (`vigil_servo::controller`, re-exported as
+//! `vigil_servo::predict`) servoes on it while the landmark is lost, and a lost model tracker
+//! restarts from it.
 
 use nalgebra::Isometry3;
 
