@@ -17,7 +17,6 @@
 //! cargo bench -p vigil-planner --bench plan
 //! ```
 
-use std::f64::consts::PI;
 use std::hint::black_box;
 use std::path::Path;
 use std::time::{Duration, Instant};
@@ -25,7 +24,7 @@ use std::time::{Duration, Instant};
 use criterion::{BenchmarkId, Criterion};
 use vigil_planner::plan::{PlanOptions, Planner, Status};
 use vigil_planner::scene::Scene;
-use vigil_planner::synthesis::Pose;
+use vigil_planner::synthesis::{Pose, wrap};
 use vigil_planner_verify::lattice::{GridParams, Lattice};
 use vigil_planner_verify::plan_check::World;
 
@@ -50,10 +49,6 @@ struct Case {
     options: PlanOptions,
     start: Pose,
     goal: Pose,
-}
-
-fn wrap(a: f64) -> f64 {
-    (a + PI).rem_euclid(2.0 * PI) - PI
 }
 
 /// The lattice headings, nearest to `theta` first.

@@ -6,7 +6,7 @@ use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use vigil_planner::footprints::{Foot, Stepping, footprints};
+use vigil_planner::footprints::{Stepping, footprints};
 use vigil_planner::synthesis::{
     Direction, Fov, Kind, Optimality, Path, Pose, Query, Sign, SynthesisError, shortest as solve,
 };
@@ -138,13 +138,7 @@ impl PyPath {
             .map_err(|e| PyValueError::new_err(format!("footprints: {e}")))?;
         Ok(prints
             .iter()
-            .map(|f| {
-                let foot = match f.foot {
-                    Foot::Left => "left",
-                    Foot::Right => "right",
-                };
-                (foot, f.x, f.y, f.theta)
-            })
+            .map(|f| (f.foot.name(), f.x, f.y, f.theta))
             .collect())
     }
 }
@@ -275,5 +269,8 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyPath>()?;
     m.add_function(wrap_pyfunction!(shortest, m)?)?;
     m.add_function(wrap_pyfunction!(partition, m)?)?;
+    // The default sole (length along the foot, width across, metres): vigil-geom's `Sole`.
+    let sole = vigil_planner::footprints::Sole::default();
+    m.add("SOLE", (sole.length, sole.width))?;
     Ok(())
 }

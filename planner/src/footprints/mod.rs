@@ -23,70 +23,12 @@
 
 mod place;
 mod runs;
-mod sole;
-
-use serde::{Deserialize, Serialize};
 
 use crate::scene::ReducedRobot;
 use crate::synthesis::Segment;
 
-pub use sole::Sole;
-
-/// Which foot stands on a footprint.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Foot {
-    /// The left foot: +`step_width`/2 along the robot's left (y) axis.
-    Left,
-    /// The right foot: −`step_width`/2 along the robot's left (y) axis.
-    Right,
-}
-
-impl Foot {
-    /// The other foot.
-    pub fn other(self) -> Foot {
-        match self {
-            Foot::Left => Foot::Right,
-            Foot::Right => Foot::Left,
-        }
-    }
-
-    /// +1 for the left foot, −1 for the right one: the sign of its offset along the robot's
-    /// left axis.
-    pub fn side(self) -> f64 {
-        match self {
-            Foot::Left => 1.0,
-            Foot::Right => -1.0,
-        }
-    }
-}
-
-/// One footprint: a sole centre on the ground and the sole's heading, world frame.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Footprint {
-    /// Which foot (`"left"` | `"right"` in JSON).
-    pub foot: Foot,
-    /// Sole-centre x, metres.
-    pub x: f64,
-    /// Sole-centre y, metres.
-    pub y: f64,
-    /// Heading of the sole, radians counter-clockwise from world x.
-    pub theta: f64,
-}
-
-impl Footprint {
-    /// This footprint's offset (forward, left, yaw) in the frame of `stance` (metres, radians;
-    /// yaw wrapped to (−π, π]).
-    pub fn relative_to(&self, stance: &Footprint) -> [f64; 3] {
-        let (dx, dy) = (self.x - stance.x, self.y - stance.y);
-        let (s, c) = stance.theta.sin_cos();
-        [
-            c * dx + s * dy,
-            -s * dx + c * dy,
-            crate::synthesis::wrap(self.theta - stance.theta),
-        ]
-    }
-}
+/// Feet, footprints and the sole are vigil-geom's.
+pub use vigil_geom::{Foot, Footprint, Sole};
 
 /// What the footprints are made from: the robot's stepping limits (metres, radians).
 #[derive(Clone, Copy, Debug, PartialEq)]

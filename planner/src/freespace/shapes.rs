@@ -130,7 +130,7 @@ pub(crate) fn convex_dilated(v: &[P], r: f64) -> Option<Polygon<f64>> {
         let from = normal((i + n - 1) % n);
         // The outer angle, signed in (−π, π]: a vertex that the convexity test let through
         // with a rounding-sized reflex turn (≤ 0) gets no corner, not a loop all around it.
-        let turn = (normal(i) - from + PI).rem_euclid(TAU) - PI;
+        let turn = vigil_geom::wrap_angle(normal(i) - from);
         let at = |a: f64, radius: f64| [c[0] + radius * a.cos(), c[1] + radius * a.sin()];
         out.push(at(from, r));
         let k = (turn.max(0.0) / step).ceil() as usize;

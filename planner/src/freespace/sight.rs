@@ -83,7 +83,7 @@ pub fn problem(l: &Landmark, p: P, scene: &Scene) -> Option<String> {
         let why = sight.problem(p, scene)?;
         let n = sight.facing.unwrap_or(0.0);
         let to_p = sub(p, [l.position[0], l.position[1]]);
-        let off = (to_p[1].atan2(to_p[0]) - n + PI).rem_euclid(2.0 * PI) - PI;
+        let off = vigil_geom::wrap_angle(to_p[1].atan2(to_p[0]) - n);
         if best.as_ref().is_none_or(|(b, _)| off.abs() < *b) {
             let side = ["east", "north", "west", "south"][j];
             best = Some((off.abs(), format!("(its {side} face) {why}")));

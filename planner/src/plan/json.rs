@@ -3,7 +3,7 @@
 
 use serde_json::{Value, json};
 
-use super::{Foot, Plan, Status};
+use super::{Plan, Status};
 use crate::synthesis::{Kind, Optimality, Path, Sign};
 
 /// Largest travel between samples, metres.
@@ -60,16 +60,8 @@ impl Plan {
             .iter()
             .map(|g| json!({"s_from": g.s_from, "s_to": g.s_to, "landmark": name(g.landmark)}))
             .collect();
-        let footprints: Vec<Value> = self
-            .footprints
-            .iter()
-            .map(|f| {
-                json!({
-                    "foot": match f.foot { Foot::Left => "left", Foot::Right => "right" },
-                    "x": f.x, "y": f.y, "theta": f.theta,
-                })
-            })
-            .collect();
+        // vigil-geom's footprint serialisation, the format `footprints_from_json` reads.
+        let footprints = serde_json::to_value(&self.footprints).unwrap_or(Value::Null);
         let st = &self.stats;
         let stats = json!({
             "time_ms": {

@@ -4,23 +4,8 @@ use super::SynthesisError;
 use std::f64::consts::FRAC_PI_2;
 
 /// World-frame pose of the reduced robot: position in metres, heading in radians
-/// counter-clockwise from the world x axis.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Pose {
-    /// World x, metres.
-    pub x: f64,
-    /// World y, metres.
-    pub y: f64,
-    /// Heading, radians counter-clockwise from world x.
-    pub theta: f64,
-}
-
-impl Pose {
-    /// A pose from its position (metres) and heading (radians).
-    pub fn new(x: f64, y: f64, theta: f64) -> Pose {
-        Pose { x, y, theta }
-    }
-}
+/// counter-clockwise from the world x axis (vigil-geom's planar pose).
+pub use vigil_geom::Pose2 as Pose;
 
 /// Bearing limits of the landmark in the robot frame, radians, counter-clockwise from the
 /// heading (`docs/synthesis.md` §1: φ = wrap(ψ + π − θ) with the landmark at the origin):

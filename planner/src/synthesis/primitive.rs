@@ -136,12 +136,8 @@ pub struct Sample {
     pub dir: i8,
 }
 
-/// Wraps an angle to (−π, π].
-pub fn wrap(angle: f64) -> f64 {
-    use std::f64::consts::{PI, TAU};
-    let a = angle.rem_euclid(TAU);
-    if a > PI { a - TAU } else { a }
-}
+/// Wraps an angle to (−π, π]: vigil-geom's [`vigil_geom::wrap_angle`].
+pub use vigil_geom::wrap_angle as wrap;
 
 /// Bearing φ = wrap(direction to the landmark − heading) of `pose`, radians.
 pub fn bearing(pose: Pose, landmark: [f64; 2]) -> f64 {
