@@ -193,3 +193,37 @@ fn out_of_range_ids_are_rejected() {
         "AprilTag family tag16h5: id 30 out of range (the family has ids 0..30)"
     );
 }
+
+/// vigil-geom's tag corner model is the detector's order: corner `k` of
+/// `vigil_geom::tag::UNIT_CORNERS` maps through the detection's homography onto detection corner
+/// `k`, and corner `k` of `vigil_geom::tag::tag_corners` (ViSP's frame) seen by a camera facing
+/// the upright tag projects onto the same image corner.
+#[test]
+fn geoms_corner_model_is_the_detectors_order() {
+    let (found, near, far) =
+        render_and_detect(Family::Tag36h11, 3, 10, 0, DetectorOptions::default());
+    let d = &found[0];
+    let h = d.homography;
+    for (k, [x, y]) in vigil_geom::tag::UNIT_CORNERS.into_iter().enumerate() {
+        let w = h[2][0] * x + h[2][1] * y + h[2][2];
+        let u = (h[0][0] * x + h[0][1] * y + h[0][2]) / w;
+        let v = (h[1][0] * x + h[1][1] * y + h[1][2]) / w;
+        assert!(
+            (u - d.corners[k][0]).abs() < 1e-6 && (v - d.corners[k][1]).abs() < 1e-6,
+            "corner {k}: homography gives ({u}, {v}), detection {:?}",
+            d.corners[k]
+        );
+    }
+    // A camera 1 m in front of the upright tag, optical z into it: cMo = Rx(π) (tag y up → image
+    // y down, tag z towards the viewer → camera −z).
+    let (mid, half) = (0.5 * (near + far), 0.5 * (far - near));
+    for (k, p) in vigil_geom::tag::tag_corners(0.2).iter().enumerate() {
+        let (xc, yc, zc) = (p.x, -p.y, 1.0 - p.z);
+        let (u, v) = (mid + half / 0.1 * xc / zc, mid + half / 0.1 * yc / zc);
+        assert!(
+            (u - d.corners[k][0]).abs() < 0.5 && (v - d.corners[k][1]).abs() < 0.5,
+            "corner {k}: model projects to ({u}, {v}), detection {:?}",
+            d.corners[k]
+        );
+    }
+}

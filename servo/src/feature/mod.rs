@@ -8,10 +8,11 @@ mod centroid;
 mod depth;
 mod point;
 mod points;
-mod tag;
 
 pub use centroid::centroid;
 pub use depth::DepthChoice;
 pub use point::ImagePoint;
 pub use points::PointFeatures;
-pub use tag::tag_corners;
+/// The corners of a square tag in ViSP's tag frame, in detection order (vigil-geom's tag
+/// corner model).
+pub use vigil_geom::tag::tag_corners;

@@ -464,10 +464,11 @@ def tag_texture(family: str, tag_id: int, *, cell_px: int = 16) -> np.ndarray:
 def tag_corners(size: float, thickness: float = 0.002) -> np.ndarray:
     """The corners (4×3, metres) of the detected square of a panel made by :func:`add_tag`
     with tag ``size``, in the panel geom's frame (on its +z face), in libapriltag's order:
-    bottom-left, bottom-right, top-right, top-left of the upright tag."""
-    b = size / 2.0
-    z = thickness / 2.0
-    return np.array([[-b, -b, z], [b, -b, z], [b, b, z], [-b, b, z]])
+    bottom-left, bottom-right, top-right, top-left of the upright tag: vigil-geom's corner
+    model (``vigil._core.servo.tag_corner_points``) on the face."""
+    from vigil._core import servo
+
+    return servo.tag_corner_points(size) + np.array([0.0, 0.0, thickness / 2.0])
 
 
 def add_tag(

@@ -204,9 +204,7 @@ impl Problem {
     /// The correspondences of a tag of side `tag_size` seen at `corners` by `camera`.
     fn new(corners: &[[f64; 2]; 4], tag_size: f64, camera: &Camera) -> Problem {
         let image = corners.map(|uv| Vector2::from(camera.pixel_to_normalized(uv)));
-        let half = tag_size / 2.0;
-        let model = [(-1.0, 1.0), (1.0, 1.0), (1.0, -1.0), (-1.0, -1.0)]
-            .map(|(x, y)| Vector3::new(x * half, y * half, 0.0));
+        let model = vigil_geom::tag::apriltag_corners(tag_size).map(|p| p.coords);
         Problem {
             model,
             image,
@@ -318,9 +316,8 @@ mod tests {
 
     /// The pixels of a tag of side `size` at pose `c_m_o` (ViSP tag frame).
     fn project(c_m_o: &Isometry3<f64>, size: f64) -> [[f64; 2]; 4] {
-        let h = size / 2.0;
-        [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)].map(|(x, y)| {
-            let p = c_m_o * nalgebra::Point3::new(x * h, y * h, 0.0);
+        vigil_geom::tag::tag_corners(size).map(|corner| {
+            let p = c_m_o * corner;
             camera().project([p.x, p.y, p.z]).unwrap()
         })
     }
