@@ -56,9 +56,9 @@ use serde::Serialize;
 pub use error::{Diagnostic, SceneError};
 use spans::SpanIndex;
 
-/// A landmark closer than this (metres) to an obstacle's boundary is mounted on that face: it is
-/// seen from the face's front side only.
-pub const FACE_TOLERANCE: f64 = 1e-3;
+/// A landmark closer than this (metres) to an obstacle's boundary is mounted on that face
+/// ([`vigil_geom::mounting`]): it is seen from the face's front side only.
+pub use vigil_geom::FACE_TOLERANCE;
 
 /// Default obstacle height, metres, when the file gives none.
 pub const DEFAULT_OBSTACLE_HEIGHT: f64 = 2.0;
@@ -283,6 +283,13 @@ pub struct Query {
 }
 
 impl Scene {
+    /// The obstacle face a landmark at `p` (world x, y, metres) is mounted on: the nearest
+    /// boundary edge within [`FACE_TOLERANCE`] ([`vigil_geom::mounting`]); `None` for a
+    /// free-standing landmark. This is how validation resolves a landmark's `facing`.
+    pub fn mounting(&self, p: [f64; 2]) -> Option<vigil_geom::Mounting> {
+        vigil_geom::mounting(p, self.obstacles.iter().map(|o| o.polygon.as_slice()))
+    }
+
     /// Reads and validates a scene file.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Scene, SceneError> {
         let path = path.as_ref();

@@ -4,6 +4,8 @@ use std::f64::consts::PI;
 use std::path::Path;
 
 use geo::{Area, Contains, Distance, Euclidean, LineString, Point, Polygon, Validation};
+use vigil_geom::mounting::{face_of, point_segment_distance};
+use vigil_geom::wrap_angle as wrap;
 use vigil_vision::apriltag::Family;
 
 use super::ranges::{self, Range};
@@ -607,22 +609,18 @@ fn facing(
     if !p.iter().all(|&v| ranges::COORDINATE.contains(v)) {
         return (explicit, max_incidence);
     }
-    // The face the landmark is mounted on: the nearest boundary edge within FACE_TOLERANCE.
-    // (obstacle, distance, outward normal, edge)
-    let mut face: Option<(usize, f64, f64, [[f64; 2]; 2])> = None;
+    // The face the landmark is mounted on: the nearest boundary edge within FACE_TOLERANCE
+    // (vigil-geom's `mounting`, obstacle by obstacle so that a landmark buried in an obstacle
+    // before any face is found is reported).
+    let mut face: Option<vigil_geom::Mounting> = None;
     for (k, o) in obstacles.iter().enumerate() {
         if polygon_problem(&o.polygon).is_some() {
             continue;
         }
-        let n = o.polygon.len();
-        for j in 0..n {
-            let (a, b) = (o.polygon[j], o.polygon[(j + 1) % n]);
-            let d = point_segment_distance(p, a, b);
-            if d <= super::FACE_TOLERANCE && face.is_none_or(|(_, best, _, _)| d < best) {
-                // Counter-clockwise polygon: the outward normal is the edge turned clockwise.
-                let normal = (-(b[0] - a[0])).atan2(b[1] - a[1]);
-                face = Some((k, d, normal, [a, b]));
-            }
+        if let Some(m) = face_of(p, k, &o.polygon)
+            && face.is_none_or(|best| m.distance < best.distance)
+        {
+            face = Some(m);
         }
         if face.is_none() && to_geo(&o.polygon).contains(&Point::new(p[0], p[1])) {
             c.bad(
@@ -636,11 +634,13 @@ fn facing(
             );
         }
     }
-    if let Some((k, _, _, [a, b])) = face {
-        mounted_width_fits(c, i, l, p, k, a, b);
+    if let Some(m) = face {
+        let polygon = &obstacles[m.obstacle].polygon;
+        let (a, b) = (polygon[m.edge], polygon[(m.edge + 1) % polygon.len()]);
+        mounted_width_fits(c, i, l, p, m.obstacle, a, b);
     }
-    match (explicit, face) {
-        (Some(n), Some((k, _, normal, _))) => {
+    match (explicit, face.map(|m| (m.obstacle, m.normal))) {
+        (Some(n), Some((k, normal))) => {
             if wrap(n - normal).abs() >= PI / 2.0 {
                 c.bad(
                     &f("facing_deg"),
@@ -654,7 +654,7 @@ fn facing(
             (Some(n), max_incidence)
         }
         (Some(n), None) => (Some(n), max_incidence),
-        (None, Some((_, _, normal, _))) => (Some(normal), max_incidence),
+        (None, Some((_, normal))) => (Some(normal), max_incidence),
         (None, None) => {
             if l.max_incidence_deg.is_some() {
                 c.bad(
@@ -728,18 +728,6 @@ fn column_clear_of_obstacles(
             );
         }
     }
-}
-
-/// Distance from `p` to the segment `a`–`b`, metres.
-fn point_segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
-    let (ux, uy) = (b[0] - a[0], b[1] - a[1]);
-    let len2 = ux * ux + uy * uy;
-    let t = if len2 > 0.0 {
-        (((p[0] - a[0]) * ux + (p[1] - a[1]) * uy) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (p[0] - a[0] - t * ux).hypot(p[1] - a[1] - t * uy)
 }
 
 /// Reports an AprilTag id outside its family's codes (unknown families are reported apart).
@@ -841,12 +829,6 @@ fn polygon_problem(points: &[[f64; 2]]) -> Option<String> {
         });
     }
     None
-}
-
-/// Shortest signed angle from `a` to `b`, radians in (−π, π].
-fn wrap(a: f64) -> f64 {
-    let r = (a + PI).rem_euclid(2.0 * PI) - PI;
-    if r == -PI { PI } else { r }
 }
 
 fn query(

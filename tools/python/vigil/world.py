@@ -52,9 +52,6 @@ MODEL_STANDOFF = 0.003
 coplanar with the face would flicker in the render (depth fighting)."""
 TAG_THICKNESS = 0.002
 """Thickness of the printed tag panel (metres)."""
-FACE_TOLERANCE = 1.5e-3
-"""A landmark this close (metres) to an obstacle's boundary is mounted on that face (the scene
-loader's rule is 1 mm; a little slack for rounding)."""
 TAG_EMISSION = 0.25
 """Emission of tag panels and boards, so that white stays white at grazing light."""
 FLOOR_MARGIN = 4.0
@@ -207,12 +204,6 @@ def facing_rotation(heading: float) -> np.ndarray:
     return np.array([[-s, 0.0, c], [c, 0.0, s], [0.0, 1.0, 0.0]])
 
 
-def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
-    ab = b - a
-    t = np.clip(np.dot(p - a, ab) / np.dot(ab, ab), 0.0, 1.0)
-    return float(np.linalg.norm(p - (a + t * ab)))
-
-
 def _ccw(polygon: np.ndarray) -> np.ndarray:
     x, y = polygon[:, 0], polygon[:, 1]
     area = 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
@@ -220,19 +211,16 @@ def _ccw(polygon: np.ndarray) -> np.ndarray:
 
 
 def _mounting(xy: np.ndarray, obstacles: list[dict]) -> tuple[bool, float | None]:
-    """Whether ``xy`` lies on an obstacle face, and that face's outward normal heading."""
-    best = (math.inf, None)
-    for obstacle in obstacles:
-        poly = _ccw(np.asarray(obstacle["polygon"], float))
-        for k in range(len(poly)):
-            a, b = poly[k], poly[(k + 1) % len(poly)]
-            d = _segment_distance(xy, a, b)
-            if d < best[0]:
-                edge = b - a
-                best = (d, math.atan2(-edge[0], edge[1]))  # right of the edge: outward (ccw)
-    if best[0] <= FACE_TOLERANCE:
-        return True, best[1]
-    return False, None
+    """Whether ``xy`` lies on an obstacle face, and that face's outward normal heading: the
+    scene validator's rule (``vigil._core.scene.mounting``, within ``FACE_TOLERANCE`` of the
+    nearest edge of a counter-clockwise polygon)."""
+    from vigil._core import scene as core_scene
+
+    polygons = [_ccw(np.asarray(o["polygon"], float)).tolist() for o in obstacles]
+    face = core_scene.mounting((float(xy[0]), float(xy[1])), polygons)
+    if face is None:
+        return False, None
+    return True, float(face["normal"])
 
 
 def _is_convex(poly: np.ndarray) -> bool:
