@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from vigil import footprints
 from vigil.errors import UserError
 
 SNAPSHOTS = 6
@@ -141,7 +142,7 @@ def topview(run: Run, out: Path, scene: dict) -> Path:
         ax.fill(p[:, 0], p[:, 1], color="0.6", zorder=1)
     xy = np.array([[s["x"], s["y"]] for s in run.plan["samples"]])
     ax.plot(xy[:, 0], xy[:, 1], "-", color="0.3", linewidth=0.8, zorder=2, label="plan")
-    feet = np.array([[f["x"], f["y"]] for f in run.plan["footprints"]])
+    feet = np.array([[x, y] for _, x, y, _ in footprints.of_document(run.plan, "plan")])
     ax.plot(feet[:, 0], feet[:, 1], ".", color="0.5", markersize=2, zorder=2)
     landmarks = {lm["name"]: np.array(lm["position"][:2]) for lm in scene["landmarks"]}
     colour = {n: np.array(COLOURS[i % len(COLOURS)]) / 255 for i, n in enumerate(landmarks)}

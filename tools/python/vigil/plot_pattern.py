@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 from pathlib import Path
 
 import matplotlib
@@ -21,6 +20,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Polygon
 
+from vigil.footprints import sole_corners
+
 COLOURS = {
     "ref": "0.55",
     "zmp": "tab:red",
@@ -28,13 +29,6 @@ COLOURS = {
     "left": "tab:green",
     "right": "tab:orange",
 }
-
-
-def sole_corners(x: float, y: float, theta: float, length: float, width: float) -> np.ndarray:
-    """The four corners (4×2, world frame) of a sole of ``length`` × ``width`` at a footprint."""
-    local = np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]]) * [length / 2, width / 2]
-    c, s = math.cos(theta), math.sin(theta)
-    return local @ np.array([[c, s], [-s, c]]) + [x, y]
 
 
 def plot(document: dict, out: Path) -> Path:
@@ -73,7 +67,7 @@ def plot(document: dict, out: Path) -> Path:
 
     ax = fig.add_subplot(grid[:, 1])
     for step in pattern["footsteps"]:
-        corners = sole_corners(step["x"], step["y"], step["theta"], sole["length"], sole["width"])
+        corners = sole_corners(step["x"], step["y"], step["theta"], (sole["length"], sole["width"]))
         ax.add_patch(
             Polygon(corners, closed=True, fill=False, lw=0.8, edgecolor=COLOURS[step["foot"]])
         )

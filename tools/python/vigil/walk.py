@@ -20,62 +20,11 @@ import numpy as np
 
 from vigil import data
 from vigil.errors import UserError
-
-COORDINATE_LIMIT = 10_000.0
-"""Largest |x|, |y| of a footprint, metres: the scene files' coordinate range."""
-
-
-def read_footprints(path: str | Path) -> list[tuple[str, float, float, float]]:
-    """The footprints of a JSON file ``{"footprints": [{"foot", "x", "y", "theta"}, …]}``: a
-    footprint list, a ``vigil plan`` plan or a ``vigil synth --json`` path (each carries the
-    planner's footprints). Raises UserError naming the file, and the line or the footprint
-    index and field."""
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as e:
-        raise UserError(f"{path}: cannot read: {e.strerror or e}") from e
-    try:
-        doc = json.loads(text)
-    except json.JSONDecodeError as e:
-        raise UserError(f"{path}: line {e.lineno} column {e.colno}: malformed JSON: {e.msg}") from e
-    if not isinstance(doc, dict) or "footprints" not in doc:
-        raise UserError(
-            f"{path}: expected an object with a `footprints` array (a footprint list, a plan, or"
-            " a path from `vigil synth --json`)"
-        )
-    items = doc["footprints"]
-    if not isinstance(items, list):
-        raise UserError(f"{path}: `footprints` must be an array")
-    out = []
-    for i, item in enumerate(items):
-        if not isinstance(item, dict):
-            raise UserError(f"{path}: footprint {i}: expected an object")
-        foot = item.get("foot")
-        if foot not in ("left", "right"):
-            raise UserError(
-                f'{path}: footprint {i}: field `foot` is {foot!r}, expected "left" or "right"'
-            )
-        values = []
-        for field in ("x", "y", "theta"):
-            v = item.get(field)
-            if isinstance(v, bool) or not isinstance(v, int | float):
-                raise UserError(
-                    f"{path}: footprint {i}: field `{field}` must be a number, got {v!r}"
-                )
-            if not math.isfinite(v):
-                raise UserError(
-                    f"{path}: footprint {i}: field `{field}` must be a finite number, got {v!r}"
-                )
-            if field != "theta" and abs(v) > COORDINATE_LIMIT:
-                raise UserError(
-                    f"{path}: footprint {i}: field `{field}` must lie in "
-                    f"[-{COORDINATE_LIMIT:g}, {COORDINATE_LIMIT:g}] m (the scene files' range), "
-                    f"got {v!r}"
-                )
-            values.append(float(v))
-        out.append((foot, *values))
-    return out
+from vigil.footprints import (
+    COORDINATE_LIMIT,  # noqa: F401 (callers name vigil.walk.COORDINATE_LIMIT)
+    sole_corners,
+)
+from vigil.footprints import read as read_footprints
 
 
 def _differentiate(model, mujoco, q: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
@@ -203,18 +152,8 @@ def plot(path: Path, arrays: dict[str, np.ndarray], walk: Any, sole: tuple[float
     ax.legend(loc="best", fontsize=8)
 
     ax = fig.add_subplot(grid[3])
-    length, width = sole
     for foot, x, y, theta in walk.footprints():
-        c, s = math.cos(theta), math.sin(theta)
-        corners = [
-            (x + c * dx - s * dy, y + s * dx + c * dy)
-            for dx, dy in (
-                (length / 2, width / 2),
-                (-length / 2, width / 2),
-                (-length / 2, -width / 2),
-                (length / 2, -width / 2),
-            )
-        ]
+        corners = sole_corners(x, y, theta, sole)
         colour = "tab:green" if foot == "left" else "tab:orange"
         ax.add_patch(Polygon(corners, closed=True, fill=False, ec=colour, lw=1.0))
     double = np.flatnonzero(np.diff(np.r_[1, single.astype(int)]) == -1)

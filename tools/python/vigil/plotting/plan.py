@@ -17,7 +17,8 @@ import matplotlib.pyplot as plt
 from matplotlib.patches import PathPatch, Polygon
 from matplotlib.path import Path as MplPath
 
-SOLE = (0.24, 0.14)  # the HRP-2-class model's sole, as the planner's footprint check uses
+from vigil import footprints
+
 COLOURS = ["tab:orange", "tab:green", "tab:purple", "tab:blue", "tab:red", "tab:brown"]
 
 
@@ -30,20 +31,6 @@ def _polygon_patch(poly: dict[str, Any], **style) -> PathPatch:
         verts.extend(ring)
         codes.extend([MplPath.MOVETO] + [MplPath.LINETO] * (len(ring) - 2) + [MplPath.CLOSEPOLY])
     return PathPatch(MplPath(verts, codes), **style)
-
-
-def _sole(x: float, y: float, th: float) -> list[tuple[float, float]]:
-    length, width = SOLE
-    c, s = math.cos(th), math.sin(th)
-    return [
-        (x + dx * c - dy * s, y + dx * s + dy * c)
-        for dx, dy in (
-            (-length / 2, -width / 2),
-            (length / 2, -width / 2),
-            (length / 2, width / 2),
-            (-length / 2, width / 2),
-        )
-    ]
 
 
 def plan_figure(
@@ -124,13 +111,14 @@ def plan_figure(
             run = []
         if s is not None:
             run.append(s)
-    for f in plan.get("footprints") or []:
+    prints = footprints.of_document(plan, "plan") if plan.get("footprints") else []
+    for foot, x, y, theta in prints:
         ax.add_patch(
             Polygon(
-                _sole(f["x"], f["y"], f["theta"]),
+                footprints.sole_corners(x, y, theta),
                 closed=True,
                 fill=False,
-                edgecolor="navy" if f["foot"] == "left" else "royalblue",
+                edgecolor="navy" if foot == "left" else "royalblue",
                 linewidth=0.5,
             )
         )

@@ -16,7 +16,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Patch, Polygon
 
-from vigil import synthesis
+from vigil import footprints, synthesis
 
 START = (1.0, 0.0, math.pi)
 LANDMARK = (0.0, 0.0)
@@ -150,10 +150,6 @@ def regions_figure(fov, q: float, extent: float = 3.0, n: int = 700):
     return fig
 
 
-# The sole drawn under each footprint, length × width (m): hrp2c's (datasets/robots/hrp2c).
-SOLE = (0.24, 0.14)
-
-
 def draw_path(ax, path, step_length: float, step_width: float, colour: str, label: str) -> None:
     """Forward parts solid, backward parts dashed, rotations as dots, footprints as outlines."""
     samples = path.sample(0.005, math.radians(1.0))
@@ -169,17 +165,7 @@ def draw_path(ax, path, step_length: float, step_width: float, colour: str, labe
             idx = np.concatenate([[max(idx[0] - 1, 0)], idx])
             ax.plot(samples[idx, 0], samples[idx, 1], style, color=colour, linewidth=2)
     for foot, x, y, th in path.footprints(step_length, step_width):
-        foot_l, foot_w = SOLE
-        c, s = math.cos(th), math.sin(th)
-        corners = [
-            (dx * c - dy * s + x, dx * s + dy * c + y)
-            for dx, dy in (
-                (-foot_l / 2, -foot_w / 2),
-                (foot_l / 2, -foot_w / 2),
-                (foot_l / 2, foot_w / 2),
-                (-foot_l / 2, foot_w / 2),
-            )
-        ]
+        corners = footprints.sole_corners(x, y, th)
         ax.add_patch(
             Polygon(
                 corners,
