@@ -17,13 +17,8 @@ use crate::ServoError;
 use crate::feature::ImagePoint;
 use crate::predict::{LandmarkPrediction, PoseSource};
 use nalgebra::{DMatrixView, Isometry3, Point3};
+use vigil_geom::wrap_angle;
 use vigil_wholebody::walk::Stepper;
-
-/// `a` wrapped into [−π, π).
-fn wrap(a: f64) -> f64 {
-    use std::f64::consts::{PI, TAU};
-    (a + PI).rem_euclid(TAU) - PI
-}
 
 /// One sample of the plan: the planar pose of the robot's centre and the landmark guiding there.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -91,8 +86,8 @@ impl Schedule {
         let hi = self.samples.len().min(lo + Self::WINDOW);
         let mut best = (f64::INFINITY, lo);
         for (i, s) in self.samples[lo..hi].iter().enumerate() {
-            let cost =
-                (s.x - x).hypot(s.y - y) + Self::HEADING_WEIGHT * wrap(s.theta - heading).abs();
+            let cost = (s.x - x).hypot(s.y - y)
+                + Self::HEADING_WEIGHT * wrap_angle(s.theta - heading).abs();
             if cost < best.0 {
                 best = (cost, lo + i);
             }

@@ -83,11 +83,16 @@ fn the_schedule_moves_forward_and_tells_an_in_place_turn_by_its_heading() {
     let mut got = Vec::new();
     let mut cursor = 0;
     for k in 0..=300 {
-        // the robot runs the path with a 1 cm offset and a small heading error
+        // the robot runs the path with a 1 cm offset and a small heading error (never halfway
+        // between two samples of the turn, where rounding would pick)
         let (x, y, h) = if k <= 100 {
             (k as f64 * 0.01, 0.01, 0.02)
         } else if k <= 200 {
-            (1.0, 0.01, std::f64::consts::PI * (k - 100) as f64 / 100.0)
+            (
+                1.0,
+                0.01,
+                std::f64::consts::PI * (k - 100) as f64 / 100.0 + 0.004,
+            )
         } else {
             (1.0 - (k - 200) as f64 * 0.01, 0.01, -3.1)
         };

@@ -247,14 +247,10 @@ pub(crate) fn pattern_for(
 ) -> PyResult<(Pattern, PatternParams)> {
     let mut steps = Vec::with_capacity(footprints.len());
     for (i, (foot, x, y, theta)) in footprints.into_iter().enumerate() {
-        let foot = match foot.as_str() {
-            "left" => Foot::Left,
-            "right" => Foot::Right,
-            other => {
-                return Err(value_error(format!(
-                    "footprint {i}: field `foot` is {other:?}, expected \"left\" or \"right\""
-                )));
-            }
+        let Some(foot) = Foot::from_name(&foot) else {
+            return Err(value_error(format!(
+                "footprint {i}: field `foot` is {foot:?}, expected \"left\" or \"right\""
+            )));
         };
         steps.push(Footstep::new(foot, x, y, theta));
     }

@@ -283,7 +283,9 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
     times.world = time.perf_counter() - t0
     model_json = staging / "robot.model.json"
 
-    footprints = [(f["foot"], f["x"], f["y"], f["theta"]) for f in doc["footprints"]]
+    from vigil import footprints as footprint_reader
+
+    footprints = footprint_reader.of_document(doc, "plan.json")
     width, height = opt.size
     head_fovy = math.radians(float(w.model.cam_fovy[w.model.camera(HEAD_CAMERA).id]))
     camera = render.camera_intrinsics(width, height, head_fovy)
