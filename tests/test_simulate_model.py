@@ -95,7 +95,8 @@ def test_the_ground_truth_does_not_leak_into_the_loop(tmp_path, monkeypatch):
     landmark poses): the robot's configurations are the same to the last bit."""
     from vigil import simulate, world
 
-    opt = simulate.Options(seconds=1.5, videos=False, rerun=False, quiet=True)
+    # inline: the patched ground truth must reach the recorder, which then runs in this process
+    opt = simulate.Options(seconds=1.5, videos=False, rerun=False, quiet=True, record_inline=True)
     encoding = locale.getpreferredencoding(False)
     simulate.run(SCENE, tmp_path / "a", opt)
     # ViSP's XML parser sets the C locale to "C"; vigil.sight puts it back

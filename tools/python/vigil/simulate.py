@@ -62,6 +62,9 @@ class Options:
     outside_hz: float = 10.0
     """Frame rate of ``outside.mp4`` (the outside view is rendered at this rate only)."""
     quiet: bool = False
+    record_inline: bool = False
+    """Record in the loop's process instead of the recording worker (``vigil.recording``;
+    the same outputs, for tests that patch the ground truth)."""
     check_extent: bool = True
     """Refuse a scene whose ``robot.radius`` is below the robot's recorded walking extent
     (``vigil.clearance``; off only to measure that extent)."""
@@ -78,12 +81,16 @@ class StageTimes:
     render: float = 0.0
     detect: float = 0.0
     servo: float = 0.0
-    record: float = 0.0
-    body: float = 0.0
-    """The body's clearance and extent per tick (``vigil.clearance``)."""
+    record_wait: float = 0.0
+    """The loop waiting on the recorder (its queue full, and its end)."""
+    recording: dict[str, float] = field(default_factory=dict)
+    """The recorder's seconds per piece (``vigil.recording.PIECES``), beside the loop."""
 
-    def as_dict(self) -> dict[str, float]:
-        return {k: float(v) for k, v in self.__dict__.items()}
+    def as_dict(self) -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        for k, v in self.__dict__.items():
+            out[k] = {p: float(s) for p, s in v.items()} if isinstance(v, dict) else float(v)
+        return out
 
 
 @dataclass
@@ -292,9 +299,7 @@ def _check_sides(scene: dict[str, Any], scene_path: Path) -> None:
 
 
 def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, times, tags) -> dict:
-    import mujoco
-
-    from vigil import clearance, degrade, in_view, progress, render, sight, world
+    from vigil import recording, world
     from vigil.output import write_json
     from vigil.plotting.plan import plan_figure
     from vigil.plotting.synthesis import save
@@ -318,20 +323,48 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
     w.save(staging)
     times.world = time.perf_counter() - t0
     model_json = staging / "robot.model.json"
-
-    footprints = [(f["foot"], f["x"], f["y"], f["theta"]) for f in doc["footprints"]]
-    controller = _controller(footprints, model_json, opt, times, w)
-    dt = controller.dt
-    n_ticks = controller.ticks
-    if opt.seconds is not None:
-        n_ticks = min(n_ticks, round(opt.seconds / dt) + 1)
-    every = max(1, round(1.0 / (opt.camera_hz * dt)))
-    every_outside = max(1, round(1.0 / (opt.outside_hz * dt)))
-
     guide = Guide.from_plan(doc, names)
-    body = clearance.BodyMonitor(
-        w, HEAD_CAMERA, float(scene["robot"]["radius"]), guide.xy, guide.landmark
+    setup = recording.Setup(
+        scene_path=str(scene_path),
+        start=tuple(float(v) for v in start),
+        occluder=None if opt.occluder is None else tuple(opt.occluder),
+        staging=str(staging),
+        names=names,
+        plan={"samples": doc["samples"], "footprints": doc["footprints"]},
+        radius=float(scene["robot"]["radius"]),
+        camera_hz=opt.camera_hz,
+        outside_hz=opt.outside_hz,
+        outside_size=tuple(opt.outside_size),
+        videos=opt.videos,
+        rerun=opt.rerun,
+        frames=opt.frames,
+        path_landmark=[int(v) for v in guide.landmark],
     )
+    # started before the controller is built: the worker's start-up overlaps the pattern's
+    recorder = recording.start(setup, in_process=opt.record_inline)
+    try:
+        footprints = [(f["foot"], f["x"], f["y"], f["theta"]) for f in doc["footprints"]]
+        controller = _controller(footprints, model_json, opt, times, w)
+        n_ticks = controller.ticks
+        if opt.seconds is not None:
+            n_ticks = min(n_ticks, round(opt.seconds / controller.dt) + 1)
+        return _loop(
+            controller, guide, recorder, w, scene, doc, goal, staging, opt, times, tags, n_ticks
+        )
+    except BaseException:
+        recorder.abort()
+        raise
+
+
+def _loop(controller, guide, recorder, w, scene, doc, goal, staging, opt, times, tags, n_ticks):
+    import mujoco
+
+    from vigil import degrade, in_view, progress, render, sight
+    from vigil.output import write_json
+
+    names = [lm["name"] for lm in scene["landmarks"]]
+    dt = controller.dt
+    every = max(1, round(1.0 / (opt.camera_hz * dt)))
     width, height = opt.size
     cam_model = None
     tag_eye = None
@@ -342,19 +375,9 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
     rng = np.random.default_rng(opt.seed)
     data = mujoco.MjData(w.model)
     renderer = render.Renderer(w.model, data, offsamples=0)
-    outside = render.Renderer(w.model, mujoco.MjData(w.model), offsamples=0)
     frames: list[dict[str, Any]] = []
     q_log, guiding_log, t_log = [], [], []
-    seq = None
-    videos = []
-    if opt.videos:
-        from vigil.video import VideoWriter
-
-        # ultrafast: x264 at a third of veryfast's time per frame, the files a little larger
-        cam_video = VideoWriter(staging / "camera.mp4", fps=opt.camera_hz, preset="ultrafast")
-        out_video = VideoWriter(staging / "outside.mp4", fps=opt.outside_hz, preset="ultrafast")
-        videos = [cam_video, out_video]
-    rr = _Recording(staging / "run.rrd", scene, doc) if opt.rerun else None
+    sent = 0  # ticks handed to the recorder so far
     bar = progress.bar(n_ticks, "simulate", quiet=opt.quiet, unit="tick")
     wall0 = time.perf_counter()
     try:
@@ -363,9 +386,6 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
             q = controller.q
             base = q[:3]
             k = guide.at(base, _yaw(q))
-            t1 = time.perf_counter()
-            body.update(t, q, k)
-            times.body += time.perf_counter() - t1
             q_log.append(q.copy())
             guiding_log.append(k)
             t_log.append(t)
@@ -386,18 +406,7 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
                 if opt.noise > 0:
                     noisy = image.astype(float) + rng.normal(0.0, opt.noise, image.shape)
                     image = np.clip(np.round(noisy), 0, 255).astype(np.uint8)
-                if image is not frame.image:
-                    frame = render.CameraFrame(
-                        image=image,
-                        rotation=frame.rotation,
-                        position=frame.position,
-                        fovy=frame.fovy,
-                        width=frame.width,
-                        height=frame.height,
-                    )
                 times.render += time.perf_counter() - t1
-                if opt.frames and seq is None:
-                    seq = world.SequenceWriter(staging / "sequence", cam_model, world=w)
                 t1 = time.perf_counter()
                 if guiding_before != k and guiding_before in model_eyes:
                     model_eyes[guiding_before].release()
@@ -414,11 +423,6 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
                 t1 = time.perf_counter()
                 error = controller.servo(seen_k.detection(), cam_model, opt, k)
                 times.servo += time.perf_counter() - t1
-                t1 = time.perf_counter()
-                truth = w.truth(frame, renderer.data)
-                gt = truth["landmarks"][k]
-                face = _front_face(gt)
-                every_visible = [bool(lm["visible"]) for lm in truth["landmarks"]]
                 record = {
                     "index": len(frames),
                     "t": t,
@@ -432,56 +436,36 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
                     "blur_angle": blur_angle,
                     "predicted": bool(controller.predicted),
                     "error_norm": error,
-                    "truth": {
-                        "any_visible": any(every_visible),
-                        "landmarks_visible": every_visible,
-                        "visible": bool(face["visible"]) if face else False,
-                        "corners": face["corners"] if face else None,
-                        "inside": bool(face["inside"]) if face else False,
-                        "unoccluded": bool(face["unoccluded"]) if face else False,
-                        "size_px": face["size_px"] if face else None,
-                        "incidence_deg": face["incidence_deg"] if face else None,
-                    },
-                    "camera_pose": truth["camera_pose"],
                 }
                 frames.append(record)
-                if seq is not None:
-                    seq.add(frame, t, renderer.data)
-                if videos:
-                    cam_video.write(_camera_overlay(image, record, cam_model, names[k]))
-                times.record += time.perf_counter() - t1
-            if videos and tick % every_outside == 0:
-                t1 = time.perf_counter()
-                outside.data.qpos[:] = q
-                mujoco.mj_kinematics(w.model, outside.data)
-                eye = [base[0] - 2.8, base[1] - 2.8, 2.4]
-                w.place_observer(outside.data, eye, [base[0], base[1], 0.8])
-                out_video.write(outside.camera(world.OBSERVER, size=opt.outside_size).image)
-                times.record += time.perf_counter() - t1
-            if rr is not None and tick % every == 0:
-                t1 = time.perf_counter()
-                rr.frame(t, q, w, frame, image, record)
-                times.record += time.perf_counter() - t1
+                recorder.put(
+                    {
+                        "dt": dt,
+                        "ticks": _ticks(t_log, q_log, guiding_log, sent),
+                        "frame": {
+                            "tick_t": t,
+                            "q": q.copy(),
+                            "k": k,
+                            "image": image,
+                            "rotation": frame.rotation,
+                            "position": frame.position,
+                            "fovy": frame.fovy,
+                            "record": record,
+                        },
+                    }
+                )
+                sent = len(t_log)
             t1 = time.perf_counter()
             if tick + 1 < n_ticks:
                 controller.step()
             times.sot += time.perf_counter() - t1
             bar.update(1)
+        if sent < len(t_log):
+            recorder.put({"ticks": _ticks(t_log, q_log, guiding_log, sent)})
         wall = time.perf_counter() - wall0
-        for v in videos:
-            v.close()
-        if seq is not None:
-            seq.close()
-    except BaseException:
-        for v in videos:
-            v.abort()
-        if seq is not None:
-            seq.abort()
-        raise
     finally:
         bar.close()
         renderer.close()
-        outside.close()
     q_arr = np.array(q_log)
     t_arr = np.array(t_log)
     arrays = controller.arrays(len(t_arr))
@@ -495,19 +479,45 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
         zmp=arrays["zmp"],
         zmp_multibody=zmp_mb,
     )
+    t1 = time.perf_counter()
+    done = recorder.finish()
+    wall += time.perf_counter() - t1
+    for record, truth in zip(frames, done["truths"], strict=True):
+        record.update(truth)
+    times.record_wait = recorder.waited
+    times.recording = {k: float(v) for k, v in done["times"].items()}
+    body = _BodySeries(**{k: v for k, v in done["body"].items() if k != "summary"})
     write_json(staging / "frames.json", {"camera": cam_model.to_dict(), "frames": frames})
     metrics = _metrics(w, scene, doc, goal, q_arr, t_arr, frames, controller, zmp_mb, wall, times)
     metrics["in_view"] = in_view.summary(frames, names, every * dt)
-    metrics.update(body.summary())
+    metrics.update(done["body"]["summary"])
     metrics["options"] = _options_record(opt)
     if model_eyes:
         metrics["model_tracking"] = _model_summary(frames, model_eyes, names)
     write_json(staging / "metrics.json", metrics)
     _plots(staging, t_arr, frames, controller, zmp_mb, names, np.array(guiding_log), body)
-    if rr is not None:
-        rr.close()
     w.close()
     return metrics
+
+
+@dataclass
+class _BodySeries:
+    """The body monitor's series for the plots (``clearance.BodyMonitor``'s, from the
+    recorder)."""
+
+    t: list[float]
+    clearance: list[float]
+    reach: list[float]
+    radius: float
+
+
+def _ticks(t_log, q_log, guiding_log, since: int):
+    """The ticks logged from index ``since`` on: (t, q, guiding) arrays."""
+    return (
+        np.array(t_log[since:]),
+        np.array(q_log[since:]),
+        np.array(guiding_log[since:], dtype=np.int64),
+    )
 
 
 def _model_eye(w, k: int, staging: Path, camera):
@@ -607,14 +617,6 @@ def _move_occluder(w, data, window: tuple[float, float], t: float, landmark: dic
         w.place_occluder(data, xy, math.atan2(d[1], d[0]) + math.pi / 2)
     mujoco.mj_kinematics(w.model, data)
     mujoco.mj_camlight(w.model, data)
-
-
-def _front_face(gt: dict[str, Any]) -> dict[str, Any] | None:
-    faces = gt.get("faces") or []
-    for f in faces:
-        if f.get("visible"):
-            return f
-    return faces[0] if faces else None
 
 
 # --- the controllers -----------------------------------------------------------------------
@@ -1047,67 +1049,3 @@ def _plots(staging: Path, t, frames, controller, zmp_mb, names, guiding, body) -
     axes[5].legend(fontsize=8)
     axes[5].set_xlabel("t [s]")
     save(fig, staging / "plots.png")
-
-
-class _Recording:
-    """The Rerun recording of a run (robot base path, camera frustum and image, plan,
-    footprints, errors over time), saved to ``path``."""
-
-    def __init__(self, path: Path, scene: dict[str, Any], plan: dict[str, Any]):
-        import rerun as rr
-
-        self.rr = rr
-        self.path = path
-        self.rec = rr.RecordingStream("vigil-simulate")
-        rec = self.rec
-        rec.save(str(path))  # the file sink first: everything logged below streams into it
-        xy = np.array([[s["x"], s["y"], 0.01] for s in plan["samples"]])
-        rec.log("world/plan", rr.LineStrips3D([xy], colors=[[255, 140, 0]]), static=True)
-        feet = np.array([[f["x"], f["y"], 0.0] for f in plan["footprints"]])
-        rec.log("world/footprints", rr.Points3D(feet, radii=0.03), static=True)
-        for ob in scene["obstacles"]:
-            p = np.array(ob["polygon"])
-            ring = np.c_[np.vstack([p, p[:1]]), np.zeros(len(p) + 1)]
-            rec.log(
-                f"world/obstacles/{len(ring)}_{p[0][0]:.2f}", rr.LineStrips3D([ring]), static=True
-            )
-        pos = np.array([lm["position"] for lm in scene["landmarks"]])
-        rec.log(
-            "world/landmarks",
-            rr.Points3D(pos, labels=[lm["name"] for lm in scene["landmarks"]], radii=0.08),
-            static=True,
-        )
-        self._base: list[list[float]] = []
-
-    def frame(self, t, q, w, frame, image, record) -> None:
-        rr, rec = self.rr, self.rec
-        rec.set_time("sim_time", duration=t)
-        self._base.append([float(q[0]), float(q[1]), float(q[2])])
-        rec.log("world/robot_base", rr.LineStrips3D([np.array(self._base)]))
-        cam = frame.intrinsics().to_dict()
-        rec.log(
-            "world/head_camera",
-            rr.Transform3D(translation=frame.position, mat3x3=frame.rotation),
-        )
-        rec.log(
-            "world/head_camera/image",
-            rr.Pinhole(
-                resolution=[frame.width, frame.height],
-                focal_length=[cam["px"], cam["py"]],
-                # Rerun counts pixels from the top-left pixel's corner, vigil from its centre
-                principal_point=[cam["u0"] + 0.5, cam["v0"] + 0.5],
-            ),
-        )
-        rec.log("world/head_camera/image", rr.Image(image))
-        if record["error_norm"] is not None:
-            rec.log("errors/visual", rr.Scalars(record["error_norm"]))
-        truth = record["truth"]
-        rec.log("in_view/any", rr.Scalars(float(truth["any_visible"])))
-        rec.log("in_view/guiding", rr.Scalars(float(truth["visible"])))
-        rec.log(
-            "in_view/guiding_detected", rr.Scalars(float(truth["visible"] and record["detected"]))
-        )
-
-    def close(self) -> None:
-        self.rec.flush()
-        self.rec.disconnect()
