@@ -18,15 +18,19 @@ seconds it spent per piece.
 from __future__ import annotations
 
 import contextlib
+import itertools
+import math
 import multiprocessing
 import os
 import queue
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
+
+from vigil import clearance
 
 HEAD_CAMERA = "head_camera"
 QUEUE_FRAMES = 16
@@ -127,7 +131,7 @@ class Recorder:
     def __init__(self, setup: Setup):
         import mujoco
 
-        from vigil import clearance, render, world
+        from vigil import render, world
 
         self.setup = setup
         self.mj = mujoco
@@ -138,7 +142,7 @@ class Recorder:
         self.landmarks = self.w.scene["landmarks"]
         self.data = mujoco.MjData(self.w.model)
         xy = np.array([[s["x"], s["y"]] for s in setup.plan["samples"]], float)
-        self.body = clearance.BodyMonitor(
+        self.body = _Body(
             self.w, HEAD_CAMERA, setup.radius, xy, np.asarray(setup.path_landmark, int)
         )
         self.truths: list[dict[str, Any]] = []
@@ -300,29 +304,226 @@ class Recorder:
         self.w.close()
 
 
+class _Path:
+    """``clearance.path_point`` on one polyline, its segments computed once (the same
+    arithmetic, so the same point to the last bit)."""
+
+    def __init__(self, xy: np.ndarray, keep: np.ndarray | None = None):
+        a, b = xy[:-1], xy[1:]
+        if keep is not None:
+            both = keep[:-1] & keep[1:]
+            a, b = a[both], b[both]
+            if len(a) == 0:
+                a = b = xy[keep]
+        self.a, self.d = a, b - a
+        n2 = np.einsum("ij,ij->i", self.d, self.d)
+        self.n2 = np.where(n2 > 0.0, n2, 1.0)
+
+    def point(self, p: np.ndarray) -> np.ndarray:
+        a, d = self.a, self.d
+        u = np.einsum("ij,ij->i", p - a, d) / self.n2
+        c = a + np.clip(u, 0.0, 1.0)[:, None] * d
+        return c[int(np.argmin(np.einsum("ij,ij->i", c - p, c - p)))]
+
+
+class _Body(clearance.BodyMonitor):
+    """``clearance.BodyMonitor`` with the path's segments computed once (per guiding
+    landmark for the head camera's offset) instead of at every tick: the same records."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._whole = _Path(self.path_xy)
+        self._per_landmark: dict[int, _Path] = {}
+
+    def update(self, t: float, q: np.ndarray, guiding: int) -> None:
+        mj, data = self.mj, self.data
+        data.qpos[:] = q
+        mj.mj_kinematics(self.model, data)
+        self.t.append(t)
+        near = clearance.closest_approach(self.model, data, self.robot, self.obstacles)
+        if near is not None:
+            self.clearance.append(near[0])
+            if near[0] < self.min_clearance.value:
+                self.min_clearance = clearance._Extreme(near[0], t, near[1], near[2])
+        centre_xy = self._whole.point(np.asarray(q[:2], float))
+        [(reach, g)] = self.extent.at(data, centre_xy)
+        self.reach.append(reach)
+        if reach > self.max_extent.value:
+            self.max_extent = clearance._Extreme(reach, t, g)
+        mj.mj_camlight(self.model, data)
+        cam = data.cam_xpos[self.camera]
+        path = self._per_landmark.get(guiding)
+        if path is None:
+            path = self._per_landmark[guiding] = _Path(self.path_xy, self.path_landmark == guiding)
+        seen = path.point(cam[:2])
+        offset = float(np.hypot(cam[0] - seen[0], cam[1] - seen[1]))
+        if offset > self.max_camera.value:
+            self.max_camera = clearance._Extreme(offset, t)
+        self.camera_z = [
+            min(self.camera_z[0], float(cam[2])),
+            max(self.camera_z[1], float(cam[2])),
+        ]
+
+
 class _OutsideView:
-    """The outside view: the old fixed-offset observer (replaced below)."""
+    """``outside.mp4``'s view: a chase camera behind and above the robot, to its right, that
+    follows its heading smoothed over :attr:`FOLLOW` seconds and looks ahead of it, with the
+    plan drawn on the floor (the path, and the footprints coloured by foot: left blue, right
+    red), the gaze ray from the head camera to the guiding landmark, every landmark marked
+    (the guiding one in green, the others in grey) and the time and guiding landmark written
+    in the corner. Reflections and the skybox are not drawn (cheaper, and not needed)."""
+
+    BEHIND, SIDE, HEIGHT, AHEAD = 3.2, 1.1, 2.5, 1.2
+    """Where the camera rides (metres behind, to the right of and above the pelvis's floor
+    point) and how far ahead of the robot it looks."""
+    FOLLOW = 1.0
+    """Time constant (seconds) of the camera's heading following the robot's."""
+    DRAWN = 8.0
+    """Path and footprints are drawn within this distance (metres) of the robot."""
+    PATH_RGBA = (1.0, 0.55, 0.0, 1.0)
+    FOOT_RGBA: ClassVar[dict[str, tuple]] = {
+        "left": (0.2, 0.45, 1.0, 1.0),
+        "right": (1.0, 0.25, 0.25, 1.0),
+    }
+    GAZE_RGBA = (1.0, 0.9, 0.0, 1.0)
+    GUIDING_RGBA = (0.1, 0.95, 0.2, 1.0)
+    OTHER_RGBA = (0.6, 0.6, 0.6, 1.0)
 
     def __init__(self, w, setup: Setup):
         import mujoco
 
         from vigil import render
 
+        self.mj = mujoco
         self.w = w
+        self.setup = setup
         self.size = setup.outside_size
         self.renderer = render.Renderer(w.model, mujoco.MjData(w.model), offsamples=0)
         self.data = self.renderer.data
+        self.cam = self.renderer.camera_id(_observer())
+        self.head = w.model.camera(HEAD_CAMERA).id
+        self.heading: float | None = None
+        self.last: float | None = None
+        self.floor = self._floor_geoms(setup.plan)
+        self.landmarks = [np.asarray(lm.position, float) for lm in w.landmarks]
+
+    def _floor_geoms(self, plan: dict[str, Any]) -> list[tuple]:
+        """(type, size, pos, mat, rgba) or ("line", width, a, b, rgba) of the plan's path
+        (samples at least 20 cm apart) and footprints."""
+        mj = self.mj
+        out: list[tuple] = []
+        xy = np.array([[s["x"], s["y"]] for s in plan["samples"]], float)
+        keep = [xy[0]]
+        for p in xy[1:]:
+            if np.linalg.norm(p - keep[-1]) >= 0.2:
+                keep.append(p)
+        if len(keep) == 1 or np.linalg.norm(xy[-1] - keep[-1]) > 0:
+            keep.append(xy[-1])
+        for a, b in itertools.pairwise(keep):
+            if np.linalg.norm(b - a) > 1e-6:
+                out.append(("line", 4.0, [*a, 0.02], [*b, 0.02], self.PATH_RGBA))
+        for f in plan["footprints"]:
+            c, s_ = math.cos(f["theta"]), math.sin(f["theta"])
+            mat = np.array([[c, -s_, 0.0], [s_, c, 0.0], [0.0, 0.0, 1.0]]).ravel()
+            rgba = self.FOOT_RGBA.get(f["foot"], (0.8, 0.8, 0.8, 1.0))
+            size = [0.115, 0.06, 0.003]
+            out.append((mj.mjtGeom.mjGEOM_BOX, size, [f["x"], f["y"], 0.006], mat, rgba))
+        return out
+
+    def _add(self, scn, kind, size, pos, mat, rgba) -> None:
+        if scn.ngeom >= scn.maxgeom:
+            return
+        g = scn.geoms[scn.ngeom]
+        self.mj.mjv_initGeom(
+            g,
+            kind,
+            np.asarray(size, float),
+            np.asarray(pos, float),
+            np.asarray(mat, float),
+            np.asarray(rgba, np.float32),
+        )
+        scn.ngeom += 1
+
+    def _connect(self, scn, width, a, b, rgba, kind=None) -> None:
+        if scn.ngeom >= scn.maxgeom:
+            return
+        mj = self.mj
+        kind = mj.mjtGeom.mjGEOM_CAPSULE if kind is None else kind
+        g = scn.geoms[scn.ngeom]
+        mj.mjv_initGeom(
+            g,
+            kind,
+            np.zeros(3),
+            np.zeros(3),
+            np.eye(3).ravel(),
+            np.asarray(rgba, np.float32),
+        )
+        mj.mjv_connector(g, kind, width, np.asarray(a, float), np.asarray(b, float))
+        scn.ngeom += 1
+
+    def _place(self, stamp: float) -> None:
+        from vigil.simulate import _yaw
+
+        q = self.data.qpos
+        yaw = _yaw(q)
+        if self.heading is None:
+            self.heading = yaw
+        else:
+            gain = min(1.0, (stamp - self.last) / self.FOLLOW)
+            self.heading += gain * ((yaw - self.heading + math.pi) % (2 * math.pi) - math.pi)
+        self.last = stamp
+        h = self.heading
+        ahead = np.array([math.cos(h), math.sin(h)])
+        right = np.array([ahead[1], -ahead[0]])
+        base = np.asarray(q[:2], float)
+        eye = base - self.BEHIND * ahead + self.SIDE * right
+        target = base + self.AHEAD * ahead
+        self.w.place_observer(self.data, [*eye, self.HEIGHT], [*target, 0.6])
 
     def draw(self, stamp: float, k: int) -> np.ndarray:
-        from vigil import world
+        import cv2
 
-        base = self.data.qpos[:3]
-        eye = [base[0] - 2.8, base[1] - 2.8, 2.4]
-        self.w.place_observer(self.data, eye, [base[0], base[1], 0.8])
-        return self.renderer.camera(world.OBSERVER, size=self.size).image
+        mj = self.mj
+        self._place(stamp)
+        width, height = self.size
+        ctx = self.renderer._context(width, height)
+        ctx.scene.flags[mj.mjtRndFlag.mjRND_REFLECTION] = False
+        ctx.scene.flags[mj.mjtRndFlag.mjRND_SKYBOX] = False
+        ctx.update_scene(self.data, self.cam, self.renderer.option)
+        scn = ctx.scene
+        here = np.asarray(self.data.qpos[:2], float)
+        for g in self.floor:
+            # only what the camera can make out: each decoration costs the renderer
+            if np.hypot(g[2][0] - here[0], g[2][1] - here[1]) > self.DRAWN:
+                continue
+            if g[0] == "line":
+                self._connect(scn, *g[1:], kind=mj.mjtGeom.mjGEOM_LINE)
+            else:
+                self._add(scn, *g)
+        for i, p in enumerate(self.landmarks):
+            guiding = i == k
+            rgba = self.GUIDING_RGBA if guiding else self.OTHER_RGBA
+            r = 0.16 if guiding else 0.11
+            top = [p[0], p[1], p[2] + 0.75]
+            self._add(scn, mj.mjtGeom.mjGEOM_SPHERE, [r, 0, 0], top, np.eye(3).ravel(), rgba)
+            self._connect(scn, 4.0 if guiding else 2.0, p, top, rgba, kind=mj.mjtGeom.mjGEOM_LINE)
+        self._connect(
+            scn, 0.012, self.data.cam_xpos[self.head].copy(), self.landmarks[k], self.GAZE_RGBA
+        )
+        image = np.ascontiguousarray(ctx.render())
+        text = f"t {stamp:5.1f} s   guiding: {self.setup.names[k]}"
+        cv2.putText(image, text, (8, 20), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (0, 0, 0), 3)
+        cv2.putText(image, text, (8, 20), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (255, 255, 255), 1)
+        return image
 
     def close(self) -> None:
         self.renderer.close()
+
+
+def _observer() -> str:
+    from vigil import world
+
+    return world.OBSERVER
 
 
 class Rerun:
@@ -358,11 +559,20 @@ class Rerun:
         self._base: list[list[float]] = []
         self._pinhole = None
 
+    TRAIL_EVERY = 30
+    """The walked path is logged as a line every this many frames (and at the end); the
+    pelvis as a point every frame."""
+    JPEG_QUALITY = 90
+
     def frame(self, t, q, frame, image, record) -> None:
+        import cv2
+
         rr, rec = self.rr, self.rec
         rec.set_time("sim_time", duration=t)
         self._base.append([float(q[0]), float(q[1]), float(q[2])])
-        rec.log("world/robot_base", rr.LineStrips3D([np.array(self._base)]))
+        rec.log("world/robot_base", rr.Points3D([self._base[-1]], radii=0.05))
+        if len(self._base) % self.TRAIL_EVERY == 1:
+            rec.log("world/robot_path", rr.LineStrips3D([np.array(self._base)]))
         cam = frame.intrinsics().to_dict()
         rec.log(
             "world/head_camera",
@@ -377,7 +587,14 @@ class Rerun:
                 principal_point=[cam["u0"] + 0.5, cam["v0"] + 0.5],
             ),
         )
-        rec.log("world/head_camera/image", rr.Image(image))
+        # the grey image as JPEG: a fraction of the raw image's bytes to log and store
+        ok, jpeg = cv2.imencode(".jpg", image, [cv2.IMWRITE_JPEG_QUALITY, self.JPEG_QUALITY])
+        if not ok:
+            raise OSError(f"{self.tmp}: cannot encode frame {len(self._base) - 1} as JPEG")
+        rec.log(
+            "world/head_camera/image",
+            rr.EncodedImage(contents=jpeg.tobytes(), media_type="image/jpeg"),
+        )
         if record["error_norm"] is not None:
             rec.log("errors/visual", rr.Scalars(record["error_norm"]))
         truth = record["truth"]
@@ -388,8 +605,12 @@ class Rerun:
         )
 
     def close(self) -> None:
+        if self._base:
+            self.rec.log("world/robot_path", self.rr.LineStrips3D([np.array(self._base)]))
         self.rec.flush()
         self.rec.disconnect()
+        if not self.tmp.exists():
+            raise FileNotFoundError(2, "the Rerun recording is gone", str(self.tmp))
         os.replace(self.tmp, self.path)
 
     def abort(self) -> None:
