@@ -184,6 +184,30 @@ class Landmark:
         return out
 
 
+_RIMS: dict[str, float] = {}
+
+
+def _rim(family: str) -> float:
+    """A tag family's whole image across over its detected square (``total_width /
+    width_at_border``)."""
+    rim = _RIMS.get(family)
+    if rim is None:
+        layout = render.tag_layout(family)
+        rim = _RIMS[family] = layout.total_width / layout.width_at_border
+    return rim
+
+
+def _grid(corners: np.ndarray, rim: float, n: int) -> np.ndarray:
+    """An n × n grid of points (n² × 3) over the quadrilateral ``corners`` (4×3, in order
+    round it) scaled by ``rim`` about its centre, its edges and corners included."""
+    centre = corners.mean(axis=0)
+    c = centre + rim * (corners - centre)
+    s = np.linspace(0.0, 1.0, n)
+    u, v = np.meshgrid(s, s)
+    u, v = u.ravel()[:, None], v.ravel()[:, None]
+    return (1 - u) * (1 - v) * c[0] + u * (1 - v) * c[1] + u * v * c[2] + (1 - u) * v * c[3]
+
+
 def _slug(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]", "_", name) or "landmark"
 
@@ -454,9 +478,20 @@ class World:
         d = mujoco.mj_ray(self.model, data, origin, vec / dist, None, 1, exclude_body, hit)
         return hit[0] < 0 or hit[0] in allowed or d >= dist - 1e-4
 
+    GRID = 5
+    """Occlusion rays per side of the grid over a face's whole image (:meth:`_face_truth`)."""
+
     def _face_truth(
-        self, frame, data, corners_world, normal, allowed, exclude, max_inc, across=False
+        self, frame, data, corners_world, normal, allowed, exclude, max_inc, across=False, rim=1.0
     ):
+        """One face's visibility record. ``corners_world`` (4×3) is the detected square (a
+        tag's black square; a model's face); ``rim`` scales it about its centre to the whole
+        printed image (a tag family's ``total_width / width_at_border``: the white border the
+        detector needs too; 1 for a model face). ``unoccluded``: rays from the optical centre
+        to the square's corners and to a ``GRID`` × ``GRID`` grid over the whole image meet
+        nothing else first, cast only for a face in front, inside the image and within the
+        incidence limit (None otherwise: not visible whatever they meet), stopping at the
+        first blocked ray."""
         eye = frame.position
         optical = (corners_world - eye) @ frame.rotation
         record: dict[str, Any] = {"corners_world": corners_world.tolist()}
@@ -481,15 +516,16 @@ class World:
             record["corners"] = None
             record["inside"] = False
             record["size_px"] = 0.0
-        record["unoccluded"] = bool(
-            record["in_front"]
-            and all(self._ray_clear(data, eye, p, allowed, exclude) for p in corners_world)
-        )
+        within = incidence <= math.degrees(max_inc) + 1e-9
+        if record["in_front"] and record["inside"] and within:
+            points = np.vstack([corners_world, _grid(corners_world, rim, self.GRID)])
+            record["unoccluded"] = all(
+                self._ray_clear(data, eye, p, allowed, exclude) for p in points
+            )
+        else:
+            record["unoccluded"] = None
         record["visible"] = bool(
-            record["inside"]
-            and record["unoccluded"]
-            and incidence <= math.degrees(max_inc) + 1e-9
-            and record["size_px"] >= 20.0
+            record["inside"] and record["unoccluded"] and within and record["size_px"] >= 20.0
         )
         return record
 
@@ -498,7 +534,9 @@ class World:
         landmark its pose and, per tag face (or the model box's front face), the corners
         projected in vigil's pixel-centre convention and the visibility tests: ``in_front``,
         ``inside`` the image, ``unoccluded`` (a ray from the optical centre to each corner
-        meets nothing else first; ``camera_body`` is left out), ``incidence_deg`` (angle
+        meets nothing else first, nor rays to a grid over the tag's whole image, its white border
+        included; ``camera_body`` is left out; None when not tested: behind, outside the image
+        or beyond the incidence limit), ``incidence_deg`` (angle
         between the face normal and the direction to the camera), ``size_px`` (shortest side
         of the projected square; for a model's face the shorter of its bottom and top edges,
         the width the scene gives the planner) and ``visible`` = inside, unoccluded, incidence within the
@@ -524,6 +562,7 @@ class World:
                         {gid} | board,
                         camera_body,
                         lm.max_incidence,
+                        rim=_rim(face.family),
                     )
                     entry["faces"].append(
                         {
