@@ -91,6 +91,47 @@ def test_detections_match_the_ground_truth(short_run):
     assert m["zmp_margin"]["cart_table_min"] > 0
 
 
+def test_the_camera_runs_on_its_own_clock(short_run):
+    """2 s at 30 Hz: 61 frames stamped k / 30, each drawn from a tick at most one control
+    period before its stamp; the metrics say the rate."""
+    out, _ = short_run
+    frames = json.loads((out / "frames.json").read_text())["frames"]
+    assert len(frames) == 61
+    assert [f["t"] for f in frames] == [k / 30.0 for k in range(61)]
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["head_camera"]["frame_rate_hz"] == 30.0 and m["head_camera"]["frames"] == 61
+
+
+def test_the_clock_stamps_k_over_hz_within_the_tick():
+    from vigil.simulate import _Clock
+
+    for hz, dt in ((30.0, 0.005), (40.0, 0.005), (200.0, 0.005), (7.0, 0.01)):
+        clock = _Clock(hz, dt)
+        stamps = []
+        for tick in range(1001):
+            t = tick * dt
+            stamp = clock.due(t)
+            if stamp is not None:
+                assert t - 1e-12 <= stamp < t + dt, (hz, dt, tick, stamp)
+                stamps.append(stamp)
+        assert stamps == [k / hz for k in range(len(stamps))]
+        assert len(stamps) == math.floor(1000 * dt * hz + 1e-9) + 1
+
+
+def test_the_videos_hold_every_frame(short_run):
+    """camera.mp4 has one frame per frames.json record at 30 fps; outside.mp4 one per 0.1 s of
+    the run (stamps 0, 0.1, …, 2.0) at 10 fps."""
+    from vigil.video import probe
+
+    out, _ = short_run
+    frames = json.loads((out / "frames.json").read_text())["frames"]
+    cam = probe(out / "camera.mp4")
+    assert cam["frames"] == len(frames) and cam["fps"] == pytest.approx(30.0)
+    outside = probe(out / "outside.mp4")
+    assert outside["frames"] == 21 and outside["fps"] == pytest.approx(10.0)
+    assert (outside["width"], outside["height"]) == (480, 360)
+
+
 def test_a_scene_without_a_path_exits_1_and_writes_nothing(vigil, tmp_path):
     text = (REPO / "datasets/scenes/obstacles.toml").read_text()
     heading = math.degrees(math.atan2(5.8 - 2.1, 4.0 - 3.5))

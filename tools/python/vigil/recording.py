@@ -47,25 +47,6 @@ PIECES = (
 )
 
 
-class Clock:
-    """Frames at t_k = k / hz on a loop of ``dt`` ticks: :meth:`due` at tick time ``t`` returns
-    the t_k in [t, t + dt) (the frame is drawn from the state of tick t and stamped t_k), or
-    None; at most one per tick since hz <= 1 / dt. Call it on every tick, in order."""
-
-    def __init__(self, hz: float, dt: float):
-        if not (hz > 0 and dt > 0 and hz * dt <= 1.0 + 1e-12):
-            raise ValueError(f"clock: need 0 < hz <= 1/dt, got hz={hz}, dt={dt}")
-        self.hz, self.dt = float(hz), float(dt)
-        self.k = 0
-
-    def due(self, t: float) -> float | None:
-        t_k = self.k / self.hz
-        if t_k < t + self.dt - 1e-9 * self.dt:
-            self.k += 1
-            return t_k
-        return None
-
-
 @dataclass(frozen=True)
 class Setup:
     """Everything the recorder needs to rebuild the world and open its outputs (picklable)."""
@@ -100,7 +81,7 @@ def record_truth(truth: dict[str, Any], k: int) -> dict[str, Any]:
             "visible": bool(face["visible"]) if face else False,
             "corners": face["corners"] if face else None,
             "inside": bool(face["inside"]) if face else False,
-            "unoccluded": bool(face["unoccluded"]) if face else False,
+            "unoccluded": face["unoccluded"] if face else None,
             "size_px": face["size_px"] if face else None,
             "incidence_deg": face["incidence_deg"] if face else None,
         },
@@ -162,7 +143,7 @@ class Recorder:
                 self.staging / "outside.mp4", fps=setup.outside_hz, preset="ultrafast"
             )
             self.outside = _OutsideView(self.w, setup)
-        self.outside_clock: Clock | None = None
+        self.outside_clock = None
         if setup.rerun:
             self.rr = Rerun(self.staging / "run.rrd", self.w.scene, setup.plan)
         self._render = render
@@ -171,7 +152,9 @@ class Recorder:
 
     def handle(self, msg: dict[str, Any]) -> None:
         if self.outside_clock is None and "dt" in msg:
-            self.outside_clock = Clock(self.setup.outside_hz, msg["dt"])
+            from vigil.simulate import _Clock
+
+            self.outside_clock = _Clock(self.setup.outside_hz, msg["dt"])
         ticks = msg.get("ticks")
         if ticks is not None:
             self.ticks(*ticks)

@@ -364,7 +364,7 @@ def _loop(controller, guide, recorder, w, scene, doc, goal, staging, opt, times,
 
     names = [lm["name"] for lm in scene["landmarks"]]
     dt = controller.dt
-    every = max(1, round(1.0 / (opt.camera_hz * dt)))
+    clock = _Clock(opt.camera_hz, dt)
     width, height = opt.size
     cam_model = None
     tag_eye = None
@@ -389,7 +389,9 @@ def _loop(controller, guide, recorder, w, scene, doc, goal, staging, opt, times,
             q_log.append(q.copy())
             guiding_log.append(k)
             t_log.append(t)
-            if tick % every == 0:
+            stamp = clock.due(t)
+            if stamp is not None:
+                # drawn from the state of this tick, stamped with the camera's own clock
                 t1 = time.perf_counter()
                 renderer.set_configuration(q)
                 if opt.occluder is not None:
@@ -425,7 +427,7 @@ def _loop(controller, guide, recorder, w, scene, doc, goal, staging, opt, times,
                 times.servo += time.perf_counter() - t1
                 record = {
                     "index": len(frames),
-                    "t": t,
+                    "t": stamp,
                     "base_xy": [float(base[0]), float(base[1])],
                     "guiding": k,
                     "guiding_name": names[k],
@@ -489,8 +491,10 @@ def _loop(controller, guide, recorder, w, scene, doc, goal, staging, opt, times,
     body = _BodySeries(**{k: v for k, v in done["body"].items() if k != "summary"})
     write_json(staging / "frames.json", {"camera": cam_model.to_dict(), "frames": frames})
     metrics = _metrics(w, scene, doc, goal, q_arr, t_arr, frames, controller, zmp_mb, wall, times)
-    metrics["in_view"] = in_view.summary(frames, names, every * dt)
+    metrics["in_view"] = in_view.summary(frames, names, 1.0 / opt.camera_hz)
     metrics.update(done["body"]["summary"])
+    metrics["head_camera"]["frame_rate_hz"] = opt.camera_hz
+    metrics["head_camera"]["frames"] = len(frames)
     metrics["options"] = _options_record(opt)
     if model_eyes:
         metrics["model_tracking"] = _model_summary(frames, model_eyes, names)
@@ -509,6 +513,26 @@ class _BodySeries:
     clearance: list[float]
     reach: list[float]
     radius: float
+
+
+class _Clock:
+    """A camera's frames at t_k = k / hz on the control loop's ticks of ``dt``: :meth:`due` at
+    tick time t returns the t_k in [t, t + dt), or None (one frame at most per tick, since
+    hz <= 1 / dt). The frame is drawn from the state of tick t and stamped t_k. Call it on
+    every tick, in order."""
+
+    def __init__(self, hz: float, dt: float):
+        if not (hz > 0 and dt > 0 and hz * dt <= 1.0 + 1e-12):
+            raise ValueError(f"clock: need 0 < hz <= 1/dt, got hz={hz}, dt={dt}")
+        self.hz, self.dt = float(hz), float(dt)
+        self.k = 0
+
+    def due(self, t: float) -> float | None:
+        t_k = self.k / self.hz
+        if t_k < t + self.dt * (1.0 - 1e-9):
+            self.k += 1
+            return t_k
+        return None
 
 
 def _ticks(t_log, q_log, guiding_log, since: int):
