@@ -162,6 +162,11 @@ class Recorder:
             self.frame(msg["frame"])
 
     def ticks(self, t: np.ndarray, q: np.ndarray, k: np.ndarray) -> None:
+        with self._writing():
+            self._ticks(t, q, k)
+
+    def _ticks(self, t: np.ndarray, q: np.ndarray, k: np.ndarray) -> None:
+        self._output = None
         for ti, qi, ki in zip(t, q, k, strict=True):
             t1 = time.perf_counter()
             self.body.update(float(ti), qi, int(ki))
@@ -185,6 +190,23 @@ class Recorder:
             _move_occluder(self.w, data, self.setup.occluder, t, self.landmarks[k])
 
     def frame(self, f: dict[str, Any]) -> None:
+        with self._writing():
+            self._frame(f)
+
+    @contextlib.contextmanager
+    def _writing(self):
+        """A failure of an output named by the output's final name (what the user gets) with
+        the OS's reason."""
+        self._output: Path | None = None
+        try:
+            yield
+        except Exception as err:
+            if self._output is None or not (isinstance(err, OSError) or _is_av_error(err)):
+                raise
+            reason = getattr(err, "strerror", None) or str(err)
+            raise OSError(getattr(err, "errno", None), reason, str(self._output)) from err
+
+    def _frame(self, f: dict[str, Any]) -> None:
         times = self.times
         t1 = time.perf_counter()
         self._state(f["tick_t"], f["q"], f["k"], self.data)
@@ -205,6 +227,7 @@ class Recorder:
         if self.setup.frames:
             from vigil import world
 
+            self._output = self.staging / "sequence"
             if self.seq is None:
                 self.seq = world.SequenceWriter(
                     self.staging / "sequence", frame.intrinsics(), world=self.w
@@ -219,10 +242,12 @@ class Recorder:
             img = _camera_overlay(image, record, frame.intrinsics(), self.setup.names[f["k"]])
             t3 = time.perf_counter()
             times["overlay"] += t3 - t2
+            self._output = self.cam_video.path
             self.cam_video.write(img)
             t2 = time.perf_counter()
             times["camera_encode"] += t2 - t3
         if self.rr is not None:
+            self._output = self.rr.path
             self.rr.frame(record["t"], f["q"], frame, image, record)
             times["rerun"] += time.perf_counter() - t2
 
@@ -233,27 +258,17 @@ class Recorder:
         image = self.outside.draw(stamp, k)
         t2 = time.perf_counter()
         self.times["outside_render"] += t2 - t1
+        self._output = self.out_video.path
         self.out_video.write(image)
+        self._output = None
         self.times["outside_encode"] += time.perf_counter() - t2
 
     # --- the end -------------------------------------------------------------------------
 
     def finish(self) -> dict[str, Any]:
         """Closes every output (renamed to its final name) and returns the records."""
-        t1 = time.perf_counter()
-        for v in (self.cam_video, self.out_video):
-            if v is not None:
-                v.close()
-        t2 = time.perf_counter()
-        self.times["camera_encode"] += t2 - t1
-        if self.seq is not None:
-            self.seq.close()
-            t3 = time.perf_counter()
-            self.times["sequence"] += t3 - t2
-            t2 = t3
-        if self.rr is not None:
-            self.rr.close()
-            self.times["rerun"] += time.perf_counter() - t2
+        with self._writing():
+            self._finish()
         self.close()
         b = self.body
         return {
@@ -267,6 +282,26 @@ class Recorder:
             },
             "times": dict(self.times),
         }
+
+    def _finish(self) -> None:
+        t1 = time.perf_counter()
+        for v in (self.cam_video, self.out_video):
+            if v is not None:
+                self._output = v.path
+                v.close()
+        t2 = time.perf_counter()
+        self.times["camera_encode"] += t2 - t1
+        if self.seq is not None:
+            self._output = self.staging / "sequence"
+            self.seq.close()
+            t3 = time.perf_counter()
+            self.times["sequence"] += t3 - t2
+            t2 = t3
+        if self.rr is not None:
+            self._output = self.rr.path
+            self.rr.close()
+            self.times["rerun"] += time.perf_counter() - t2
+        self._output = None
 
     def abort(self) -> None:
         """Drops the outputs not complete (no file is left under its final name)."""
@@ -522,7 +557,10 @@ class Rerun:
         self.tmp = self.path.with_name(f".{self.path.stem}.partial{self.path.suffix}")
         self.rec = rr.RecordingStream("vigil-simulate")
         rec = self.rec
-        rec.save(str(self.tmp))  # the file sink first: everything logged below streams into it
+        # a memory sink drained into the file from here: a failed write raises (a file sink
+        # would only log it from Rerun's own thread)
+        self.memory = rec.memory_recording()
+        self.file = open(self.tmp, "wb")  # noqa: SIM115 - closed by close() or abort()
         xy = np.array([[s["x"], s["y"], 0.01] for s in plan["samples"]])
         rec.log("world/plan", rr.LineStrips3D([xy], colors=[[255, 140, 0]]), static=True)
         feet = np.array([[f["x"], f["y"], 0.0] for f in plan["footprints"]])
@@ -556,6 +594,7 @@ class Rerun:
         rec.log("world/robot_base", rr.Points3D([self._base[-1]], radii=0.05))
         if len(self._base) % self.TRAIL_EVERY == 1:
             rec.log("world/robot_path", rr.LineStrips3D([np.array(self._base)]))
+            self._drain()
         cam = frame.intrinsics().to_dict()
         rec.log(
             "world/head_camera",
@@ -587,23 +626,35 @@ class Rerun:
             "in_view/guiding_detected", rr.Scalars(float(truth["visible"] and record["detected"]))
         )
 
+    def _drain(self) -> None:
+        """Appends what was logged since the last drain to the file (Rerun reads the
+        concatenated streams as one recording)."""
+        self.file.write(self.memory.drain_as_bytes())
+        self.file.flush()
+
     def close(self) -> None:
         if self._base:
             self.rec.log("world/robot_path", self.rr.LineStrips3D([np.array(self._base)]))
         self.rec.flush()
+        self._drain()
+        self.file.close()
         self.rec.disconnect()
-        if not self.tmp.exists():
-            raise FileNotFoundError(2, "the Rerun recording is gone", str(self.tmp))
         os.replace(self.tmp, self.path)
 
     def abort(self) -> None:
         try:
+            with contextlib.suppress(OSError):
+                self.file.close()
             self.rec.disconnect()
         finally:
             self.tmp.unlink(missing_ok=True)
 
 
 # --- running it ------------------------------------------------------------------------------
+
+
+def _is_av_error(err: BaseException) -> bool:
+    return type(err).__module__.startswith("av")
 
 
 def _describe(err: BaseException) -> tuple[str | None, str, str]:

@@ -15,6 +15,7 @@ Everything is written into a folder beside ``DIR`` and moved in when complete.
 
 from __future__ import annotations
 
+import errno
 import itertools
 import math
 import os
@@ -201,14 +202,60 @@ def run(scene_path: str | Path, out_dir: str | Path, options: Options | None = N
     scene = planner.scene
     names = [lm["name"] for lm in scene["landmarks"]]
     tags = [_tag_of(scene, k) for k in range(len(names))]
+    from vigil.recording import RecordingError
+
     staging = _staging(out_dir)
     try:
         metrics = _simulate(planner, plan, scene_path, staging, opt, times, tags)
         _commit(staging, out_dir)
+    except (OSError, RecordingError) as err:
+        raise _stopped(err, staging, out_dir) from None
     except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
         raise
     return metrics
+
+
+def _stopped(err: OSError | Any, staging: Path, out_dir: Path) -> Exception:
+    """The error to show when writing an output failed (the folder filled up, or disappeared):
+    the file named as the user will look for it and the OS's reason, and what was kept: the
+    staging folder, rid of every output not complete (partial files, the one that failed),
+    becomes ``out_dir``. A failure of the recorder that is not the OS's is a bug: it is
+    raised as it is, and nothing is kept."""
+    if isinstance(err, OSError):
+        path, reason = err.filename, err.strerror or str(err)
+    elif err.kind == "OSError":
+        path, reason = err.path, err.reason
+    else:
+        shutil.rmtree(staging, ignore_errors=True)
+        return RuntimeError(f"vigil simulate: the recording failed: {err}")
+    shown = Path(path) if path else out_dir
+    if shown.is_relative_to(staging):
+        shown = out_dir / shown.relative_to(staging)
+    stop = f"{shown}: {reason}: the run stopped"
+    if not staging.is_dir():
+        return UserError(
+            f"{stop}; the folder it was writing ({staging}) disappeared: nothing was kept"
+        )
+    failed = Path(path) if path else None
+    for p in list(staging.iterdir()):
+        if p.name.startswith(".") or (failed is not None and p == failed):
+            if p.is_dir():
+                shutil.rmtree(p, ignore_errors=True)
+            else:
+                p.unlink(missing_ok=True)
+    kept = sorted(p.name for p in staging.iterdir())
+    if not kept:
+        shutil.rmtree(staging, ignore_errors=True)
+        return UserError(f"{stop}; nothing was complete, nothing was kept")
+    try:
+        _commit(staging, out_dir)
+    except OSError as e:
+        return UserError(
+            f"{stop}; the outputs complete are in {staging} (not moved to {out_dir}: "
+            f"{e.strerror or e}): {', '.join(kept)}"
+        )
+    return UserError(f"{stop}; kept in {out_dir} (complete): {', '.join(kept)}")
 
 
 def _check_radius(scene: dict[str, Any], scene_path: Path) -> None:
@@ -391,6 +438,10 @@ def _loop(controller, guide, recorder, w, scene, doc, goal, staging, opt, times,
             t_log.append(t)
             stamp = clock.due(t)
             if stamp is not None:
+                if not staging.is_dir():
+                    raise FileNotFoundError(
+                        errno.ENOENT, "the folder being written disappeared", str(staging)
+                    )
                 # drawn from the state of this tick, stamped with the camera's own clock
                 t1 = time.perf_counter()
                 renderer.set_configuration(q)
