@@ -135,12 +135,13 @@ class Recorder:
         if setup.videos:
             from vigil.video import VideoWriter
 
-            # ultrafast: x264 at a third of veryfast's time per frame, the files a little larger
+            # ultrafast: x264 at a third of veryfast's time per frame, the files a little larger;
+            # one thread: the worker has one core, and x264's threads only contend for it
             self.cam_video = VideoWriter(
-                self.staging / "camera.mp4", fps=setup.camera_hz, preset="ultrafast"
+                self.staging / "camera.mp4", fps=setup.camera_hz, preset="ultrafast", threads=1
             )
             self.out_video = VideoWriter(
-                self.staging / "outside.mp4", fps=setup.outside_hz, preset="ultrafast"
+                self.staging / "outside.mp4", fps=setup.outside_hz, preset="ultrafast", threads=1
             )
             self.outside = _OutsideView(self.w, setup)
         self.outside_clock = None
@@ -578,11 +579,13 @@ class Rerun:
             static=True,
         )
         self._base: list[list[float]] = []
+        self._t: list[float] = []
+        self._scalars: list[tuple[float, float, float, float]] = []
         self._pinhole = None
 
     TRAIL_EVERY = 30
     """The walked path is logged as a line every this many frames (and at the end); the
-    pelvis as a point every frame."""
+    pelvis's positions, the errors and the in-view flags are sent as columns at the end."""
     JPEG_QUALITY = 90
 
     def frame(self, t, q, frame, image, record) -> None:
@@ -591,23 +594,31 @@ class Rerun:
         rr, rec = self.rr, self.rec
         rec.set_time("sim_time", duration=t)
         self._base.append([float(q[0]), float(q[1]), float(q[2])])
-        rec.log("world/robot_base", rr.Points3D([self._base[-1]], radii=0.05))
+        truth = record["truth"]
+        self._t.append(t)
+        self._scalars.append(
+            (
+                np.nan if record["error_norm"] is None else record["error_norm"],
+                float(truth["any_visible"]),
+                float(truth["visible"]),
+                float(truth["visible"] and record["detected"]),
+            )
+        )
         if len(self._base) % self.TRAIL_EVERY == 1:
             rec.log("world/robot_path", rr.LineStrips3D([np.array(self._base)]))
             self._drain()
-        cam = frame.intrinsics().to_dict()
-        rec.log(
-            "world/head_camera",
-            rr.Transform3D(translation=frame.position, mat3x3=frame.rotation),
-        )
-        rec.log(
-            "world/head_camera/image",
-            rr.Pinhole(
+        if self._pinhole is None:
+            cam = frame.intrinsics().to_dict()
+            self._pinhole = rr.Pinhole(
                 resolution=[frame.width, frame.height],
                 focal_length=[cam["px"], cam["py"]],
                 # Rerun counts pixels from the top-left pixel's corner, vigil from its centre
                 principal_point=[cam["u0"] + 0.5, cam["v0"] + 0.5],
-            ),
+            )
+            rec.log("world/head_camera/image", self._pinhole, static=True)
+        rec.log(
+            "world/head_camera",
+            rr.Transform3D(translation=frame.position, mat3x3=frame.rotation),
         )
         # the grey image as JPEG: a fraction of the raw image's bytes to log and store
         ok, jpeg = cv2.imencode(".jpg", image, [cv2.IMWRITE_JPEG_QUALITY, self.JPEG_QUALITY])
@@ -617,14 +628,30 @@ class Rerun:
             "world/head_camera/image",
             rr.EncodedImage(contents=jpeg.tobytes(), media_type="image/jpeg"),
         )
-        if record["error_norm"] is not None:
-            rec.log("errors/visual", rr.Scalars(record["error_norm"]))
-        truth = record["truth"]
-        rec.log("in_view/any", rr.Scalars(float(truth["any_visible"])))
-        rec.log("in_view/guiding", rr.Scalars(float(truth["visible"])))
-        rec.log(
-            "in_view/guiding_detected", rr.Scalars(float(truth["visible"] and record["detected"]))
+
+    def _columns(self) -> None:
+        """The per-frame series, as columns: the pelvis, the visual error (frames with one)
+        and the in-view flags."""
+        rr, rec = self.rr, self.rec
+        t = np.array(self._t)
+        rows = np.array(self._scalars, float)
+        time_of = lambda mask: [rr.TimeColumn("sim_time", duration=t[mask])]
+        every = np.ones(len(t), bool)
+        rec.send_columns(
+            "world/robot_base",
+            indexes=time_of(every),
+            columns=rr.Points3D.columns(positions=np.array(self._base), radii=[0.05] * len(t)),
         )
+        has = ~np.isnan(rows[:, 0])
+        rec.send_columns(
+            "errors/visual", indexes=time_of(has), columns=rr.Scalars.columns(scalars=rows[has, 0])
+        )
+        for j, name in enumerate(("any", "guiding", "guiding_detected"), start=1):
+            rec.send_columns(
+                f"in_view/{name}",
+                indexes=time_of(every),
+                columns=rr.Scalars.columns(scalars=rows[:, j]),
+            )
 
     def _drain(self) -> None:
         """Appends what was logged since the last drain to the file (Rerun reads the
@@ -635,6 +662,7 @@ class Rerun:
     def close(self) -> None:
         if self._base:
             self.rec.log("world/robot_path", self.rr.LineStrips3D([np.array(self._base)]))
+            self._columns()
         self.rec.flush()
         self._drain()
         self.file.close()

@@ -27,7 +27,8 @@ class VideoWriter:
     (``"rgb"``, MuJoCo's, or ``"bgr"``, OpenCV's). ``crf`` is x264's constant rate factor
     (0 lossless … 51; 18 is visually lossless for these images). Use as a context manager
     (closed on success, aborted on an exception) or call :meth:`close` / :meth:`abort`. A writer
-    closed without any frame writes no file."""
+    closed without any frame writes no file. ``threads``: x264's encoding threads (0: its
+    choice, one per core and more)."""
 
     def __init__(
         self,
@@ -37,6 +38,7 @@ class VideoWriter:
         order: str = "rgb",
         crf: int = 18,
         preset: str = "veryfast",
+        threads: int = 0,
     ):
         if order not in ("rgb", "bgr"):
             raise ValueError(f"order: expected 'rgb' or 'bgr', got {order!r}")
@@ -46,7 +48,7 @@ class VideoWriter:
         self.tmp = self.path.with_name(f".{self.path.stem}.partial.mp4")
         self.rate = Fraction(fps).limit_denominator(1001)
         self.order = order
-        self.crf, self.preset = crf, preset
+        self.crf, self.preset, self.threads = crf, preset, threads
         self.frames = 0
         self._size: tuple[int, int] | None = None
         self._container = None
@@ -67,6 +69,8 @@ class VideoWriter:
         stream.width, stream.height = width + width % 2, height + height % 2
         stream.pix_fmt = PIXEL_FORMAT
         stream.options = {"crf": str(self.crf), "preset": self.preset}
+        if self.threads:
+            stream.codec_context.thread_count = self.threads
         self._stream = stream
         self._size = (width, height)
 
