@@ -424,6 +424,7 @@ class _OutsideView:
         self.heading: float | None = None
         self.last: float | None = None
         self.floor = self._floor_geoms(setup.plan)
+        self.floor_geom = w.model.geom("floor").id if _has_geom(w.model, "floor") else -1
         self.landmarks = [np.asarray(lm.position, float) for lm in w.landmarks]
 
     def _floor_geoms(self, plan: dict[str, Any]) -> list[tuple]:
@@ -480,6 +481,30 @@ class _OutsideView:
         mj.mjv_connector(g, kind, width, np.asarray(a, float), np.asarray(b, float))
         scn.ngeom += 1
 
+    GRID_RGBA = (0.45, 0.45, 0.45, 1.0)
+    FLOOR_RGBA = (0.78, 0.78, 0.76, 1.0)
+
+    def _plain_floor(self, scn, here: np.ndarray) -> None:
+        """The floor drawn without its texture (half the view's rendering time on a CPU) and
+        a 1 m grid of lines around the robot instead."""
+        mj = self.mj
+        for i in range(scn.ngeom):
+            g = scn.geoms[i]
+            if g.objtype == mj.mjtObj.mjOBJ_GEOM and g.objid == self.floor_geom:
+                g.matid = -1
+                g.rgba[:] = self.FLOOR_RGBA
+        if self.floor_geom < 0:
+            return
+        centre = self.w.model.geom_pos[self.floor_geom][:2]
+        half = self.w.model.geom_size[self.floor_geom][:2]
+        lo = np.maximum(centre - half, here - self.DRAWN)
+        hi = np.minimum(centre + half, here + self.DRAWN)
+        line = mj.mjtGeom.mjGEOM_LINE
+        for x in range(math.ceil(lo[0]), math.floor(hi[0]) + 1):
+            self._connect(scn, 1.0, [x, lo[1], 0.003], [x, hi[1], 0.003], self.GRID_RGBA, line)
+        for y in range(math.ceil(lo[1]), math.floor(hi[1]) + 1):
+            self._connect(scn, 1.0, [lo[0], y, 0.003], [hi[0], y, 0.003], self.GRID_RGBA, line)
+
     def _place(self, stamp: float) -> None:
         from vigil.simulate import _yaw
 
@@ -511,6 +536,7 @@ class _OutsideView:
         ctx.update_scene(self.data, self.cam, self.renderer.option)
         scn = ctx.scene
         here = np.asarray(self.data.qpos[:2], float)
+        self._plain_floor(scn, here)
         for g in self.floor:
             # only what the camera can make out: each decoration costs the renderer
             if np.hypot(g[2][0] - here[0], g[2][1] - here[1]) > self.DRAWN:
@@ -537,6 +563,12 @@ class _OutsideView:
 
     def close(self) -> None:
         self.renderer.close()
+
+
+def _has_geom(model, name: str) -> bool:
+    import mujoco
+
+    return mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, name) >= 0
 
 
 def _observer() -> str:
