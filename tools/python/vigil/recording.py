@@ -614,10 +614,12 @@ class Rerun:
         self._t: list[float] = []
         self._scalars: list[tuple[float, float, float, float]] = []
         self._pinhole = None
+        self._pending: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = []
 
     TRAIL_EVERY = 30
-    """The walked path is logged as a line every this many frames (and at the end); the
-    pelvis's positions, the errors and the in-view flags are sent as columns at the end."""
+    """Every this many frames (and at the end) the camera poses and images are sent as
+    columns and the walked path as a line; the pelvis's positions, the errors and the in-view
+    flags are sent as columns at the end."""
     JPEG_QUALITY = 90
 
     def frame(self, t, q, frame, image, record) -> None:
@@ -636,9 +638,6 @@ class Rerun:
                 float(truth["visible"] and record["detected"]),
             )
         )
-        if len(self._base) % self.TRAIL_EVERY == 1:
-            rec.log("world/robot_path", rr.LineStrips3D([np.array(self._base)]))
-            self._drain()
         if self._pinhole is None:
             cam = frame.intrinsics().to_dict()
             self._pinhole = rr.Pinhole(
@@ -648,18 +647,37 @@ class Rerun:
                 principal_point=[cam["u0"] + 0.5, cam["v0"] + 0.5],
             )
             rec.log("world/head_camera/image", self._pinhole, static=True)
-        rec.log(
-            "world/head_camera",
-            rr.Transform3D(translation=frame.position, mat3x3=frame.rotation),
-        )
         # the grey image as JPEG: a fraction of the raw image's bytes to log and store
         ok, jpeg = cv2.imencode(".jpg", image, [cv2.IMWRITE_JPEG_QUALITY, self.JPEG_QUALITY])
         if not ok:
             raise OSError(f"{self.tmp}: cannot encode frame {len(self._base) - 1} as JPEG")
-        rec.log(
-            "world/head_camera/image",
-            rr.EncodedImage(contents=jpeg.tobytes(), media_type="image/jpeg"),
+        self._pending.append((t, np.array(frame.position), np.array(frame.rotation), jpeg))
+        if len(self._pending) >= self.TRAIL_EVERY:
+            self._send_pending()
+            rec.log("world/robot_path", rr.LineStrips3D([np.array(self._base)]))
+            self._drain()
+
+    def _send_pending(self) -> None:
+        """The camera poses and images of the frames since the last call, as columns (one
+        message each instead of one per frame)."""
+        if not self._pending:
+            return
+        rr, rec = self.rr, self.rec
+        t, pos, rot, jpeg = zip(*self._pending, strict=True)
+        index = [rr.TimeColumn("sim_time", duration=np.array(t))]
+        rec.send_columns(
+            "world/head_camera",
+            indexes=index,
+            columns=rr.Transform3D.columns(translation=np.array(pos), mat3x3=np.array(rot)),
         )
+        rec.send_columns(
+            "world/head_camera/image",
+            indexes=index,
+            columns=rr.EncodedImage.columns(
+                blob=[j.tobytes() for j in jpeg], media_type=["image/jpeg"] * len(jpeg)
+            ),
+        )
+        self._pending = []
 
     def _columns(self) -> None:
         """The per-frame series, as columns: the pelvis, the visual error (frames with one)
@@ -693,6 +711,7 @@ class Rerun:
 
     def close(self) -> None:
         if self._base:
+            self._send_pending()
             self.rec.log("world/robot_path", self.rr.LineStrips3D([np.array(self._base)]))
             self._columns()
         self.rec.flush()

@@ -478,6 +478,25 @@ class World:
         d = mujoco.mj_ray(self.model, data, origin, vec / dist, None, 1, exclude_body, hit)
         return hit[0] < 0 or hit[0] in allowed or d >= dist - 1e-4
 
+    def _rays_clear(self, data, origin, points, allowed: set[int], exclude_body: int) -> bool:
+        """:meth:`_ray_clear` for every point, in one ``mj_multiRay`` from ``origin``."""
+        import mujoco
+
+        vec = np.asarray(points, float) - origin
+        dist = np.linalg.norm(vec, axis=1)
+        unit = np.ascontiguousarray(vec / dist[:, None]).ravel()
+        n = len(dist)
+        hit = np.full(n, -1, dtype=np.int32)
+        d = np.zeros(n)
+        cutoff = float(dist.max()) + 1.0
+        mujoco.mj_multiRay(
+            self.model, data, origin, unit, None, 1, exclude_body, hit, d, None, n, cutoff
+        )
+        return all(
+            h < 0 or h in allowed or di >= li - 1e-4
+            for h, di, li in zip(hit.tolist(), d.tolist(), dist.tolist(), strict=True)
+        )
+
     GRID = 5
     """Occlusion rays per side of the grid over a face's whole image (:meth:`_face_truth`)."""
 
@@ -490,8 +509,8 @@ class World:
         detector needs too; 1 for a model face). ``unoccluded``: rays from the optical centre
         to the square's corners and to a ``GRID`` × ``GRID`` grid over the whole image meet
         nothing else first, cast only for a face in front, inside the image and within the
-        incidence limit (None otherwise: not visible whatever they meet), stopping at the
-        first blocked ray."""
+        incidence limit (None otherwise: not visible whatever they meet), in one
+        ``mj_multiRay``."""
         eye = frame.position
         optical = (corners_world - eye) @ frame.rotation
         record: dict[str, Any] = {"corners_world": corners_world.tolist()}
@@ -519,9 +538,7 @@ class World:
         within = incidence <= math.degrees(max_inc) + 1e-9
         if record["in_front"] and record["inside"] and within:
             points = np.vstack([corners_world, _grid(corners_world, rim, self.GRID)])
-            record["unoccluded"] = all(
-                self._ray_clear(data, eye, p, allowed, exclude) for p in points
-            )
+            record["unoccluded"] = self._rays_clear(data, eye, points, allowed, exclude)
         else:
             record["unoccluded"] = None
         record["visible"] = bool(
