@@ -397,8 +397,13 @@ class _OutsideView:
     point) and how far ahead of the robot it looks."""
     FOLLOW = 1.0
     """Time constant (seconds) of the camera's heading following the robot's."""
+    SLICES = (12, 8)
+    """Slices and stacks of the round geoms as this view draws them (MuJoCo's default 28,
+    16)."""
     DRAWN = 8.0
-    """Path and footprints are drawn within this distance (metres) of the robot."""
+    """The path is drawn within this distance (metres) of the robot; the footprints and the
+    floor grid within ``NEAR`` (each decoration costs the renderer)."""
+    NEAR = 5.0
     PATH_RGBA = (1.0, 0.55, 0.0, 1.0)
     FOOT_RGBA: ClassVar[dict[str, tuple]] = {
         "left": (0.2, 0.45, 1.0, 1.0),
@@ -417,6 +422,9 @@ class _OutsideView:
         self.w = w
         self.setup = setup
         self.size = setup.outside_size
+        # the recorder's own model: coarser round geoms for this view alone (a third of its
+        # rendering time with llvmpipe; the geometry the ground truth casts rays on is exact)
+        w.model.vis.quality.numslices, w.model.vis.quality.numstacks = self.SLICES
         self.renderer = render.Renderer(w.model, mujoco.MjData(w.model), offsamples=0)
         self.data = self.renderer.data
         self.cam = self.renderer.camera_id(_observer())
@@ -497,8 +505,8 @@ class _OutsideView:
             return
         centre = self.w.model.geom_pos[self.floor_geom][:2]
         half = self.w.model.geom_size[self.floor_geom][:2]
-        lo = np.maximum(centre - half, here - self.DRAWN)
-        hi = np.minimum(centre + half, here + self.DRAWN)
+        lo = np.maximum(centre - half, here - self.NEAR)
+        hi = np.minimum(centre + half, here + self.NEAR)
         line = mj.mjtGeom.mjGEOM_LINE
         for x in range(math.ceil(lo[0]), math.floor(hi[0]) + 1):
             self._connect(scn, 1.0, [x, lo[1], 0.003], [x, hi[1], 0.003], self.GRID_RGBA, line)
@@ -539,7 +547,8 @@ class _OutsideView:
         self._plain_floor(scn, here)
         for g in self.floor:
             # only what the camera can make out: each decoration costs the renderer
-            if np.hypot(g[2][0] - here[0], g[2][1] - here[1]) > self.DRAWN:
+            reach = self.DRAWN if g[0] == "line" else self.NEAR
+            if np.hypot(g[2][0] - here[0], g[2][1] - here[1]) > reach:
                 continue
             if g[0] == "line":
                 self._connect(scn, *g[1:], kind=mj.mjtGeom.mjGEOM_LINE)
