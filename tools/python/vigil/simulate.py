@@ -438,7 +438,7 @@ def _loop(controller, guide, recorder, w, scene, doc, goal, staging, opt, times,
             t_log.append(t)
             stamp = clock.due(t)
             if stamp is not None:
-                if not staging.is_dir():
+                if len(frames) % 15 == 0 and not staging.is_dir():  # twice a second at 30 Hz
                     raise FileNotFoundError(
                         errno.ENOENT, "the folder being written disappeared", str(staging)
                     )
