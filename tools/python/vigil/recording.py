@@ -22,7 +22,6 @@ import itertools
 import math
 import multiprocessing
 import os
-import queue
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -34,7 +33,7 @@ from vigil import clearance
 
 HEAD_CAMERA = "head_camera"
 QUEUE_FRAMES = 16
-"""Messages (head-camera frames) the queue to the worker holds before the loop waits."""
+"""Messages (head-camera frames) in flight to the worker before the loop waits."""
 PIECES = (
     "truth",
     "body",
@@ -56,6 +55,8 @@ class Setup:
     occluder: tuple[float, float] | None
     staging: str
     names: list[str]
+    size: tuple[int, int]
+    """The head camera's image (width, height)."""
     plan: dict[str, Any]
     """The plan's ``samples`` and ``footprints`` (``plan.json``)."""
     radius: float
@@ -753,21 +754,28 @@ def _describe(err: BaseException) -> tuple[str | None, str, str]:
     return None, f"{type(err).__name__}: {err}", type(err).__name__
 
 
-def _serve(setup: Setup, inbox, outbox) -> None:
+def _serve(setup: Setup, inbox, slots, free, outbox) -> None:
     """The worker process: builds the recorder, handles messages until ``finish`` (sends the
-    records back) or ``abort``; any error is sent back at once and ends the worker."""
+    records back) or ``abort``; any error is sent back at once and ends the worker. ``inbox``
+    is the receiving end of the loop's pipe, ``slots`` the shared image buffer and ``free``
+    the semaphore released once per message handled (:class:`Worker`)."""
     os.environ.setdefault("LP_NUM_THREADS", "1")  # llvmpipe: this process has one core
     rec = None
     try:
+        images = None if slots is None else _slot_images(slots, setup.size)
         rec = Recorder(setup)
         while True:
-            msg = inbox.get()
+            msg = inbox.recv()
             if msg == "finish":
                 outbox.send(("done", rec.finish()))
                 return
             if msg == "abort":
                 rec.abort()
                 return
+            frame = msg.get("frame")
+            if frame is not None and isinstance(frame["image"], int):
+                frame["image"] = images[frame["image"]].copy()
+            free.release()  # the slot is copied out: the loop may reuse it
             rec.handle(msg)
     except BaseException as err:  # noqa: BLE001 - every failure goes back to the loop
         if rec is not None:
@@ -777,21 +785,41 @@ def _serve(setup: Setup, inbox, outbox) -> None:
             outbox.send(("error", _describe(err)))
 
 
+def _slot_images(slots, size: tuple[int, int]) -> np.ndarray:
+    width, height = size
+    return np.frombuffer(slots, dtype=np.uint8).reshape(-1, height, width)
+
+
 class Worker:
-    """The recorder in a process of its own. :meth:`put` blocks while the queue is full (the
-    time spent is :attr:`waited`) and raises :class:`RecordingError` as soon as the worker
-    has failed."""
+    """The recorder in a process of its own. Messages go through a pipe, at most ``depth``
+    of them not yet taken by the worker (a semaphore: :meth:`put` blocks while they are,
+    the time spent is :attr:`waited`); the head camera's images go through shared memory, one
+    slot per message in flight, so that only small messages are pickled. :meth:`put` raises
+    :class:`RecordingError` as soon as the worker has failed."""
 
     POLL = 0.2
 
     def __init__(self, setup: Setup, depth: int = QUEUE_FRAMES):
         ctx = multiprocessing.get_context("spawn")
-        self.inbox = ctx.Queue(maxsize=depth)
+        width, height = setup.size
+        self.free = ctx.Semaphore(depth)
+        # a slot is rewritten only once its message was taken: depth + 1 slots are enough
+        try:
+            self.slots = ctx.RawArray("B", (depth + 1) * width * height)
+            self.images = _slot_images(self.slots, setup.size)
+        except OSError:  # no room for the shared buffer (a file-size limit): images pickled
+            self.slots, self.images = None, None
+        self._next = 0
+        inbox, self.inbox = ctx.Pipe(duplex=False)
         self.results, outbox = ctx.Pipe(duplex=False)
         self.proc = ctx.Process(
-            target=_serve, args=(setup, self.inbox, outbox), name="vigil-recording", daemon=True
+            target=_serve,
+            args=(setup, inbox, self.slots, self.free, outbox),
+            name="vigil-recording",
+            daemon=True,
         )
         self.proc.start()
+        inbox.close()
         outbox.close()
         self.waited = 0.0
         self._done: dict[str, Any] | None = None
@@ -814,19 +842,34 @@ class Worker:
                 None, f"the recording worker ended (exit code {self.proc.exitcode})"
             )
 
+    def _send(self, msg: dict[str, Any] | str) -> None:
+        try:
+            self.inbox.send(msg)
+        except OSError:  # the worker is gone: say why
+            self._check()
+            raise
+
     def put(self, msg: dict[str, Any] | str) -> None:
         self._check()
         t0 = time.perf_counter()
-        while True:
-            try:
-                self.inbox.put(msg, timeout=self.POLL)
-                break
-            except queue.Full:
-                self._check()
+        while not self.free.acquire(timeout=self.POLL):
+            self._check()
         self.waited += time.perf_counter() - t0
+        frame = msg.get("frame") if isinstance(msg, dict) else None
+        if (
+            frame is not None
+            and self.images is not None
+            and frame["image"].shape == self.images.shape[1:]
+        ):
+            slot = self._next
+            self._next = (slot + 1) % len(self.images)
+            self.images[slot] = frame["image"]
+            msg = {**msg, "frame": {**frame, "image": slot}}
+        self._send(msg)
 
     def finish(self) -> dict[str, Any]:
-        self.put("finish")
+        self._check()
+        self._send("finish")
         t0 = time.perf_counter()
         while self._done is None:
             if not self.results.poll(self.POLL):
@@ -842,15 +885,12 @@ class Worker:
     def abort(self) -> None:
         """Stops the worker (its outputs not complete are removed)."""
         if self.proc.is_alive():
-            try:
-                self.inbox.put("abort", timeout=1.0)
-            except (queue.Full, ValueError, OSError):
-                pass
+            with contextlib.suppress(OSError):
+                self.inbox.send("abort")
             self.proc.join(timeout=10)
         if self.proc.is_alive():
             self.proc.terminate()
             self.proc.join(timeout=5)
-        self.inbox.cancel_join_thread()
         self.inbox.close()
 
 

@@ -3,14 +3,17 @@ the whole body while the head camera is rendered, the guiding landmark detected 
 images and the gaze servoed on what was detected.
 
 Per control tick (``control_hz``, 200 Hz by default) the controller advances the whole body one
-step; per camera frame (``camera_hz``, 30 Hz) the head camera is rendered at the current
-configuration, degraded (``vigil.degrade``: motion blur, exposure, noise), the guiding landmark
-is detected (a tag) or tracked (a model, with ViSP's model-based tracker; ``vigil.sight``), and
-the servo's features are handed to the controller. The image is the only way the servo learns where the landmark is;
-the ground truth (camera pose, projected corners, visibility) is computed from the simulated
-world and only recorded.
+step; per camera frame (``camera_hz``, 30 Hz, on the camera's own clock: :class:`_Clock`) the
+head camera is rendered at the current configuration, degraded (``vigil.degrade``: motion
+blur, exposure, noise), the guiding landmark is detected (a tag) or tracked (a model, with
+ViSP's model-based tracker; ``vigil.sight``), and the servo's features are handed to the
+controller. The image is the only way the servo learns where the landmark is; the ground truth
+(camera pose, projected corners, visibility) is computed from the simulated world and only
+recorded, beside the loop: the recording (ground truth, body monitor, videos, Rerun, sequence)
+runs in a worker process (``vigil.recording``).
 
-Everything is written into a folder beside ``DIR`` and moved in when complete.
+Everything is written into a folder beside ``DIR`` and moved in when complete; a write that
+fails stops the run and keeps the outputs already complete (:func:`_stopped`).
 """
 
 from __future__ import annotations
@@ -377,6 +380,7 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
         occluder=None if opt.occluder is None else tuple(opt.occluder),
         staging=str(staging),
         names=names,
+        size=tuple(opt.size),
         plan={"samples": doc["samples"], "footprints": doc["footprints"]},
         radius=float(scene["robot"]["radius"]),
         camera_hz=opt.camera_hz,
