@@ -44,6 +44,8 @@ PIECES = (
     "outside_encode",
     "rerun",
 )
+"""The recorder's pieces in ``time_per_stage.recording`` (wall seconds in the recorder), with
+``cpu``: its CPU seconds (in the worker: the worker process's, every thread)."""
 
 
 @dataclass(frozen=True)
@@ -118,6 +120,7 @@ class Recorder:
         self.setup = setup
         self.mj = mujoco
         self.times = dict.fromkeys(PIECES, 0.0)
+        self._cpu0 = time.process_time()
         self.w = world.build(
             Path(setup.scene_path), start=setup.start, occluder=setup.occluder is not None
         )
@@ -282,7 +285,7 @@ class Recorder:
                 "reach": list(b.reach),
                 "radius": b.radius,
             },
-            "times": dict(self.times),
+            "times": {**self.times, "cpu": time.process_time() - self._cpu0},
         }
 
     def _finish(self) -> None:

@@ -87,6 +87,8 @@ class StageTimes:
     servo: float = 0.0
     record_wait: float = 0.0
     """The loop waiting on the recorder (its queue full, and its end)."""
+    loop_cpu: float = 0.0
+    """CPU seconds of the loop's process (every thread) during the loop."""
     recording: dict[str, float] = field(default_factory=dict)
     """The recorder's seconds per piece (``vigil.recording.PIECES``), beside the loop."""
 
@@ -430,7 +432,7 @@ def _loop(controller, guide, recorder, w, scene, doc, goal, staging, opt, times,
     q_log, guiding_log, t_log = [], [], []
     sent = 0  # ticks handed to the recorder so far
     bar = progress.bar(n_ticks, "simulate", quiet=opt.quiet, unit="tick")
-    wall0 = time.perf_counter()
+    wall0, cpu0 = time.perf_counter(), time.process_time()
     try:
         for tick in range(n_ticks):
             t = tick * dt
@@ -520,6 +522,7 @@ def _loop(controller, guide, recorder, w, scene, doc, goal, staging, opt, times,
         if sent < len(t_log):
             recorder.put({"ticks": _ticks(t_log, q_log, guiding_log, sent)})
         wall = time.perf_counter() - wall0
+        times.loop_cpu = time.process_time() - cpu0
     finally:
         bar.close()
         renderer.close()
