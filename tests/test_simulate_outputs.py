@@ -112,9 +112,12 @@ def test_an_output_folder_that_disappears_stops_the_run(tmp_path):
 
         deadline = time.monotonic() + 120
         while time.monotonic() < deadline and proc.poll() is None:
-            found = [p for p in tmp_path.glob(".run.partial-*") if (p / "world.xml").exists()]
+            # the loop and the recorder running: the camera video begun
+            found = [
+                p for p in tmp_path.glob(".run.partial-*") if (p / ".camera.partial.mp4").exists()
+            ]
             if found:
-                time.sleep(3.0)  # the loop is running by now
+                time.sleep(1.0)
                 shutil.rmtree(found[0])
                 removed.append(found[0])
                 return

@@ -606,7 +606,10 @@ class Rerun:
         # a memory sink drained into the file from here: a failed write raises (a file sink
         # would only log it from Rerun's own thread)
         self.memory = rec.memory_recording()
-        self.file = open(self.tmp, "wb")  # noqa: SIM115 - closed by close() or abort()
+        try:
+            self.file = open(self.tmp, "wb")  # noqa: SIM115 - closed by close() or abort()
+        except OSError as err:  # named as the user will look for it
+            raise OSError(err.errno, err.strerror, str(self.path)) from err
         xy = np.array([[s["x"], s["y"], 0.01] for s in plan["samples"]])
         rec.log("world/plan", rr.LineStrips3D([xy], colors=[[255, 140, 0]]), static=True)
         feet = np.array([[f["x"], f["y"], 0.0] for f in plan["footprints"]])
@@ -737,6 +740,7 @@ class Rerun:
         try:
             with contextlib.suppress(OSError):
                 self.file.close()
+            self.memory.drain_as_bytes()  # dropped here, not with a warning by Rerun
             self.rec.disconnect()
         finally:
             self.tmp.unlink(missing_ok=True)

@@ -239,8 +239,13 @@ def _stopped(err: OSError | Any, staging: Path, out_dir: Path) -> Exception:
         shown = out_dir / shown.relative_to(staging)
     stop = f"{shown}: {reason}: the run stopped"
     if not staging.is_dir():
+        if path is None or Path(path) == staging:
+            return UserError(
+                f"{staging}: the folder being written for {out_dir} disappeared: the run "
+                "stopped, nothing was kept"
+            )
         return UserError(
-            f"{stop}; the folder it was writing ({staging}) disappeared: nothing was kept"
+            f"{stop}; the folder being written ({staging}) disappeared: nothing was kept"
         )
     failed = Path(path) if path else None
     for p in list(staging.iterdir()):
@@ -444,10 +449,8 @@ def _loop(controller, guide, recorder, w, scene, doc, goal, staging, opt, times,
             t_log.append(t)
             stamp = clock.due(t)
             if stamp is not None:
-                if len(frames) % 15 == 0 and not staging.is_dir():  # twice a second at 30 Hz
-                    raise FileNotFoundError(
-                        errno.ENOENT, "the folder being written disappeared", str(staging)
-                    )
+                if len(frames) % 15 == 0:  # twice a second at 30 Hz
+                    _check_staging(staging)
                 # drawn from the state of this tick, stamped with the camera's own clock
                 t1 = time.perf_counter()
                 renderer.set_configuration(q)
@@ -526,6 +529,7 @@ def _loop(controller, guide, recorder, w, scene, doc, goal, staging, opt, times,
     finally:
         bar.close()
         renderer.close()
+    _check_staging(staging)
     q_arr = np.array(q_log)
     t_arr = np.array(t_log)
     arrays = controller.arrays(len(t_arr))
@@ -571,6 +575,12 @@ class _BodySeries:
     clearance: list[float]
     reach: list[float]
     radius: float
+
+
+def _check_staging(staging: Path) -> None:
+    """FileNotFoundError naming the staging folder if it is gone (deleted mid-run)."""
+    if not staging.is_dir():
+        raise FileNotFoundError(errno.ENOENT, "the folder being written disappeared", str(staging))
 
 
 class _Clock:
