@@ -142,10 +142,18 @@ class Recorder:
             # ultrafast: x264 at a third of veryfast's time per frame, the files a little larger;
             # one thread: the worker has one core, and x264's threads only contend for it
             self.cam_video = VideoWriter(
-                self.staging / "camera.mp4", fps=setup.camera_hz, preset="ultrafast", threads=1
+                self.staging / "camera.mp4",
+                fps=setup.camera_hz,
+                preset="ultrafast",
+                threads=1,
+                make_parent=False,
             )
             self.out_video = VideoWriter(
-                self.staging / "outside.mp4", fps=setup.outside_hz, preset="ultrafast", threads=1
+                self.staging / "outside.mp4",
+                fps=setup.outside_hz,
+                preset="ultrafast",
+                threads=1,
+                make_parent=False,
             )
             self.outside = _OutsideView(self.w, setup)
         self.outside_clock = None
@@ -234,6 +242,10 @@ class Recorder:
 
             self._output = self.staging / "sequence"
             if self.seq is None:
+                if not self.staging.is_dir():  # the writer would make it again
+                    raise FileNotFoundError(
+                        2, "the folder being written disappeared", str(self.staging)
+                    )
                 self.seq = world.SequenceWriter(
                     self.staging / "sequence", frame.intrinsics(), world=self.w
                 )

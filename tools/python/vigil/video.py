@@ -28,7 +28,8 @@ class VideoWriter:
     (0 lossless … 51; 18 is visually lossless for these images). Use as a context manager
     (closed on success, aborted on an exception) or call :meth:`close` / :meth:`abort`. A writer
     closed without any frame writes no file. ``threads``: x264's encoding threads (0: its
-    choice, one per core and more)."""
+    choice, one per core and more). ``make_parent``: create the destination's folder if
+    missing (off: a folder that disappeared is an error, not silently made again)."""
 
     def __init__(
         self,
@@ -39,6 +40,7 @@ class VideoWriter:
         crf: int = 18,
         preset: str = "veryfast",
         threads: int = 0,
+        make_parent: bool = True,
     ):
         if order not in ("rgb", "bgr"):
             raise ValueError(f"order: expected 'rgb' or 'bgr', got {order!r}")
@@ -49,6 +51,7 @@ class VideoWriter:
         self.rate = Fraction(fps).limit_denominator(1001)
         self.order = order
         self.crf, self.preset, self.threads = crf, preset, threads
+        self.make_parent = make_parent
         self.frames = 0
         self._size: tuple[int, int] | None = None
         self._container = None
@@ -57,7 +60,8 @@ class VideoWriter:
     def _open(self, width: int, height: int) -> None:
         import av
 
-        self.path.parent.mkdir(parents=True, exist_ok=True)
+        if self.make_parent:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
         try:
             self._container = av.open(
                 str(self.tmp), mode="w", format="mp4", options={"movflags": "+faststart"}
