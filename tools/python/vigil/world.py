@@ -199,9 +199,12 @@ def _rim(family: str) -> float:
 
 def _grid(corners: np.ndarray, rim: float, n: int) -> np.ndarray:
     """An n × n grid of points (n² × 3) over the quadrilateral ``corners`` (4×3, in order
-    round it) scaled by ``rim`` about its centre, its edges and corners included."""
+    round it) scaled about its centre to halfway between itself and ``rim`` times itself: for
+    a tag, its outer ring runs along the middle of the white border (a ray to the image's very
+    edge says hidden when an obstacle's edge clips the border's outer rim, which the detector
+    does without; a panel over the border's middle loses the tag)."""
     centre = corners.mean(axis=0)
-    c = centre + rim * (corners - centre)
+    c = centre + 0.5 * (1.0 + rim) * (corners - centre)
     s = np.linspace(0.0, 1.0, n)
     u, v = np.meshgrid(s, s)
     u, v = u.ravel()[:, None], v.ravel()[:, None]
@@ -507,8 +510,8 @@ class World:
         tag's black square; a model's face); ``rim`` scales it about its centre to the whole
         printed image (a tag family's ``total_width / width_at_border``: the white border the
         detector needs too; 1 for a model face). ``unoccluded``: rays from the optical centre
-        to the square's corners and to a ``GRID`` × ``GRID`` grid over the whole image meet
-        nothing else first, cast only for a face in front, inside the image and within the
+        to the square's corners and to a ``GRID`` × ``GRID`` grid over the image out to the
+        middle of its white border (:func:`_grid`) meet nothing else first, cast only for a face in front, inside the image and within the
         incidence limit (None otherwise: not visible whatever they meet), in one
         ``mj_multiRay``."""
         eye = frame.position
@@ -551,8 +554,8 @@ class World:
         landmark its pose and, per tag face (or the model box's front face), the corners
         projected in vigil's pixel-centre convention and the visibility tests: ``in_front``,
         ``inside`` the image, ``unoccluded`` (a ray from the optical centre to each corner
-        meets nothing else first, nor rays to a grid over the tag's whole image, its white border
-        included; ``camera_body`` is left out; None when not tested: behind, outside the image
+        meets nothing else first, nor rays to a grid over the tag's image out to the middle of
+        its white border; ``camera_body`` is left out; None when not tested: behind, outside the image
         or beyond the incidence limit), ``incidence_deg`` (angle
         between the face normal and the direction to the camera), ``size_px`` (shortest side
         of the projected square; for a model's face the shorter of its bottom and top edges,
