@@ -144,6 +144,10 @@ def run(scene_path: str | Path, out_dir: str | Path, options: Options | None = N
         degrade.check(opt.blur, opt.exposure)
     except ValueError as e:
         raise UserError(str(e)) from None
+    # Two processes render (the loop's head camera, the recorder's outside view), one per core:
+    # Mesa's llvmpipe then does best with one rasteriser thread each (measured in
+    # bench/README.md, "Closed loop"); a value the user set is kept. Set before any GL context.
+    os.environ.setdefault("LP_NUM_THREADS", "1")
     try:
         render.select_backend()
     except render.RenderError as e:
