@@ -265,8 +265,20 @@ fn motion_word(path: &Path) -> String {
     }
 }
 
+/// The four corners (world frame, metres) of a sole `length` × `width` at the footprint
+/// (`x`, `y`, `theta`), counter-clockwise from front right: vigil-geom's `Sole::corners`, the
+/// one sole rectangle of vigil.
+#[pyfunction]
+fn sole_corners(x: f64, y: f64, theta: f64, length: f64, width: f64) -> Vec<[f64; 2]> {
+    use vigil_planner::footprints::{Foot, Footprint, Sole};
+    Sole { length, width }
+        .corners(&Footprint::new(Foot::Left, x, y, theta))
+        .to_vec()
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyPath>()?;
+    m.add_function(wrap_pyfunction!(sole_corners, m)?)?;
     m.add_function(wrap_pyfunction!(shortest, m)?)?;
     m.add_function(wrap_pyfunction!(partition, m)?)?;
     // The default sole (length along the foot, width across, metres): vigil-geom's `Sole`.

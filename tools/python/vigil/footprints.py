@@ -98,7 +98,10 @@ def sole_corners(x: float, y: float, theta: float, sole: tuple[float, float] = S
     """The four corners (4×2, world frame, metres) of a sole of ``sole`` = (length, width) at
     the footprint (x, y, theta), counter-clockwise from front right (vigil-geom's
     ``Sole::corners``)."""
+    from vigil._core import synthesis
+
     length, width = sole
-    local = np.array([[1, -1], [1, 1], [-1, 1], [-1, -1]]) * [length / 2, width / 2]
-    c, s = math.cos(theta), math.sin(theta)
-    return local @ np.array([[c, s], [-s, c]]) + [x, y]
+    return np.asarray(
+        synthesis.sole_corners(float(x), float(y), float(theta), float(length), float(width)),
+        float,
+    )
