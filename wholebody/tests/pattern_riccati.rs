@@ -120,3 +120,29 @@ fn invalid_controller_parameters_are_named() {
     ));
     assert!(error.to_string().contains("com_height"), "{error}");
 }
+
+/// Newton's iteration stops at the round-off floor instead of waiting for a change below
+/// machine precision: every CoM height a humanoid may have (0.5–0.95 m, 0.5 mm apart) gives a
+/// preview controller (71 of these 901 heights stalled at a residual near 1e-16 when only
+/// a change below 1e-14 ended the iteration).
+#[test]
+fn every_com_height_of_a_humanoid_solves() {
+    use vigil_wholebody::pattern::{PreviewController, PreviewParams};
+    let mut failures = Vec::new();
+    for i in 0..=900 {
+        let com_height = 0.5 + 0.0005 * f64::from(i);
+        let params = PreviewParams {
+            com_height,
+            ..PreviewParams::default()
+        };
+        if let Err(e) = PreviewController::new(&params) {
+            failures.push(format!("{com_height:.4} m: {e}"));
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "{} heights fail: {:?}",
+        failures.len(),
+        &failures[..failures.len().min(5)]
+    );
+}

@@ -43,8 +43,9 @@ const TOLERANCE: f64 = 1e-14;
 /// The doubling iteration converges fast but loses accuracy when A has eigenvalues on the unit
 /// circle (the cart-table's augmented A has a quadruple eigenvalue 1), so its result only seeds
 /// Newton's method (Hewer 1971: each step solves the Stein equation of the current closed loop),
-/// which converges quadratically to the stabilising solution. Fails if either iteration does not
-/// converge, a closed loop is unstable, or the final residual is not below 1e-12.
+/// which converges quadratically to the stabilising solution until the change stops shrinking
+/// (the round-off floor). Fails if either iteration does not converge, a closed loop is
+/// unstable, or the final residual is not below 1e-12.
 pub fn solve_dare(
     a: &Matrix4<f64>,
     b: &Vector4<f64>,
@@ -53,6 +54,7 @@ pub fn solve_dare(
 ) -> Result<DareSolution, PatternError> {
     let seed = doubling(a, b, q, r)?;
     let mut p = seed;
+    let mut previous = f64::INFINITY;
     for newton in 1..=MAX_NEWTON {
         let next = newton_step(a, b, q, r, &p).ok_or(PatternError::Riccati {
             reason: "Newton step with an unstable or singular closed loop",
@@ -61,7 +63,9 @@ pub fn solve_dare(
         })?;
         let change = (next - p).norm() / next.norm();
         p = next;
-        if change < TOLERANCE {
+        // converged, or at the round-off floor: quadratic convergence has stopped shrinking the
+        // change (the Stein solve's rounding), so the residual decides
+        if change < TOLERANCE || (newton > 2 && change >= previous) {
             let residual = dare_residual(a, b, q, r, &p);
             return if residual < 1e-12 {
                 Ok(DareSolution {
@@ -77,6 +81,7 @@ pub fn solve_dare(
                 })
             };
         }
+        previous = change;
     }
     Err(PatternError::Riccati {
         reason: "no convergence of Newton's method",
