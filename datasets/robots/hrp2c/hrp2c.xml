@@ -50,6 +50,8 @@
   <worldbody>
     <body name="pelvis" pos="0 0 0.705">
       <freejoint name="root"/>
+      <!-- the inertial measurement unit (gyro, accelerometer), in the waist like HRP-2's -->
+      <site name="imu" pos="0 0 0.08"/>
       <geom name="waist" type="box" size="0.10 0.13 0.09" pos="0 0 0.08" mass="7.4"/>
       <geom name="lower_torso" type="box" size="0.08 0.10 0.09" pos="0 0 0.25" mass="3.0"/>
 
@@ -72,9 +74,14 @@
                 <geom class="link" type="capsule" size="0.035 0.03" quat="0.7071068 0.7071068 0 0" mass="0.5"/>
                 <body name="right_foot_link">
                   <joint name="right_ankle_roll" axis="1 0 0" range="-20 35"/>
-                  <geom type="box" size="0.05 0.045 0.035" pos="0 0 -0.055" mass="0.6"/>
-                  <geom name="right_sole" class="foot" type="box" size="0.12 0.07 0.01" pos="0 0 -0.095" mass="0.9"/>
-                  <site name="right_foot" pos="0 0 -0.105" type="box" size="0.12 0.07 0.001"/>
+                  <geom type="box" size="0.05 0.045 0.035" pos="0 0 -0.055" mass="1.2"/>
+                  <!-- the sole plate below the 6-axis force/torque sensor (site right_ft, at
+                       the plate's top, 0.085 m under the ankle axes), welded to the foot -->
+                  <body name="right_sole_link" pos="0 0 -0.085">
+                    <geom name="right_sole" class="foot" type="box" size="0.12 0.07 0.01" pos="0 0 -0.01" mass="0.3"/>
+                    <site name="right_foot" pos="0 0 -0.02" type="box" size="0.12 0.07 0.001"/>
+                    <site name="right_ft" pos="0 0 0"/>
+                  </body>
                 </body>
               </body>
             </body>
@@ -101,9 +108,14 @@
                 <geom class="link" type="capsule" size="0.035 0.03" quat="0.7071068 0.7071068 0 0" mass="0.5"/>
                 <body name="left_foot_link">
                   <joint name="left_ankle_roll" axis="1 0 0" range="-35 20"/>
-                  <geom type="box" size="0.05 0.045 0.035" pos="0 0 -0.055" mass="0.6"/>
-                  <geom name="left_sole" class="foot" type="box" size="0.12 0.07 0.01" pos="0 0 -0.095" mass="0.9"/>
-                  <site name="left_foot" pos="0 0 -0.105" type="box" size="0.12 0.07 0.001"/>
+                  <geom type="box" size="0.05 0.045 0.035" pos="0 0 -0.055" mass="1.2"/>
+                  <!-- the sole plate below the 6-axis force/torque sensor (site left_ft, at
+                       the plate's top, 0.085 m under the ankle axes), welded to the foot -->
+                  <body name="left_sole_link" pos="0 0 -0.085">
+                    <geom name="left_sole" class="foot" type="box" size="0.12 0.07 0.01" pos="0 0 -0.01" mass="0.3"/>
+                    <site name="left_foot" pos="0 0 -0.02" type="box" size="0.12 0.07 0.001"/>
+                    <site name="left_ft" pos="0 0 0"/>
+                  </body>
                 </body>
               </body>
             </body>
@@ -233,6 +245,77 @@
     <position class="arm" name="left_wrist_pitch" joint="left_wrist_pitch"/>
     <position class="arm" name="left_wrist_roll" joint="left_wrist_roll"/>
   </actuator>
+
+  <!-- What the robot senses (docs/dynamics.md): encoders, the waist IMU, the ankle
+       force/torque sensors. Order = sensordata order. -->
+  <sensor>
+    <jointpos name="right_hip_yaw_pos" joint="right_hip_yaw"/>
+    <jointpos name="right_hip_roll_pos" joint="right_hip_roll"/>
+    <jointpos name="right_hip_pitch_pos" joint="right_hip_pitch"/>
+    <jointpos name="right_knee_pos" joint="right_knee"/>
+    <jointpos name="right_ankle_pitch_pos" joint="right_ankle_pitch"/>
+    <jointpos name="right_ankle_roll_pos" joint="right_ankle_roll"/>
+    <jointpos name="left_hip_yaw_pos" joint="left_hip_yaw"/>
+    <jointpos name="left_hip_roll_pos" joint="left_hip_roll"/>
+    <jointpos name="left_hip_pitch_pos" joint="left_hip_pitch"/>
+    <jointpos name="left_knee_pos" joint="left_knee"/>
+    <jointpos name="left_ankle_pitch_pos" joint="left_ankle_pitch"/>
+    <jointpos name="left_ankle_roll_pos" joint="left_ankle_roll"/>
+    <jointpos name="chest_yaw_pos" joint="chest_yaw"/>
+    <jointpos name="chest_pitch_pos" joint="chest_pitch"/>
+    <jointpos name="neck_yaw_pos" joint="neck_yaw"/>
+    <jointpos name="neck_pitch_pos" joint="neck_pitch"/>
+    <jointpos name="right_shoulder_pitch_pos" joint="right_shoulder_pitch"/>
+    <jointpos name="right_shoulder_roll_pos" joint="right_shoulder_roll"/>
+    <jointpos name="right_shoulder_yaw_pos" joint="right_shoulder_yaw"/>
+    <jointpos name="right_elbow_pos" joint="right_elbow"/>
+    <jointpos name="right_wrist_yaw_pos" joint="right_wrist_yaw"/>
+    <jointpos name="right_wrist_pitch_pos" joint="right_wrist_pitch"/>
+    <jointpos name="right_wrist_roll_pos" joint="right_wrist_roll"/>
+    <jointpos name="left_shoulder_pitch_pos" joint="left_shoulder_pitch"/>
+    <jointpos name="left_shoulder_roll_pos" joint="left_shoulder_roll"/>
+    <jointpos name="left_shoulder_yaw_pos" joint="left_shoulder_yaw"/>
+    <jointpos name="left_elbow_pos" joint="left_elbow"/>
+    <jointpos name="left_wrist_yaw_pos" joint="left_wrist_yaw"/>
+    <jointpos name="left_wrist_pitch_pos" joint="left_wrist_pitch"/>
+    <jointpos name="left_wrist_roll_pos" joint="left_wrist_roll"/>
+    <jointvel name="right_hip_yaw_vel" joint="right_hip_yaw"/>
+    <jointvel name="right_hip_roll_vel" joint="right_hip_roll"/>
+    <jointvel name="right_hip_pitch_vel" joint="right_hip_pitch"/>
+    <jointvel name="right_knee_vel" joint="right_knee"/>
+    <jointvel name="right_ankle_pitch_vel" joint="right_ankle_pitch"/>
+    <jointvel name="right_ankle_roll_vel" joint="right_ankle_roll"/>
+    <jointvel name="left_hip_yaw_vel" joint="left_hip_yaw"/>
+    <jointvel name="left_hip_roll_vel" joint="left_hip_roll"/>
+    <jointvel name="left_hip_pitch_vel" joint="left_hip_pitch"/>
+    <jointvel name="left_knee_vel" joint="left_knee"/>
+    <jointvel name="left_ankle_pitch_vel" joint="left_ankle_pitch"/>
+    <jointvel name="left_ankle_roll_vel" joint="left_ankle_roll"/>
+    <jointvel name="chest_yaw_vel" joint="chest_yaw"/>
+    <jointvel name="chest_pitch_vel" joint="chest_pitch"/>
+    <jointvel name="neck_yaw_vel" joint="neck_yaw"/>
+    <jointvel name="neck_pitch_vel" joint="neck_pitch"/>
+    <jointvel name="right_shoulder_pitch_vel" joint="right_shoulder_pitch"/>
+    <jointvel name="right_shoulder_roll_vel" joint="right_shoulder_roll"/>
+    <jointvel name="right_shoulder_yaw_vel" joint="right_shoulder_yaw"/>
+    <jointvel name="right_elbow_vel" joint="right_elbow"/>
+    <jointvel name="right_wrist_yaw_vel" joint="right_wrist_yaw"/>
+    <jointvel name="right_wrist_pitch_vel" joint="right_wrist_pitch"/>
+    <jointvel name="right_wrist_roll_vel" joint="right_wrist_roll"/>
+    <jointvel name="left_shoulder_pitch_vel" joint="left_shoulder_pitch"/>
+    <jointvel name="left_shoulder_roll_vel" joint="left_shoulder_roll"/>
+    <jointvel name="left_shoulder_yaw_vel" joint="left_shoulder_yaw"/>
+    <jointvel name="left_elbow_vel" joint="left_elbow"/>
+    <jointvel name="left_wrist_yaw_vel" joint="left_wrist_yaw"/>
+    <jointvel name="left_wrist_pitch_vel" joint="left_wrist_pitch"/>
+    <jointvel name="left_wrist_roll_vel" joint="left_wrist_roll"/>
+    <gyro name="imu_gyro" site="imu"/>
+    <accelerometer name="imu_accel" site="imu"/>
+    <force name="right_ft_force" site="right_ft"/>
+    <torque name="right_ft_torque" site="right_ft"/>
+    <force name="left_ft_force" site="left_ft"/>
+    <torque name="left_ft_torque" site="left_ft"/>
+  </sensor>
 
   <!-- HRP-2's half-sitting pose (degrees: legs 0 0 -26 50 -24 0; arms 15 -+10 0 -30 0 0 0),
        pelvis at 0.648702 m so that the soles touch the floor. Joint order = qpos order. -->
