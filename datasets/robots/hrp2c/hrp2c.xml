@@ -32,12 +32,12 @@
     <joint type="hinge" damping="2" armature="0.1"/>
     <geom contype="0" conaffinity="0" material="shell"/>
     <site size="0.01" rgba="1 0.2 0.2 1" group="3"/>
-    <position kp="400" kv="10" inheritrange="1"/>
+    <position kp="400" kv="10" inheritrange="1" forcerange="-200 200"/>
     <default class="leg">
-      <position kp="1500" kv="40"/>
+      <position kp="1500" kv="40" forcerange="-300 300"/>
     </default>
     <default class="arm">
-      <position kp="200" kv="5"/>
+      <position kp="200" kv="5" forcerange="-100 100"/>
     </default>
     <default class="link">
       <geom material="joint"/>
@@ -213,6 +213,10 @@
 
   </worldbody>
 
+  <!-- Joint servos: position actuators (kp N·m/rad, kv N·m·s/rad) with torque limits
+       (forcerange, N·m): 300 for the legs, 200 for the chest, 100 for the arms, 30 for the
+       neck and the wrists (README.md, "Joint servos"). Kinematic mode only renders the model;
+       dynamic mode steps them (docs/dynamics.md). -->
   <actuator>
     <position class="leg" name="right_hip_yaw" joint="right_hip_yaw"/>
     <position class="leg" name="right_hip_roll" joint="right_hip_roll"/>
@@ -228,22 +232,22 @@
     <position class="leg" name="left_ankle_roll" joint="left_ankle_roll"/>
     <position name="chest_yaw" joint="chest_yaw"/>
     <position name="chest_pitch" joint="chest_pitch"/>
-    <position name="neck_yaw" joint="neck_yaw"/>
-    <position name="neck_pitch" joint="neck_pitch"/>
+    <position name="neck_yaw" joint="neck_yaw" forcerange="-30 30"/>
+    <position name="neck_pitch" joint="neck_pitch" forcerange="-30 30"/>
     <position class="arm" name="right_shoulder_pitch" joint="right_shoulder_pitch"/>
     <position class="arm" name="right_shoulder_roll" joint="right_shoulder_roll"/>
     <position class="arm" name="right_shoulder_yaw" joint="right_shoulder_yaw"/>
     <position class="arm" name="right_elbow" joint="right_elbow"/>
-    <position class="arm" name="right_wrist_yaw" joint="right_wrist_yaw"/>
-    <position class="arm" name="right_wrist_pitch" joint="right_wrist_pitch"/>
-    <position class="arm" name="right_wrist_roll" joint="right_wrist_roll"/>
+    <position class="arm" name="right_wrist_yaw" joint="right_wrist_yaw" forcerange="-30 30"/>
+    <position class="arm" name="right_wrist_pitch" joint="right_wrist_pitch" forcerange="-30 30"/>
+    <position class="arm" name="right_wrist_roll" joint="right_wrist_roll" forcerange="-30 30"/>
     <position class="arm" name="left_shoulder_pitch" joint="left_shoulder_pitch"/>
     <position class="arm" name="left_shoulder_roll" joint="left_shoulder_roll"/>
     <position class="arm" name="left_shoulder_yaw" joint="left_shoulder_yaw"/>
     <position class="arm" name="left_elbow" joint="left_elbow"/>
-    <position class="arm" name="left_wrist_yaw" joint="left_wrist_yaw"/>
-    <position class="arm" name="left_wrist_pitch" joint="left_wrist_pitch"/>
-    <position class="arm" name="left_wrist_roll" joint="left_wrist_roll"/>
+    <position class="arm" name="left_wrist_yaw" joint="left_wrist_yaw" forcerange="-30 30"/>
+    <position class="arm" name="left_wrist_pitch" joint="left_wrist_pitch" forcerange="-30 30"/>
+    <position class="arm" name="left_wrist_roll" joint="left_wrist_roll" forcerange="-30 30"/>
   </actuator>
 
   <!-- What the robot senses (docs/dynamics.md): encoders, the waist IMU, the ankle

@@ -797,6 +797,7 @@ def build(
     shadows: bool = False,
     observer: bool = True,
     occluder: bool = False,
+    dynamics: bool = False,
 ) -> World:
     """Builds the world of ``scene`` (a scene file, or the dict :func:`vigil.scene.load`
     returns) with the robot MJCF ``robot`` (default hrp2c) attached at ``start`` = (x, y,
@@ -806,7 +807,11 @@ def build(
 
     Raises ValueError naming the landmark for a landmark that cannot be drawn (an unknown
     tag family or an id out of range, a model file that does not exist), before anything is
-    built or written; ValueError from the scene loader for an invalid scene file."""
+    built or written; ValueError from the scene loader for an invalid scene file.
+
+    ``dynamics=True`` builds the world dynamic mode simulates (:func:`dynamic_options`): the
+    physics options, and every robot geom colliding with the floor, the obstacles and the
+    walls (kinematic mode's world collides nothing but the soles with the floor)."""
     render.select_backend()
     import mujoco
 
@@ -848,7 +853,12 @@ def build(
         landmarks = _landmarks(spec, scene, assets)
         _light(spec, lo, hi, shadows)
         frame = spec.worldbody.add_frame(pos=[start[0], start[1], 0.0], quat=_yaw_quat(start[2]))
+        if dynamics:
+            _collide_robot(robot_spec)
         _without_prefix_warning(lambda: spec.attach(robot_spec, frame=frame, prefix=""))
+        if dynamics:
+            dynamic_options(spec)
+            _collide_obstacles(spec, obstacles)
         if observer:
             body = spec.worldbody.add_body(name=OBSERVER, mocap=True, pos=[lo[0], lo[1], 3.0])
             body.add_camera(name=OBSERVER, fovy=60.0, resolution=[320, 240])
@@ -883,6 +893,54 @@ def build(
         home_key=home_key,
         _tmp=tmp,
     )
+
+
+PHYSICS_TIMESTEP = 0.001
+"""Dynamic mode's physics step, seconds (1 kHz; five per 200 Hz control tick)."""
+IMPRATIO = 10.0
+"""Ratio of the frictional to the normal constraint impedance (MuJoCo's ``impratio``): above 1
+the elliptic friction cone's tangential forces are stiffer, so a sole in stance does not creep
+(docs/dynamics.md, "Contacts")."""
+SOLVER_ITERATIONS = 50
+"""Newton solver iterations per physics step (MuJoCo's default 100 is a bound; a walking
+step converges in a few)."""
+
+ROBOT_BODY_GROUP = 2
+"""Collision bit of the robot's body geoms (contype): they collide with what has this bit in
+its conaffinity (floor, obstacles), not with each other."""
+
+
+def dynamic_options(spec) -> None:
+    """The physics options of dynamic mode on ``spec`` (``docs/dynamics.md``): 1 kHz steps,
+    the ``implicitfast`` integrator (joint damping and the servos' velocity gains implicit),
+    the elliptic friction cone, ``impratio`` :data:`IMPRATIO`, the Newton solver."""
+    import mujoco
+
+    o = spec.option
+    o.timestep = PHYSICS_TIMESTEP
+    o.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    o.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    o.impratio = IMPRATIO
+    o.solver = mujoco.mjtSolver.mjSOL_NEWTON
+    o.iterations = SOLVER_ITERATIONS
+
+
+def _collide_robot(robot_spec) -> None:
+    """Every robot geom that does not collide yet (all but the soles) collides with the floor
+    and the obstacles, not with the robot's other geoms."""
+    for g in robot_spec.geoms:
+        if g.contype == 0 and g.conaffinity == 0:
+            g.contype = ROBOT_BODY_GROUP
+            g.conaffinity = 0
+
+
+def _collide_obstacles(spec, obstacles: list[list[str]]) -> None:
+    """The floor and the obstacles collide with the soles (bit 1) and the body (bit 2)."""
+    names = {"floor"} | {n for group in obstacles for n in group}
+    for g in spec.geoms:
+        if g.name in names:
+            g.contype = 1
+            g.conaffinity = 1 | ROBOT_BODY_GROUP
 
 
 def _visual(spec, shadows: bool) -> None:
