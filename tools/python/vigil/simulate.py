@@ -69,6 +69,11 @@ class Options:
     record_inline: bool = False
     """Record in the loop's process instead of the recording worker (``vigil.recording``;
     the same outputs, for tests that patch the ground truth)."""
+    dynamics: bool = False
+    """Dynamic mode: MuJoCo's forward dynamics move the robot (``vigil.plant``), the controller
+    reads its sensors; False: kinematic mode, the configuration is set from the controller."""
+    pushes: tuple = ()
+    """Forces on the pelvis in dynamic mode (``vigil.plant.Push``)."""
     check_extent: bool = True
     """Refuse a scene whose ``robot.radius`` is below the robot's recorded walking extent
     (``vigil.clearance``; off only to measure that extent)."""
@@ -82,6 +87,8 @@ class StageTimes:
     world: float = 0.0
     pattern: float = 0.0
     sot: float = 0.0
+    physics: float = 0.0
+    """Dynamic mode's physics steps (``vigil.plant``)."""
     render: float = 0.0
     detect: float = 0.0
     servo: float = 0.0
@@ -138,6 +145,8 @@ def run(scene_path: str | Path, out_dir: str | Path, options: Options | None = N
     from vigil import degrade, render
 
     opt = options or Options()
+    if opt.pushes and not opt.dynamics:
+        raise UserError("--push needs --dynamics (a kinematic robot cannot be pushed)")
     if not (opt.control_hz > 0 and opt.camera_hz > 0 and opt.camera_hz <= opt.control_hz):
         raise UserError("the camera rate must be positive and at most the control rate")
     try:
@@ -342,7 +351,9 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
 
     t0 = time.perf_counter()
     try:
-        w = world.build(scene_path, start=start, occluder=opt.occluder is not None)
+        w = world.build(
+            scene_path, start=start, occluder=opt.occluder is not None, dynamics=opt.dynamics
+        )
     except ValueError as e:
         raise UserError(str(e)) from None
     w.save(staging)
@@ -379,6 +390,13 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
         n_ticks = controller.ticks
         if opt.seconds is not None:
             n_ticks = min(n_ticks, round(opt.seconds / controller.dt) + 1)
+        end = (n_ticks - 1) * controller.dt
+        for p in opt.pushes:
+            if p.t >= end:
+                raise UserError(
+                    f"--push {p.t:g},{','.join(f'{f:g}' for f in p.force)},{p.duration:g}: "
+                    f"starts at {p.t:g} s, after the run's end at {end:.2f} s (nothing was written)"
+                )
         return _loop(controller, recorder, w, scene, doc, goal, staging, opt, times, tags, n_ticks)
     except BaseException:
         recorder.abort()
@@ -405,18 +423,30 @@ def _loop(controller, recorder, w, scene, doc, goal, staging, opt, times, tags, 
     renderer = render.Renderer(w.model, data, offsamples=0)
     frames: list[dict[str, Any]] = []
     q_log, guiding_log, t_log = [], [], []
+    plant = None
+    if opt.dynamics:
+        from vigil import plant as plants
+
+        plant = plants.Plant(w.model, controller.q, dt, opt.pushes, w.root_body())
+    physics = _PhysicsLog()
+    stopping = False
     sent = 0  # ticks handed to the recorder so far
     bar = progress.bar(n_ticks, "simulate", quiet=opt.quiet, unit="tick")
     wall0, cpu0 = time.perf_counter(), time.process_time()
     try:
         for tick in range(n_ticks):
             t = tick * dt
-            q = controller.q
+            q_ref = controller.q
+            q = q_ref if plant is None else plant.data.qpos.copy()
             base = q[:3]
             k = controller.guiding
             q_log.append(q.copy())
             guiding_log.append(k)
             t_log.append(t)
+            if plant is not None:
+                physics.state(plant, q_ref)
+            if stopping:
+                break
             stamp = clock.due(t)
             if stamp is not None:
                 if len(frames) % 15 == 0:  # twice a second at 30 Hz
@@ -490,6 +520,19 @@ def _loop(controller, recorder, w, scene, doc, goal, staging, opt, times, tags, 
             if tick + 1 < n_ticks:
                 controller.step()
             times.sot += time.perf_counter() - t1
+            if plant is not None and tick + 1 < n_ticks:
+                t1 = time.perf_counter()
+                try:
+                    plant.advance(controller.q)
+                except plants.Diverged as e:
+                    physics.stop("diverged", plant.time, str(e))
+                    break
+                physics.step(plant)
+                times.physics += time.perf_counter() - t1
+                why = plant.fallen()
+                if why is not None:
+                    physics.stop("fell", plant.time, why)
+                    stopping = True  # the fallen state is logged, then the loop ends
             bar.update(1)
         if sent < len(t_log):
             recorder.put({"ticks": _ticks(t_log, q_log, guiding_log, sent)})
@@ -514,6 +557,7 @@ def _loop(controller, recorder, w, scene, doc, goal, staging, opt, times, tags, 
         com=arrays["com"],
         zmp=arrays["zmp"],
         zmp_multibody=zmp_mb,
+        **(physics.arrays() if plant is not None else {}),
     )
     t1 = time.perf_counter()
     done = recorder.finish()
@@ -530,12 +574,86 @@ def _loop(controller, recorder, w, scene, doc, goal, staging, opt, times, tags, 
     metrics["head_camera"]["frame_rate_hz"] = opt.camera_hz
     metrics["head_camera"]["frames"] = len(frames)
     metrics["options"] = _options_record(opt)
+    if plant is not None:
+        metrics["status"] = physics.status
+        metrics["dynamics"] = physics.summary(plant, opt.pushes, q_arr)
+    else:
+        metrics["status"] = "completed"
     if model_eyes:
         metrics["model_tracking"] = _model_summary(frames, model_eyes, names)
     write_json(staging / "metrics.json", metrics)
     _plots(staging, t_arr, frames, controller, zmp_mb, names, np.array(guiding_log), body)
     w.close()
     return metrics
+
+
+class _PhysicsLog:
+    """Dynamic mode's record: per control tick the true state (``qpos``, ``qvel``, MuJoCo's
+    warm start), the sensors, the controller's reference, and the ``ctrl`` and push force of
+    each physics step to the next tick — so that ``mj_step`` from a recorded tick reproduces
+    the next (``tests/test_dynamics.py``); and how the run ended."""
+
+    def __init__(self) -> None:
+        self.qpos: list[np.ndarray] = []
+        self.qvel: list[np.ndarray] = []
+        self.warm: list[np.ndarray] = []
+        self.sensordata: list[np.ndarray] = []
+        self.q_ref: list[np.ndarray] = []
+        self.ctrl: list[np.ndarray] = []
+        self.push: list[np.ndarray] = []
+        self.status = "completed"
+        self.time: float | None = None
+        self.reason: str | None = None
+
+    def state(self, plant, q_ref: np.ndarray) -> None:
+        d = plant.data
+        self.qvel.append(d.qvel.copy())
+        self.warm.append(d.qacc_warmstart.copy())
+        self.sensordata.append(d.sensordata.copy())
+        self.q_ref.append(np.array(q_ref, float))
+
+    def step(self, plant) -> None:
+        self.ctrl.append(plant.ctrl_steps.copy())
+        self.push.append(plant.push_steps.copy())
+
+    def stop(self, status: str, t: float, reason: str) -> None:
+        self.status, self.time, self.reason = status, t, reason
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        n = len(self.qvel)
+        ctrl = np.array(self.ctrl[: max(n - 1, 0)])
+        return {
+            "qvel": np.array(self.qvel),
+            "qacc_warmstart": np.array(self.warm),
+            "sensordata": np.array(self.sensordata),
+            "q_ref": np.array(self.q_ref),
+            "ctrl": ctrl,
+            "push": np.array(self.push[: max(n - 1, 0)]),
+        }
+
+    def summary(self, plant, pushes, q: np.ndarray) -> dict[str, Any]:
+        """How the run ended, the servos' largest tracking error and the drift of the true
+        base from the reference model's."""
+        ref = np.array(self.q_ref)
+        n = min(len(ref), len(q))
+        joints = np.abs(ref[:n, 7:] - q[:n, 7:])
+        drift = np.hypot(*(ref[:n, :2] - q[:n, :2]).T) if n else np.zeros(0)
+        worst = int(np.argmax(joints.max(axis=1))) if n else 0
+        return {
+            "tracking_error_max_rad": float(joints.max()) if n else 0.0,
+            "tracking_error_max_t": worst * plant.dt,
+            "base_drift_final_m": float(drift[-1]) if n else 0.0,
+            "base_drift_max_m": float(drift.max()) if n else 0.0,
+            "status": self.status,
+            "stopped_at": self.time,
+            "reason": self.reason,
+            "physics_timestep": float(plant.model.opt.timestep),
+            "substeps": plant.substeps,
+            "pushes": [
+                {"t": p.t, "force": list(p.force), "duration": p.duration, "impulse": p.impulse}
+                for p in pushes
+            ],
+        }
 
 
 @dataclass
@@ -620,6 +738,8 @@ def _options_record(opt: Options) -> dict[str, Any]:
         "occluder": None if opt.occluder is None else list(opt.occluder),
         "servo": opt.servo,
         "gain": opt.gain,
+        "dynamics": opt.dynamics,
+        "pushes": [[p.t, *p.force, p.duration] for p in opt.pushes],
     }
 
 

@@ -9,13 +9,15 @@ import math
 HELP = """\
 Writes into DIR: world.xml (+ textures), plan.json, plan.png, trajectory.npz, frames.json,
 metrics.json, camera.mp4, outside.mp4, plots.png, run.rrd (and sequence/ with --frames).
-Exit status: 0 when the run completed, 1 when the scene has no plan (nothing is written),
-2 on bad input (nothing is written).
+Exit status: 0 when the run completed, 1 when the scene has no plan (nothing is written) or
+the robot fell or the physics diverged in dynamic mode (the outputs are written, metrics.json
+says status "fell" or "diverged" and when), 2 on bad input (nothing is written).
 Examples:
   vigil simulate datasets/scenes/two_landmarks.toml -o out/sim
   vigil simulate datasets/scenes/obstacles.toml -o out/sim1 --seconds 5 --frames --noise 2
   vigil simulate datasets/scenes/obstacles.toml -o out/sim2 --seconds 5 --blur 3 --exposure 0.7
   vigil simulate datasets/scenes/model_landmark.toml -o out/closet   (a ViSP-tracked closet)
+  vigil simulate datasets/scenes/two_landmarks.toml -o out/dyn --dynamics --push 4,100,0,0,0.1
 """
 
 
@@ -23,7 +25,7 @@ def register(sub) -> None:
     p = sub.add_parser(
         "simulate",
         help="closed loop in MuJoCo: walk the plan while servoing the gaze on rendered frames",
-        description="Plans the scene's query, walks it with the whole body (kinematic mode), renders "
+        description="Plans the scene's query, walks it with the whole body (kinematic mode, or MuJoCo physics with --dynamics), renders "
         "the head camera, detects (AprilTag) or tracks (model, ViSP) the guiding landmark in the "
         "images and servoes the gaze on it.",
         epilog=HELP,
@@ -68,6 +70,19 @@ def register(sub) -> None:
     )
     p.add_argument("--no-video", action="store_true", help="skip camera.mp4 and outside.mp4")
     p.add_argument("--no-rerun", action="store_true", help="skip the Rerun recording run.rrd")
+    p.add_argument(
+        "--dynamics",
+        action="store_true",
+        help="dynamic mode: MuJoCo physics at 1 kHz moves the robot, whose joint servos track "
+        "the controller's references (docs/dynamics.md)",
+    )
+    p.add_argument(
+        "--push",
+        action="append",
+        default=[],
+        metavar="T,FX,FY,FZ,DURATION",
+        help="with --dynamics: a force on the pelvis, world frame (s, N, N, N, s); repeatable",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -98,7 +113,17 @@ def run(args) -> int:
         if not (0 <= t0 < t1):
             raise UserError(f"--occluder: expected 0 ≤ T0 < T1 seconds, got {args.occluder}")
         occluder = (t0, t1)
+    from vigil.plant import Push
+
+    try:
+        pushes = tuple(Push.parse(text) for text in args.push)
+    except ValueError as e:
+        raise UserError(str(e)) from None
+    if pushes and not args.dynamics:
+        raise UserError("--push needs --dynamics (a kinematic robot cannot be pushed)")
     opt = Options(
+        dynamics=args.dynamics,
+        pushes=pushes,
         occluder=occluder,
         camera_hz=args.camera_hz,
         size=(int(w), int(h)),
@@ -123,4 +148,8 @@ def run(args) -> int:
     )
     if not args.no_video:
         print(f"videos: {args.output}/camera.mp4, {args.output}/outside.mp4")
+    if m["status"] != "completed":
+        d = m["dynamics"]
+        print(f"simulate: {m['status']} at t = {d['stopped_at']:.2f} s: {d['reason']}")
+        return 1
     return 0

@@ -1,0 +1,161 @@
+"""Dynamic mode (``vigil simulate --dynamics``, ``vigil.plant``): MuJoCo's forward dynamics move
+the robot; the recorded state replays exactly through ``mj_step``; a hard push makes it fall
+(status ``fell``, exit 1, outputs written); a diverging state is caught; bad ``--push`` values
+exit 2 and write nothing."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parent.parent
+SCENE = "datasets/scenes/two_landmarks.toml"
+
+
+def _simulate(out: Path, *extra: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "vigil", "simulate", SCENE, "-o", str(out), "--dynamics"]
+        + ["--no-video", "--no-rerun", "--quiet", *extra],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        timeout=900,
+        check=False,
+    )
+
+
+@pytest.fixture(scope="module")
+def pushed(tmp_path_factory):
+    """2 s of dynamic walking with a gentle push (20 N × 0.2 s sideways at 0.5 s)."""
+    out = tmp_path_factory.mktemp("dyn") / "run"
+    res = _simulate(out, "--seconds", "2", "--push", "0.5,0,20,0,0.2")
+    return out, res
+
+
+def test_a_dynamic_run_records_the_physics(pushed):
+    import mujoco
+
+    out, res = pushed
+    assert res.returncode == 0, res.stderr + res.stdout
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["status"] == "completed"
+    assert m["options"]["dynamics"] is True
+    d = m["dynamics"]
+    assert d["physics_timestep"] == 0.001 and d["substeps"] == 5
+    assert d["pushes"] == [{"t": 0.5, "force": [0.0, 20.0, 0.0], "duration": 0.2, "impulse": 4.0}]
+    model = mujoco.MjModel.from_xml_path(str(out / "world.xml"))
+    assert model.opt.timestep == 0.001
+    assert model.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    assert model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
+    tr = np.load(out / "trajectory.npz")
+    n = len(tr["t"])
+    assert tr["q"].shape == (n, model.nq) and tr["qvel"].shape == (n, model.nv)
+    assert tr["sensordata"].shape == (n, model.nsensordata)
+    assert tr["ctrl"].shape == (n - 1, 5, model.nu)
+    # the robot is moved by the physics: the truth lags the reference, not equal to it
+    gap = np.abs(tr["q"][:, 7:] - tr["q_ref"][:, 7:]).max()
+    assert 1e-4 < gap < 0.2
+    # the push acted for 0.2 s: 200 physics steps
+    assert np.count_nonzero(tr["push"][:, :, 1]) == 200
+
+
+def test_mj_step_from_a_recorded_tick_reproduces_the_next(pushed):
+    import mujoco
+
+    out, _ = pushed
+    model = mujoco.MjModel.from_xml_path(str(out / "world.xml"))
+    data = mujoco.MjData(model)
+    pelvis = model.body("pelvis").id
+    tr = np.load(out / "trajectory.npz")
+    worst = 0.0
+    for k in range(0, len(tr["ctrl"]), 7):
+        data.qpos[:] = tr["q"][k]
+        data.qvel[:] = tr["qvel"][k]
+        data.qacc_warmstart[:] = tr["qacc_warmstart"][k]
+        for s in range(tr["ctrl"].shape[1]):
+            data.ctrl[:] = tr["ctrl"][k, s]
+            data.xfrc_applied[pelvis, :3] = tr["push"][k, s]
+            mujoco.mj_step(model, data)
+        worst = max(worst, np.abs(data.qpos - tr["q"][k + 1]).max())
+        worst = max(worst, np.abs(data.qvel - tr["qvel"][k + 1]).max())
+        # the sensors as the last physics step computed them (its state before integration)
+        np.testing.assert_allclose(data.sensordata, tr["sensordata"][k + 1], atol=1e-9)
+    assert worst < 1e-9
+
+
+def test_the_sensors_read_the_robots_weight(pushed):
+    """Standing at the start the two ankle F/T sensors carry the robot less its sole plates."""
+    import mujoco
+
+    out, _ = pushed
+    model = mujoco.MjModel.from_xml_path(str(out / "world.xml"))
+    tr = np.load(out / "trajectory.npz")
+    adr = {model.sensor(i).name: model.sensor_adr[i] for i in range(model.nsensor)}
+    fz = tr["sensordata"][40, [adr["right_ft_force"] + 2, adr["left_ft_force"] + 2]]
+    weight = (58.0 - 0.6) * 9.81
+    assert -fz.sum() == pytest.approx(weight, rel=0.02)
+
+
+def test_a_hard_push_makes_it_fall_and_the_outputs_are_kept(tmp_path):
+    out = tmp_path / "fall"
+    res = _simulate(out, "--seconds", "4", "--push", "1.0,400,0,0,0.2")
+    assert res.returncode == 1, res.stderr + res.stdout
+    assert "fell at t =" in res.stdout
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["status"] == "fell"
+    assert 1.0 < m["dynamics"]["stopped_at"] < 4.0
+    for name in ("trajectory.npz", "frames.json", "plots.png", "world.xml", "plan.json"):
+        assert (out / name).stat().st_size > 0, name
+
+
+def test_a_diverging_state_is_caught_not_reset():
+    from vigil import plant, world
+
+    w = world.build(SCENE, dynamics=True)
+    try:
+        q0 = w.home_qpos()
+        p = plant.Plant(w.model, q0, 0.005, (plant.Push(0.0, (0, 0, 1e9), 0.1),), w.root_body())
+        with pytest.raises(plant.Diverged, match="diverged at t ="):
+            for _ in range(20):
+                p.advance(q0)
+    finally:
+        w.close()
+
+
+@pytest.mark.parametrize(
+    ("push", "message"),
+    [
+        ("1,2,3", "expected T,FX,FY,FZ,DURATION"),
+        ("1,a,0,0,0.1", "FX is not a number"),
+        ("1,0,0,0,0", "DURATION must lie in"),
+        ("-1,0,0,0,0.1", "T must be ≥ 0"),
+        ("1,nan,0,0,0.1", "FX must be finite"),
+        ("99,10,0,0,0.1", "after the run's end"),
+    ],
+)
+def test_bad_pushes_exit_2_and_write_nothing(tmp_path, push, message):
+    out = tmp_path / "bad"
+    res = _simulate(out, "--seconds", "1", f"--push={push}")
+    assert res.returncode == 2, res.stderr + res.stdout
+    assert message in res.stderr
+    assert not out.exists()
+    assert not list(tmp_path.iterdir())
+
+
+def test_a_push_without_dynamics_exits_2(tmp_path):
+    res = subprocess.run(
+        [sys.executable, "-m", "vigil", "simulate", SCENE, "-o", str(tmp_path / "k")]
+        + ["--push", "1,10,0,0,0.1", "--quiet"],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
+    assert res.returncode == 2
+    assert "--push needs --dynamics" in res.stderr

@@ -1,0 +1,194 @@
+"""The plant of dynamic mode (``vigil simulate --dynamics``): MuJoCo's forward dynamics move the
+humanoid, its joint servos track the controller's references, pushes are applied to the
+pelvis, and falls and divergence are detected (``docs/dynamics.md``).
+
+The controller never reads this module's state: it gets what the robot senses
+(:meth:`Plant.sensors`: encoders, the waist IMU, the ankle force/torque sensors); the true
+state (``qpos``, ``qvel``) is for rendering, recording and the metrics only.
+
+Per control tick (200 Hz) :meth:`Plant.advance` runs ``substeps`` physics steps (1 kHz): the
+joint references are interpolated linearly from the previous tick's to this tick's, and each
+position actuator gets ``ctrl = q_ref + (kv / kp) q̇_ref``, which makes MuJoCo's
+``kp (ctrl − q) − kv q̇`` the servo ``kp (q_ref − q) + kv (q̇_ref − q̇)`` with the damping
+integrated implicitly (``implicitfast``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+FALL_HEIGHT = 0.45
+"""A fall: the pelvis below this height above the floor, metres (0.65 m walking; the pelvis
+of a robot kneeling or sitting is lower)."""
+FALL_TILT_DEG = 45.0
+"""A fall: the pelvis's z axis more than this far from the vertical, degrees."""
+
+
+@dataclass(frozen=True)
+class Push:
+    """A force on the pelvis, world frame: from ``t`` for ``duration`` seconds."""
+
+    t: float
+    force: tuple[float, float, float]
+    duration: float
+
+    @property
+    def impulse(self) -> float:
+        """‖F‖·duration, N·s."""
+        return math.hypot(*self.force) * self.duration
+
+    @staticmethod
+    def parse(text: str) -> Push:
+        """``T,FX,FY,FZ,DURATION`` (s, N, N, N, s). Raises ValueError naming the field."""
+        parts = [p.strip() for p in text.split(",")]
+        names = ("T", "FX", "FY", "FZ", "DURATION")
+        if len(parts) != 5:
+            raise ValueError(
+                f"--push {text}: expected T,FX,FY,FZ,DURATION (5 numbers), got {len(parts)}"
+            )
+        values = []
+        for name, p in zip(names, parts, strict=True):
+            try:
+                v = float(p)
+            except ValueError:
+                raise ValueError(f"--push {text}: {name} is not a number: {p!r}") from None
+            if not math.isfinite(v):
+                raise ValueError(f"--push {text}: {name} must be finite, got {p}")
+            values.append(v)
+        t, fx, fy, fz, duration = values
+        if t < 0:
+            raise ValueError(f"--push {text}: T must be ≥ 0 s, got {t}")
+        if not 0 < duration <= 10:
+            raise ValueError(f"--push {text}: DURATION must lie in (0, 10] s, got {duration}")
+        if max(abs(fx), abs(fy), abs(fz)) > 10_000:
+            raise ValueError(f"--push {text}: each force component must lie in [-10000, 10000] N")
+        return Push(t, (fx, fy, fz), duration)
+
+
+class Diverged(RuntimeError):
+    """The physics state became non-finite."""
+
+
+class Plant:
+    """MuJoCo's ``model`` (a world built with ``dynamics=True``) started at configuration
+    ``q0`` at rest; ``dt`` is the control period (a whole number of physics steps)."""
+
+    def __init__(
+        self, model, q0: np.ndarray, dt: float, pushes: tuple[Push, ...] = (), root_body: int = 1
+    ):
+        import mujoco
+
+        self._mj = mujoco
+        self.model = model
+        self.data = mujoco.MjData(model)
+        self.substeps = round(dt / model.opt.timestep)
+        if self.substeps < 1 or abs(self.substeps * model.opt.timestep - dt) > 1e-9:
+            raise ValueError(
+                f"the control period {dt} s is not a whole number of physics steps "
+                f"({model.opt.timestep} s)"
+            )
+        self.dt = dt
+        self.root = root_body
+        self.pushes = tuple(pushes)
+        kinds = model.actuator_trntype
+        if model.nu == 0 or np.any(kinds != mujoco.mjtTrn.mjTRN_JOINT):
+            raise ValueError("the robot needs one joint actuator per joint")
+        joints = model.actuator_trnid[:, 0]
+        self.qadr = model.jnt_qposadr[joints].copy()
+        self.dadr = model.jnt_dofadr[joints].copy()
+        self.kp = model.actuator_gainprm[:, 0].copy()
+        self.kv = -model.actuator_biasprm[:, 2].copy()
+        self.data.qpos[:] = q0
+        self.data.qvel[:] = 0.0
+        self.data.ctrl[:] = q0[self.qadr]
+        mujoco.mj_forward(model, self.data)
+        self._q_ref = np.array(q0, float)
+        self.time = 0.0
+        self._sensor = {
+            model.sensor(i).name: (int(model.sensor_adr[i]), int(model.sensor_dim[i]))
+            for i in range(model.nsensor)
+        }
+        names = [model.joint(int(j)).name for j in joints]
+        self._encoders = [self._sensor[f"{n}_pos"][0] for n in names]
+        self._velocities = [self._sensor[f"{n}_vel"][0] for n in names]
+        # the ctrl of every physics step of the last tick (what replay needs)
+        self.ctrl_steps = np.zeros((self.substeps, model.nu))
+        self.push_steps = np.zeros((self.substeps, 3))
+        self._bad = [
+            int(mujoco.mjtWarning.mjWARN_BADQPOS),
+            int(mujoco.mjtWarning.mjWARN_BADQVEL),
+            int(mujoco.mjtWarning.mjWARN_BADQACC),
+        ]
+
+    def _read(self, name: str) -> np.ndarray:
+        adr, dim = self._sensor[name]
+        return self.data.sensordata[adr : adr + dim].copy()
+
+    def sensors(self) -> dict[str, np.ndarray]:
+        """What the robot senses now: ``joint_pos``, ``joint_vel`` (actuator order = qpos
+        order), ``gyro`` and ``accel`` (site ``imu``), ``ft_right``/``ft_left`` (force then
+        torque, in the sensor site's frame: the wrench the foot exerts on the sole plate),
+        as the last physics step computed them: from its state before integration, one
+        physics step (1 ms) old, as a sampled sensor is."""
+        sd = self.data.sensordata
+        return {
+            "joint_pos": sd[self._encoders].copy(),
+            "joint_vel": sd[self._velocities].copy(),
+            "gyro": self._read("imu_gyro"),
+            "accel": self._read("imu_accel"),
+            "ft_right": np.concatenate(
+                [self._read("right_ft_force"), self._read("right_ft_torque")]
+            ),
+            "ft_left": np.concatenate([self._read("left_ft_force"), self._read("left_ft_torque")]),
+        }
+
+    def push_force(self, t: float) -> np.ndarray:
+        """The sum of the pushes acting at time ``t`` (world frame, N)."""
+        f = np.zeros(3)
+        for p in self.pushes:
+            if p.t <= t < p.t + p.duration:
+                f += p.force
+        return f
+
+    def advance(self, q_ref: np.ndarray, qdot_ref: np.ndarray | None = None) -> None:
+        """One control tick: the servos track from the previous reference to ``q_ref`` (nq)
+        with the velocity reference ``qdot_ref`` (nv; default: the references' difference
+        over the tick) over ``substeps`` physics steps. Raises :class:`Diverged` when the
+        state stops being finite."""
+        mj, m, d = self._mj, self.model, self.data
+        start = self._q_ref[self.qadr]
+        end = np.asarray(q_ref, float)[self.qadr]
+        if qdot_ref is None:
+            speed = (end - start) / self.dt
+        else:
+            speed = np.asarray(qdot_ref, float)[self.dadr]
+        lead = (self.kv / self.kp) * speed
+        for s in range(self.substeps):
+            a = (s + 1) / self.substeps
+            ctrl = (1.0 - a) * start + a * end + lead
+            d.ctrl[:] = ctrl
+            self.ctrl_steps[s] = d.ctrl
+            self.push_steps[s] = self.push_force(d.time)
+            d.xfrc_applied[self.root, :3] = self.push_steps[s]
+            mj.mj_step(m, d)
+            # MuJoCo resets the state when it meets a non-finite or huge qpos/qvel/qacc (and
+            # counts a warning): that is a divergence, not a fresh start
+            bad = [w for w in self._bad if d.warning[w].number > 0]
+            if bad or not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
+                what = ", ".join(mj.mjtWarning(w).name for w in bad) or "non-finite state"
+                raise Diverged(f"the physics state diverged at t = {d.time:.3f} s ({what})")
+        self._q_ref = np.array(q_ref, float)
+        self.time = float(d.time)
+
+    def fallen(self) -> str | None:
+        """Why the robot has fallen (pelvis too low, or tilted too far), None when it stands."""
+        z = float(self.data.xpos[self.root][2])
+        if z < FALL_HEIGHT:
+            return f"pelvis at {z:.2f} m (below {FALL_HEIGHT} m)"
+        tilt = math.degrees(math.acos(max(-1.0, min(1.0, float(self.data.xmat[self.root][8])))))
+        if tilt > FALL_TILT_DEG:
+            return f"pelvis tilted {tilt:.0f}° (more than {FALL_TILT_DEG:.0f}°)"
+        return None
