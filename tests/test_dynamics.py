@@ -113,10 +113,12 @@ def test_a_hard_push_makes_it_fall_and_the_outputs_are_kept(tmp_path):
         assert (out / name).stat().st_size > 0, name
 
 
-def test_a_diverging_state_is_caught_not_reset():
+def test_a_diverging_state_is_caught_not_reset(tmp_path, monkeypatch):
     from vigil import plant, world
 
-    w = world.build(SCENE, dynamics=True)
+    monkeypatch.chdir(tmp_path)  # where MuJoCo's default handler would write MUJOCO_LOG.TXT
+
+    w = world.build(REPO / SCENE, dynamics=True)
     try:
         q0 = w.home_qpos()
         p = plant.Plant(w.model, q0, 0.005, (plant.Push(0.0, (0, 0, 1e9), 0.1),), w.root_body())
@@ -125,6 +127,8 @@ def test_a_diverging_state_is_caught_not_reset():
                 p.advance(q0)
     finally:
         w.close()
+    assert "QACC" in p.warnings[0]
+    assert not list(tmp_path.iterdir())
 
 
 @pytest.mark.parametrize(

@@ -117,6 +117,7 @@ class Plant:
         # the ctrl of every physics step of the last tick (what replay needs)
         self.ctrl_steps = np.zeros((self.substeps, model.nu))
         self.push_steps = np.zeros((self.substeps, 3))
+        self.warnings: list[str] = []
         self._bad = [
             int(mujoco.mjtWarning.mjWARN_BADQPOS),
             int(mujoco.mjtWarning.mjWARN_BADQVEL),
@@ -158,7 +159,7 @@ class Plant:
         with the velocity reference ``qdot_ref`` (nv; default: the references' difference
         over the tick) over ``substeps`` physics steps. Raises :class:`Diverged` when the
         state stops being finite."""
-        mj, m, d = self._mj, self.model, self.data
+        mj, d = self._mj, self.data
         start = self._q_ref[self.qadr]
         end = np.asarray(q_ref, float)[self.qadr]
         if qdot_ref is None:
@@ -166,6 +167,19 @@ class Plant:
         else:
             speed = np.asarray(qdot_ref, float)[self.dadr]
         lead = (self.kv / self.kp) * speed
+        # MuJoCo's warnings (an unstable state) are kept for the error, not printed and
+        # appended to MUJOCO_LOG.TXT in the user's folder by MuJoCo's default handler
+        previous = mj.get_mju_user_warning()
+        mj.set_mju_user_warning(self.warnings.append)
+        try:
+            self._substeps(start, end, lead)
+        finally:
+            mj.set_mju_user_warning(previous)
+        self._q_ref = np.array(q_ref, float)
+        self.time = float(d.time)
+
+    def _substeps(self, start: np.ndarray, end: np.ndarray, lead: np.ndarray) -> None:
+        mj, m, d = self._mj, self.model, self.data
         for s in range(self.substeps):
             a = (s + 1) / self.substeps
             ctrl = (1.0 - a) * start + a * end + lead
@@ -178,10 +192,8 @@ class Plant:
             # counts a warning): that is a divergence, not a fresh start
             bad = [w for w in self._bad if d.warning[w].number > 0]
             if bad or not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
-                what = ", ".join(mj.mjtWarning(w).name for w in bad) or "non-finite state"
-                raise Diverged(f"the physics state diverged at t = {d.time:.3f} s ({what})")
-        self._q_ref = np.array(q_ref, float)
-        self.time = float(d.time)
+                what = "; ".join(self.warnings) or "non-finite state"
+                raise Diverged(f"the physics state diverged at t = {d.time:.3f} s: {what}")
 
     def fallen(self) -> str | None:
         """Why the robot has fallen (pelvis too low, or tilted too far), None when it stands."""
