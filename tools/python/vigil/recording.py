@@ -69,6 +69,9 @@ class Setup:
     rerun: bool
     frames: bool
     path_landmark: list[int] = field(default_factory=list)
+    pushes: list[tuple[float, float, float, float, float]] = field(default_factory=list)
+    """Dynamic mode's pushes on the pelvis, (t, fx, fy, fz, duration): drawn in the outside
+    view."""
 
 
 def record_truth(truth: dict[str, Any], k: int) -> dict[str, Any]:
@@ -432,6 +435,12 @@ class _OutsideView:
         "right": (1.0, 0.25, 0.25, 1.0),
     }
     GAZE_RGBA = (1.0, 0.9, 0.0, 1.0)
+    PUSH_RGBA = (0.9, 0.1, 0.9, 1.0)
+    PUSH_SCALE = 1.0 / 100.0
+    """Length of a push's arrow, metres per newton."""
+    PUSH_SHOWN = 0.4
+    """A push's arrow stays this long at least (seconds; a 0.1 s push lasts one outside frame
+    at 10 fps)."""
     GUIDING_RGBA = (0.1, 0.95, 0.2, 1.0)
     OTHER_RGBA = (0.6, 0.6, 0.6, 1.0)
 
@@ -456,6 +465,7 @@ class _OutsideView:
         self.floor = self._floor_geoms(setup.plan)
         self.floor_geom = w.model.geom("floor").id if _has_geom(w.model, "floor") else -1
         self.landmarks = [np.asarray(lm.position, float) for lm in w.landmarks]
+        self.pelvis = w.root_body()
 
     def _floor_geoms(self, plan: dict[str, Any]) -> list[tuple]:
         """(type, size, pos, mat, rgba) or ("line", width, a, b, rgba) of the plan's path
@@ -584,11 +594,27 @@ class _OutsideView:
         self._connect(
             scn, 0.012, self.data.cam_xpos[self.head].copy(), self.landmarks[k], self.GAZE_RGBA
         )
+        pushed = self._push(scn, stamp)
         image = np.ascontiguousarray(ctx.render())
-        text = f"t {stamp:5.1f} s   guiding: {self.setup.names[k]}"
+        text = f"t {stamp:5.1f} s   guiding: {self.setup.names[k]}" + pushed
         cv2.putText(image, text, (8, 20), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (0, 0, 0), 3)
         cv2.putText(image, text, (8, 20), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (255, 255, 255), 1)
         return image
+
+    def _push(self, scn, stamp: float) -> str:
+        """The pushes acting at ``stamp`` as an arrow ending at the pelvis (its length ∝ the
+        force); their label for the corner text."""
+        force = np.zeros(3)
+        for t, fx, fy, fz, duration in self.setup.pushes:
+            if t <= stamp < t + max(duration, self.PUSH_SHOWN):
+                force += (fx, fy, fz)
+        size = float(np.linalg.norm(force))
+        if size == 0.0:
+            return ""
+        tip = self.data.xpos[self.pelvis].copy()
+        tail = tip - force * self.PUSH_SCALE
+        self._connect(scn, 0.05, tail, tip, self.PUSH_RGBA, kind=self.mj.mjtGeom.mjGEOM_ARROW)
+        return f"   push {size:.0f} N"
 
     def close(self) -> None:
         self.renderer.close()

@@ -378,6 +378,7 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
         rerun=opt.rerun,
         frames=opt.frames,
         path_landmark=[index[s["landmark"]] for s in doc["samples"]],
+        pushes=[(p.t, *p.force, p.duration) for p in opt.pushes],
     )
     # started before the controller is built: the worker's start-up overlaps the pattern's
     recorder = recording.start(setup, in_process=opt.record_inline)
