@@ -6,6 +6,12 @@ use thiserror::Error;
 /// What can go wrong while turning footprints into a walking pattern.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum PatternError {
+    /// A walk cannot be continued onto the footprints given (`PatternGenerator::regenerate`).
+    #[error("pattern regeneration: {reason}")]
+    Regenerate {
+        /// Why, with the counts or the footprint.
+        reason: String,
+    },
     /// A generator parameter is out of its domain (e.g. a negative step period).
     #[error("pattern parameter `{name}` = {value}: {reason}")]
     Parameter {

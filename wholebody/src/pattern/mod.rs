@@ -40,7 +40,7 @@ pub use footstep::{
     Foot, Footstep, ReachLimits, SoleRectangle, footsteps_from_json, validate_footsteps, wrap_angle,
 };
 pub use generator::{Pattern, PatternGenerator, PatternParams, Support};
-pub use preview::{AxisTrajectory, PreviewController, PreviewParams};
+pub use preview::{AxisTrajectory, PreviewController, PreviewParams, TrackState};
 pub use riccati::{DareSolution, dare_residual, solve_dare, spectral_radius};
 pub use smoothstep::smoothstep;
 pub use stepping::walk_footsteps;

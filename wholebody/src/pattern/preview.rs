@@ -216,13 +216,72 @@ impl PreviewController {
         out.zmp.clear();
         out.jerk.clear();
         let origin = reference[0];
+        let state = Resume {
+            x: Vector3::new(origin, 0.0, 0.0),
+            error_sum: 0.0,
+            offset: self.offset(reference),
+        };
+        self.run(reference, 0, samples, state, out);
+    }
+
+    /// The constant that summing the incremental law Δu(k) = −Gi e(k) − Gx Δx(k) −
+    /// Σⱼ Gd(j) Δp_ref(k + j) from rest (x(−1) = x(0), u(−1) = 0) leaves, for a walk that
+    /// started on `reference`.
+    fn offset(&self, reference: &[f64]) -> f64 {
+        let n = self.horizon();
+        self.gain_state[0] * reference[0] + dot(&self.gain_preview, &reference[..n])
+    }
+
+    /// Continues a walk tracked by [`track`](Self::track) on `started` (its reference from
+    /// sample 0) at sample `from`, in state `at` (the CoM state at `from` and the summed ZMP
+    /// error of samples 0..from), on a `reference` whose future may differ from `started`'s.
+    /// The incremental law is the same (its constant comes from `started`), so the jerk at
+    /// `from` continues the one before. Writes samples `from..samples` into `out` (cleared
+    /// first).
+    pub fn track_from(
+        &self,
+        started: &[f64],
+        reference: &[f64],
+        from: usize,
+        at: TrackState,
+        samples: usize,
+        out: &mut AxisTrajectory,
+    ) {
+        let TrackState { x, error_sum } = at;
+        let n = self.horizon();
+        assert!(
+            reference.len() >= samples + n && started.len() >= n && from <= samples,
+            "reference holds {} samples, {} needed",
+            reference.len(),
+            samples + n
+        );
+        out.state.clear();
+        out.zmp.clear();
+        out.jerk.clear();
+        let state = Resume {
+            x,
+            error_sum,
+            offset: self.offset(started),
+        };
+        self.run(reference, from, samples, state, out);
+    }
+
+    fn run(
+        &self,
+        reference: &[f64],
+        from: usize,
+        samples: usize,
+        state: Resume,
+        out: &mut AxisTrajectory,
+    ) {
+        let n = self.horizon();
         let gx = &self.gain_state;
-        // Summing the incremental law Δu(k) = −Gi e(k) − Gx Δx(k) − Σⱼ Gd(j) Δp_ref(k + j) from
-        // rest (x(−1) = x(0), u(−1) = 0) leaves this constant.
-        let offset = gx[0] * origin + dot(&self.gain_preview, &reference[..n]);
-        let mut x = Vector3::new(origin, 0.0, 0.0);
-        let mut error_sum = 0.0;
-        for k in 0..samples {
+        let Resume {
+            mut x,
+            mut error_sum,
+            offset,
+        } = state;
+        for k in from..samples {
             let zmp = self.model.zmp(&x);
             error_sum += zmp - reference[k];
             let preview = dot(&self.gain_preview, &reference[k + 1..k + 1 + n]);
@@ -233,6 +292,23 @@ impl PreviewController {
             x = self.model.step(&x, jerk);
         }
     }
+}
+
+/// One axis of a tracked walk at a sample: what [`PreviewController::track_from`] continues
+/// from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackState {
+    /// CoM (position m, velocity m/s, acceleration m/s²) at the sample.
+    pub x: Vector3<f64>,
+    /// Σ (ZMP − reference) over the samples before it, metres.
+    pub error_sum: f64,
+}
+
+/// Where [`PreviewController::run`] starts: CoM state, summed ZMP error, the law's constant.
+struct Resume {
+    x: Vector3<f64>,
+    error_sum: f64,
+    offset: f64,
 }
 
 /// Dot product of two equally long slices, with independent partial sums so that it vectorises.
