@@ -60,6 +60,14 @@ def test_a_dynamic_run_records_the_physics(pushed):
     # the robot is moved by the physics: the truth lags the reference, not equal to it
     gap = np.abs(tr["q"][:, 7:] - tr["q_ref"][:, 7:]).max()
     assert 1e-4 < gap < 0.2
+    # the ZMP measured from the contacts lies in the support polygon of the soles on the floor
+    # (a centre of pressure cannot leave it: this checks the measurement and the polygon)
+    # (at tick 0 the soles only touch the floor: no contact force yet)
+    assert tr["zmp_contacts"].shape == (n, 2) and np.all(np.isfinite(tr["zmp_contacts"][1:]))
+    assert m["zmp_margin"]["contacts_min"] > -1e-6
+    # standing on both feet at the start, the centre of pressure between them: half the sole
+    # length (0.12 m) from the polygon's front and back edges
+    assert tr["zmp_contacts_margin"][40] == pytest.approx(0.12, abs=0.01)
     # the push acted for 0.2 s: 200 physics steps
     assert np.count_nonzero(tr["push"][:, :, 1]) == 200
 

@@ -276,9 +276,32 @@ fn sole_corners(x: f64, y: f64, theta: f64, length: f64, width: f64) -> Vec<[f64
         .to_vec()
 }
 
+/// Signed distance, metres (positive inside), of `point` = (x, y) to the support polygon of
+/// the default soles centred at `soles` = [(x, y, theta), …] (the convex hull of their
+/// rectangles: the pattern generator's `support_polygon` and `signed_distance`); NaN when no
+/// sole is given.
+#[pyfunction]
+fn support_margin(soles: Vec<(f64, f64, f64)>, point: (f64, f64)) -> f64 {
+    use vigil_wholebody::pattern::{
+        Foot, Footstep, SoleRectangle, signed_distance, support_polygon,
+    };
+    if soles.is_empty() {
+        return f64::NAN;
+    }
+    let feet: Vec<Footstep> = soles
+        .iter()
+        .map(|&(x, y, theta)| Footstep::new(Foot::Left, x, y, theta))
+        .collect();
+    signed_distance(
+        &support_polygon(&feet, &SoleRectangle::default()),
+        [point.0, point.1],
+    )
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyPath>()?;
     m.add_function(wrap_pyfunction!(sole_corners, m)?)?;
+    m.add_function(wrap_pyfunction!(support_margin, m)?)?;
     m.add_function(wrap_pyfunction!(shortest, m)?)?;
     m.add_function(wrap_pyfunction!(partition, m)?)?;
     // The default sole (length along the foot, width across, metres): vigil-geom's `Sole`.

@@ -23,6 +23,8 @@ import numpy as np
 FALL_HEIGHT = 0.45
 """A fall: the pelvis below this height above the floor, metres (0.65 m walking; the pelvis
 of a robot kneeling or sitting is lower)."""
+CONTACT_FORCE = 20.0
+"""A sole carrying at least this normal force (N) is part of the support polygon."""
 FALL_TILT_DEG = 45.0
 """A fall: the pelvis's z axis more than this far from the vertical, degrees."""
 
@@ -118,6 +120,12 @@ class Plant:
         self.ctrl_steps = np.zeros((self.substeps, model.nu))
         self.push_steps = np.zeros((self.substeps, 3))
         self.warnings: list[str] = []
+        self.floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+        # each sole geom and the site at its centre (the support polygon's rectangles)
+        self.soles = {
+            model.geom(f"{side}_sole").id: model.site(f"{side}_foot").id
+            for side in ("left", "right")
+        }
         self._bad = [
             int(mujoco.mjtWarning.mjWARN_BADQPOS),
             int(mujoco.mjtWarning.mjWARN_BADQVEL),
@@ -194,6 +202,40 @@ class Plant:
             if bad or not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
                 what = "; ".join(self.warnings) or "non-finite state"
                 raise Diverged(f"the physics state diverged at t = {d.time:.3f} s: {what}")
+
+    def contact_zmp(self) -> tuple[np.ndarray, float]:
+        """The ZMP measured from the contacts with the floor (ground truth, not a sensor):
+        the centre of pressure Σ fₙ pᵢ / Σ fₙ of the normal forces, world (x, y), metres, and
+        its signed distance to the support polygon of the soles that carry at least
+        :data:`CONTACT_FORCE` (positive inside, metres); NaN and NaN when nothing stands on
+        the floor."""
+        from vigil._core import synthesis
+
+        mj, m, d = self._mj, self.model, self.data
+        total, moment = 0.0, np.zeros(2)
+        wrench = np.zeros(6)
+        carried = dict.fromkeys(self.soles, 0.0)
+        for i in range(d.ncon):
+            c = d.contact[i]
+            if self.floor not in (c.geom1, c.geom2) or c.efc_address < 0:
+                continue
+            mj.mj_contactForce(m, d, i, wrench)
+            # the contact frame's first row is the normal; on the floor it is ±z
+            fz = abs(wrench[0] * c.frame[2])
+            total += fz
+            moment += fz * c.pos[:2]
+            other = c.geom2 if c.geom1 == self.floor else c.geom1
+            if other in carried:
+                carried[other] += fz
+        if total <= 0.0:
+            return np.full(2, np.nan), math.nan
+        zmp = moment / total
+        soles = []
+        for geom, site in self.soles.items():
+            if carried[geom] >= CONTACT_FORCE:
+                r = d.site_xmat[site]
+                soles.append((*d.site_xpos[site][:2], math.atan2(r[3], r[0])))
+        return zmp, synthesis.support_margin(soles, (float(zmp[0]), float(zmp[1])))
 
     def fallen(self) -> str | None:
         """Why the robot has fallen (pelvis too low, or tilted too far), None when it stands."""

@@ -575,15 +575,19 @@ def _loop(controller, recorder, w, scene, doc, goal, staging, opt, times, tags, 
     metrics["head_camera"]["frame_rate_hz"] = opt.camera_hz
     metrics["head_camera"]["frames"] = len(frames)
     metrics["options"] = _options_record(opt)
+    zmp_c = None
     if plant is not None:
         metrics["status"] = physics.status
         metrics["dynamics"] = physics.summary(plant, opt.pushes, q_arr)
+        measured = physics.margins(opt.pushes, dt)
+        zmp_c = measured.pop("series")
+        metrics["zmp_margin"].update(measured)
     else:
         metrics["status"] = "completed"
     if model_eyes:
         metrics["model_tracking"] = _model_summary(frames, model_eyes, names)
     write_json(staging / "metrics.json", metrics)
-    _plots(staging, t_arr, frames, controller, zmp_mb, names, np.array(guiding_log), body)
+    _plots(staging, t_arr, frames, controller, zmp_mb, names, np.array(guiding_log), body, zmp_c)
     w.close()
     return metrics
 
@@ -600,6 +604,8 @@ class _PhysicsLog:
         self.warm: list[np.ndarray] = []
         self.sensordata: list[np.ndarray] = []
         self.q_ref: list[np.ndarray] = []
+        self.zmp: list[np.ndarray] = []
+        self.margin: list[float] = []
         self.ctrl: list[np.ndarray] = []
         self.push: list[np.ndarray] = []
         self.status = "completed"
@@ -612,6 +618,9 @@ class _PhysicsLog:
         self.warm.append(d.qacc_warmstart.copy())
         self.sensordata.append(d.sensordata.copy())
         self.q_ref.append(np.array(q_ref, float))
+        zmp, margin = plant.contact_zmp()
+        self.zmp.append(zmp)
+        self.margin.append(margin)
 
     def step(self, plant) -> None:
         self.ctrl.append(plant.ctrl_steps.copy())
@@ -628,8 +637,26 @@ class _PhysicsLog:
             "qacc_warmstart": np.array(self.warm),
             "sensordata": np.array(self.sensordata),
             "q_ref": np.array(self.q_ref),
+            "zmp_contacts": np.array(self.zmp).reshape(-1, 2),
+            "zmp_contacts_margin": np.array(self.margin, float),
             "ctrl": ctrl,
             "push": np.array(self.push[: max(n - 1, 0)]),
+        }
+
+    def margins(self, pushes, dt: float, settle: float = 1.0) -> dict[str, Any]:
+        """The contact ZMP's margins to the support polygon of the soles standing on the floor
+        (``Plant.contact_zmp``): per tick, and the minimum over all ticks and outside the
+        pushes (from a push's start to ``settle`` seconds after its end)."""
+        margin = np.array(self.margin, float)
+        valid = np.isfinite(margin)
+        t = np.arange(len(margin)) * dt
+        quiet = valid.copy()
+        for p in pushes:
+            quiet &= ~((t >= p.t) & (t < p.t + p.duration + settle))
+        return {
+            "series": margin,
+            "contacts_min": float(np.nanmin(margin)) if valid.any() else None,
+            "contacts_min_outside_pushes": float(np.min(margin[quiet])) if quiet.any() else None,
         }
 
     def summary(self, plant, pushes, q: np.ndarray) -> dict[str, Any]:
@@ -933,7 +960,7 @@ def _prediction_summary(frames: list[dict[str, Any]]) -> dict[str, Any]:
     }
 
 
-def _plots(staging: Path, t, frames, controller, zmp_mb, names, guiding, body) -> None:
+def _plots(staging: Path, t, frames, controller, zmp_mb, names, guiding, body, zmp_c=None) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -953,6 +980,8 @@ def _plots(staging: Path, t, frames, controller, zmp_mb, names, guiding, body) -
     mb = controller.margins(zmp_mb)
     axes[1].plot(t, ct * 100, label="cart-table", linewidth=1)
     axes[1].plot(t, mb * 100, label="multibody", linewidth=1)
+    if zmp_c is not None:
+        axes[1].plot(t[: len(zmp_c)], zmp_c * 100, label="measured (contacts)", linewidth=1)
     axes[1].axhline(0, color="black", linewidth=0.5)
     axes[1].set_ylabel("ZMP margin [cm]")
     axes[1].legend(fontsize=8)
