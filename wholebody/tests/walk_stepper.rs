@@ -98,7 +98,7 @@ fn digest(m: &WholeBodyMotion) -> u64 {
 /// pre-refactor `track`).
 fn cases() -> Vec<(&'static str, Vec<Footstep>, bool, bool, u64)> {
     // Recorded for the model's `walk` keyframe (the arms in), which the stepper starts from and
-    // holds; the history of these numbers is in git. The 0.7 m walk over-reaches and does not
+    // holds, with the sole plates welded under the ankle F/T sensors; the history of these numbers is in git. The 0.7 m walk over-reaches and does not
     // track (752 misses): its digest moves under any change of rounding.
     vec![
         (
@@ -106,21 +106,21 @@ fn cases() -> Vec<(&'static str, Vec<Footstep>, bool, bool, u64)> {
             forward_walk(10, 0.2, 0.05),
             false,
             false,
-            0x82ca_a158_776a_38d9,
+            0xde64_d7a9_8c06_1815,
         ),
         (
             "four steps, planar CoM",
             forward_walk(4, 0.15, -0.1),
             true,
             false,
-            0x0924_ba4c_9601_ea1f,
+            0x0b20_9ac0_1606_b1c6,
         ),
         (
             "two 0.7 m steps (misses)",
             forward_walk(2, 0.7, 0.0),
             false,
             true,
-            0x3a39_025c_558f_645d,
+            0x1529_e5d4_a0d3_6ace,
         ),
     ]
 }

@@ -201,16 +201,7 @@ impl PatternGenerator {
         let phases = params.timing.schedule(steps.len(), period)?;
         let samples = phases.last().map_or(0, Phase::end);
 
-        let (mut ref_x, mut ref_y) = (Vec::new(), Vec::new());
-        zmp_reference(
-            steps,
-            &phases,
-            params.zmp_transfer,
-            params.timing.step_samples(period),
-            self.controller.horizon(),
-            &mut ref_x,
-            &mut ref_y,
-        );
+        let (ref_x, ref_y) = self.reference(steps, &phases);
         let (mut axis_x, mut axis_y) = (AxisTrajectory::default(), AxisTrajectory::default());
         self.controller.track(&ref_x, samples, &mut axis_x);
         self.controller.track(&ref_y, samples, &mut axis_y);
@@ -293,21 +284,8 @@ impl PatternGenerator {
             });
         }
         let samples = old.len();
-        let reference = |footsteps: &[Footstep]| {
-            let (mut x, mut y) = (Vec::new(), Vec::new());
-            zmp_reference(
-                footsteps,
-                &phases,
-                params.zmp_transfer,
-                params.timing.step_samples(period),
-                self.controller.horizon(),
-                &mut x,
-                &mut y,
-            );
-            (x, y)
-        };
-        let (started_x, started_y) = reference(&old.footsteps);
-        let (ref_x, ref_y) = reference(steps);
+        let (started_x, started_y) = self.reference(&old.footsteps, &phases);
+        let (ref_x, ref_y) = self.reference(steps, &phases);
         let mut axes = [AxisTrajectory::default(), AxisTrajectory::default()];
         for (axis, (started, new)) in [(&started_x, &ref_x), (&started_y, &ref_y)]
             .into_iter()
@@ -343,6 +321,22 @@ impl PatternGenerator {
         }
         out.footsteps = steps.to_vec();
         Ok(out)
+    }
+
+    /// The reference ZMP (x, y) of `steps` walked with `phases`, with the preview's tail.
+    fn reference(&self, steps: &[Footstep], phases: &[Phase]) -> (Vec<f64>, Vec<f64>) {
+        let params = &self.params;
+        let (mut x, mut y) = (Vec::new(), Vec::new());
+        zmp_reference(
+            steps,
+            phases,
+            params.zmp_transfer,
+            params.timing.step_samples(params.preview.sample_period),
+            self.controller.horizon(),
+            &mut x,
+            &mut y,
+        );
+        (x, y)
     }
 
     /// Foot states and support of every sample.

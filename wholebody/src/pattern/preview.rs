@@ -205,23 +205,11 @@ impl PreviewController {
     /// preview at the last sample looks N samples ahead) for `samples` samples, starting at rest
     /// with the CoM above `reference[0]`. Results are written into `out` (cleared first).
     pub fn track(&self, reference: &[f64], samples: usize, out: &mut AxisTrajectory) {
-        let n = self.horizon();
-        assert!(
-            reference.len() >= samples + n,
-            "reference holds {} samples, {} needed",
-            reference.len(),
-            samples + n
-        );
-        out.state.clear();
-        out.zmp.clear();
-        out.jerk.clear();
-        let origin = reference[0];
-        let state = Resume {
-            x: Vector3::new(origin, 0.0, 0.0),
+        let rest = TrackState {
+            x: Vector3::new(reference[0], 0.0, 0.0),
             error_sum: 0.0,
-            offset: self.offset(reference),
         };
-        self.run(reference, 0, samples, state, out);
+        self.track_from(reference, reference, 0, rest, samples, out);
     }
 
     /// The constant that summing the incremental law Δu(k) = −Gi e(k) − Gx Δx(k) −
