@@ -171,3 +171,28 @@ def test_a_push_without_dynamics_exits_2(tmp_path):
     )
     assert res.returncode == 2
     assert "--push needs --dynamics" in res.stderr
+
+
+def test_servos_the_physics_step_cannot_integrate_are_refused_by_joint():
+    """Measured: without torque limits the knee servo diverges in the first step at
+    ω·Δt ≈ 1.97 (kp 1.6e6) and holds at 0.98 (kp 4e5); the plant refuses ω·Δt ≥ 1 and a servo
+    without a torque limit."""
+    from vigil import plant, world
+
+    w = world.build(REPO / SCENE, dynamics=True)
+    try:
+        q0 = w.home_qpos()
+        knee = w.model.actuator("right_knee").id
+        w.model.actuator_gainprm[knee, 0] = 1e7
+        w.model.actuator_biasprm[knee, 1] = -1e7
+        with pytest.raises(ValueError, match=r"servo right_knee: kp 1e\+07 .* is unstable"):
+            plant.Plant(w.model, q0, 0.005, (), w.root_body())
+        w.model.actuator_gainprm[knee, 0] = 1500.0
+        w.model.actuator_biasprm[knee, 1] = -1500.0
+        w.model.actuator_forcelimited[knee] = 0
+        with pytest.raises(ValueError, match="servo right_knee: needs a torque limit"):
+            plant.Plant(w.model, q0, 0.005, (), w.root_body())
+        w.model.actuator_forcelimited[knee] = 1
+        plant.Plant(w.model, q0, 0.005, (), w.root_body())  # the robot's own servos pass
+    finally:
+        w.close()

@@ -23,6 +23,9 @@ import numpy as np
 FALL_HEIGHT = 0.45
 """A fall: the pelvis below this height above the floor, metres (0.65 m walking; the pelvis
 of a robot kneeling or sitting is lower)."""
+MAX_OMEGA_DT = 1.0
+"""The largest ω·Δt of a joint servo (explicit position term: 2 is the stability bound of the
+undamped oscillator; 1 keeps a margin for the coupling between joints)."""
 CONTACT_FORCE = 20.0
 """A sole carrying at least this normal force (N) is part of the support polygon."""
 FALL_TILT_DEG = 45.0
@@ -107,6 +110,7 @@ class Plant:
         self.data.qvel[:] = 0.0
         self.data.ctrl[:] = q0[self.qadr]
         mujoco.mj_forward(model, self.data)
+        self._check_servos(joints)
         self._q_ref = np.array(q0, float)
         self.time = 0.0
         self._sensor = {
@@ -131,6 +135,35 @@ class Plant:
             int(mujoco.mjtWarning.mjWARN_BADQVEL),
             int(mujoco.mjtWarning.mjWARN_BADQACC),
         ]
+
+    def _check_servos(self, joints: np.ndarray) -> None:
+        """Refuses servos the physics step cannot integrate, naming the joint: gains that are
+        not positive and finite, missing or inverted torque limits, or a stiffness whose
+        natural frequency ω = √(kp / I) (I: the joint's diagonal of the mass matrix at the
+        start, armature included) makes ω·Δt ≥ :data:`MAX_OMEGA_DT` — the position term is
+        integrated explicitly (only the damping is implicit), and such a servo diverges."""
+        mj, m = self._mj, self.model
+        inertia = np.zeros((m.nv, m.nv))
+        mj.mj_fullM(m, self.data, inertia)
+        dt = m.opt.timestep
+        for i, j in enumerate(joints):
+            name = m.joint(int(j)).name
+            kp, kv = float(self.kp[i]), float(self.kv[i])
+            if not (math.isfinite(kp) and kp > 0 and math.isfinite(kv) and kv >= 0):
+                raise ValueError(f"servo {name}: kp {kp} and kv {kv} must be positive and finite")
+            lo, hi = (float(v) for v in m.actuator_forcerange[i])
+            if not (m.actuator_forcelimited[i] and math.isfinite(lo) and lo < 0 < hi):
+                raise ValueError(
+                    f"servo {name}: needs a torque limit (forcerange lo < 0 < hi), got "
+                    f"{'none' if not m.actuator_forcelimited[i] else (lo, hi)}"
+                )
+            omega_dt = math.sqrt(kp / inertia[self.dadr[i], self.dadr[i]]) * dt
+            if omega_dt >= MAX_OMEGA_DT:
+                raise ValueError(
+                    f"servo {name}: kp {kp:g} N·m/rad on {inertia[self.dadr[i], self.dadr[i]]:.3g} "
+                    f"kg·m² is unstable with {dt * 1e3:g} ms physics steps "
+                    f"(ω·Δt = {omega_dt:.2f} ≥ {MAX_OMEGA_DT})"
+                )
 
     def _read(self, name: str) -> np.ndarray:
         adr, dim = self._sensor[name]

@@ -428,7 +428,10 @@ def _loop(controller, recorder, w, scene, doc, goal, staging, opt, times, tags, 
     if opt.dynamics:
         from vigil import plant as plants
 
-        plant = plants.Plant(w.model, controller.q, dt, opt.pushes, w.root_body())
+        try:
+            plant = plants.Plant(w.model, controller.q, dt, opt.pushes, w.root_body())
+        except ValueError as e:
+            raise UserError(f"{w.robot_mjcf}: {e} (nothing was written)") from None
     physics = _PhysicsLog()
     stopping = False
     sent = 0  # ticks handed to the recorder so far
