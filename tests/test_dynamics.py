@@ -196,3 +196,32 @@ def test_servos_the_physics_step_cannot_integrate_are_refused_by_joint():
         plant.Plant(w.model, q0, 0.005, (), w.root_body())  # the robot's own servos pass
     finally:
         w.close()
+
+
+def test_a_slippery_patch_is_in_the_dynamic_world():
+    from vigil import world
+
+    patch = world.FloorPatch.parse("1,2,3,4.5,0.1")
+    w = world.build(REPO / SCENE, dynamics=True, patches=[patch])
+    try:
+        g = w.model.geom("patch0")
+        assert g.friction[0] == pytest.approx(0.1) and g.priority[0] == 1
+        np.testing.assert_allclose(g.pos[:2], [2.0, 3.25])
+        np.testing.assert_allclose(g.size, [1.0, 1.25, world.PATCH_THICKNESS / 2])
+    finally:
+        w.close()
+
+
+@pytest.mark.parametrize(
+    ("patch", "message"),
+    [
+        ("1,2,3", "expected X0,Y0,X1,Y1,MU"),
+        ("3,0,1,1,0.1", "X0 < X1 and Y0 < Y1"),
+        ("0,0,1,1,2", "MU must lie in [0, 1]"),
+        ("0,0,1,x,0.1", "Y1 is not a number"),
+    ],
+)
+def test_bad_patches_exit_2(tmp_path, patch, message):
+    res = _simulate(tmp_path / "bad", "--seconds", "1", f"--slippery={patch}")
+    assert res.returncode == 2 and message in res.stderr, res.stderr
+    assert not list(tmp_path.iterdir())

@@ -69,6 +69,10 @@ class Setup:
     rerun: bool
     frames: bool
     path_landmark: list[int] = field(default_factory=list)
+    dynamics: bool = False
+    """The world is dynamic mode's (``world.build(dynamics=True)``)."""
+    patches: list[tuple[float, float, float, float, float]] = field(default_factory=list)
+    """Floor patches (x0, y0, x1, y1, friction): ``world.FloorPatch``."""
     pushes: list[tuple[float, float, float, float, float]] = field(default_factory=list)
     """Dynamic mode's pushes on the pelvis, (t, fx, fy, fz, duration): drawn in the outside
     view."""
@@ -131,7 +135,11 @@ class Recorder:
         self.times = dict.fromkeys(PIECES, 0.0)
         self._cpu0 = time.process_time()
         self.w = world.build(
-            Path(setup.scene_path), start=setup.start, occluder=setup.occluder is not None
+            Path(setup.scene_path),
+            start=setup.start,
+            occluder=setup.occluder is not None,
+            dynamics=setup.dynamics,
+            patches=[world.FloorPatch(*p) for p in setup.patches],
         )
         self.landmarks = self.w.scene["landmarks"]
         self.data = mujoco.MjData(self.w.model)

@@ -74,6 +74,8 @@ class Options:
     reads its sensors; False: kinematic mode, the configuration is set from the controller."""
     pushes: tuple = ()
     """Forces on the pelvis in dynamic mode (``vigil.plant.Push``)."""
+    patches: tuple = ()
+    """Slippery floor patches in dynamic mode (``vigil.world.FloorPatch``)."""
     check_extent: bool = True
     """Refuse a scene whose ``robot.radius`` is below the robot's recorded walking extent
     (``vigil.clearance``; off only to measure that extent)."""
@@ -147,6 +149,8 @@ def run(scene_path: str | Path, out_dir: str | Path, options: Options | None = N
     opt = options or Options()
     if opt.pushes and not opt.dynamics:
         raise UserError("--push needs --dynamics (a kinematic robot cannot be pushed)")
+    if opt.patches and not opt.dynamics:
+        raise UserError("--slippery needs --dynamics (a kinematic robot cannot slip)")
     if not (opt.control_hz > 0 and opt.camera_hz > 0 and opt.camera_hz <= opt.control_hz):
         raise UserError("the camera rate must be positive and at most the control rate")
     try:
@@ -352,7 +356,11 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
     t0 = time.perf_counter()
     try:
         w = world.build(
-            scene_path, start=start, occluder=opt.occluder is not None, dynamics=opt.dynamics
+            scene_path,
+            start=start,
+            occluder=opt.occluder is not None,
+            dynamics=opt.dynamics,
+            patches=opt.patches,
         )
     except ValueError as e:
         raise UserError(str(e)) from None
@@ -379,6 +387,8 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
         frames=opt.frames,
         path_landmark=[index[s["landmark"]] for s in doc["samples"]],
         pushes=[(p.t, *p.force, p.duration) for p in opt.pushes],
+        dynamics=opt.dynamics,
+        patches=[(p.x0, p.y0, p.x1, p.y1, p.friction) for p in opt.patches],
     )
     # started before the controller is built: the worker's start-up overlaps the pattern's
     recorder = recording.start(setup, in_process=opt.record_inline)
@@ -771,6 +781,7 @@ def _options_record(opt: Options) -> dict[str, Any]:
         "gain": opt.gain,
         "dynamics": opt.dynamics,
         "pushes": [[p.t, *p.force, p.duration] for p in opt.pushes],
+        "slippery": [[p.x0, p.y0, p.x1, p.y1, p.friction] for p in opt.patches],
     }
 
 

@@ -798,6 +798,7 @@ def build(
     observer: bool = True,
     occluder: bool = False,
     dynamics: bool = False,
+    patches: Sequence[FloorPatch] = (),
 ) -> World:
     """Builds the world of ``scene`` (a scene file, or the dict :func:`vigil.scene.load`
     returns) with the robot MJCF ``robot`` (default hrp2c) attached at ``start`` = (x, y,
@@ -811,7 +812,8 @@ def build(
 
     ``dynamics=True`` builds the world dynamic mode simulates (:func:`dynamic_options`): the
     physics options, and every robot geom colliding with the floor, the obstacles and the
-    walls (kinematic mode's world collides nothing but the soles with the floor)."""
+    walls (kinematic mode's world collides nothing but the soles with the floor), and the
+    floor patches ``patches`` (:class:`FloorPatch`: a slippery patch, to make the robot drift)."""
     render.select_backend()
     import mujoco
 
@@ -859,6 +861,8 @@ def build(
         if dynamics:
             dynamic_options(spec)
             _collide_obstacles(spec, obstacles)
+        for i, patch in enumerate(patches):
+            patch.add(spec, i)
         if observer:
             body = spec.worldbody.add_body(name=OBSERVER, mocap=True, pos=[lo[0], lo[1], 3.0])
             body.add_camera(name=OBSERVER, fovy=60.0, resolution=[320, 240])
@@ -908,6 +912,60 @@ step converges in a few)."""
 ROBOT_BODY_GROUP = 2
 """Collision bit of the robot's body geoms (contype): they collide with what has this bit in
 its conaffinity (floor, obstacles), not with each other."""
+
+
+@dataclass(frozen=True)
+class FloorPatch:
+    """A rectangle of floor (world x0 ≤ x ≤ x1, y0 ≤ y ≤ y1, metres) with sliding friction
+    ``friction`` instead of the soles' 1.0: a box :data:`PATCH_THICKNESS` thick on the floor,
+    whose friction wins over the sole's (MuJoCo's geom ``priority``). Tinted blue."""
+
+    x0: float
+    y0: float
+    x1: float
+    y1: float
+    friction: float
+
+    @staticmethod
+    def parse(text: str) -> FloorPatch:
+        """``X0,Y0,X1,Y1,MU``; raises ValueError naming the field."""
+        parts = [p.strip() for p in text.split(",")]
+        if len(parts) != 5:
+            raise ValueError(f"--slippery {text}: expected X0,Y0,X1,Y1,MU (5 numbers)")
+        values = []
+        for name, p in zip(("X0", "Y0", "X1", "Y1", "MU"), parts, strict=True):
+            try:
+                v = float(p)
+            except ValueError:
+                raise ValueError(f"--slippery {text}: {name} is not a number: {p!r}") from None
+            if not math.isfinite(v):
+                raise ValueError(f"--slippery {text}: {name} must be finite")
+            values.append(v)
+        x0, y0, x1, y1, mu = values
+        if not (x0 < x1 and y0 < y1):
+            raise ValueError(f"--slippery {text}: expected X0 < X1 and Y0 < Y1")
+        if not 0.0 <= mu <= 1.0:
+            raise ValueError(f"--slippery {text}: MU must lie in [0, 1], got {mu}")
+        return FloorPatch(x0, y0, x1, y1, mu)
+
+    def add(self, spec, index: int) -> None:
+        import mujoco
+
+        spec.worldbody.add_geom(
+            name=f"patch{index}",
+            type=mujoco.mjtGeom.mjGEOM_BOX,
+            size=[0.5 * (self.x1 - self.x0), 0.5 * (self.y1 - self.y0), 0.5 * PATCH_THICKNESS],
+            pos=[0.5 * (self.x0 + self.x1), 0.5 * (self.y0 + self.y1), 0.5 * PATCH_THICKNESS],
+            rgba=[0.45, 0.62, 0.85, 1.0],
+            friction=[self.friction, 0.005 * self.friction, 0.0001],
+            priority=1,
+            contype=1,
+            conaffinity=1 | ROBOT_BODY_GROUP,
+        )
+
+
+PATCH_THICKNESS = 0.001
+"""A floor patch's thickness, metres (the soles stand on it, 1 mm above the floor)."""
 
 
 def dynamic_options(spec) -> None:

@@ -18,6 +18,7 @@ Examples:
   vigil simulate datasets/scenes/obstacles.toml -o out/sim2 --seconds 5 --blur 3 --exposure 0.7
   vigil simulate datasets/scenes/model_landmark.toml -o out/closet   (a ViSP-tracked closet)
   vigil simulate datasets/scenes/two_landmarks.toml -o out/dyn --dynamics --push 4,100,0,0,0.1
+  vigil simulate datasets/scenes/two_landmarks.toml -o out/slip --dynamics --slippery 1,0,4,3,0.2
 """
 
 
@@ -83,6 +84,13 @@ def register(sub) -> None:
         metavar="T,FX,FY,FZ,DURATION",
         help="with --dynamics: a force on the pelvis, world frame (s, N, N, N, s); repeatable",
     )
+    p.add_argument(
+        "--slippery",
+        action="append",
+        default=[],
+        metavar="X0,Y0,X1,Y1,MU",
+        help="with --dynamics: a floor rectangle (world, m) with sliding friction MU; repeatable",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -114,6 +122,7 @@ def run(args) -> int:
             raise UserError(f"--occluder: expected 0 ≤ T0 < T1 seconds, got {args.occluder}")
         occluder = (t0, t1)
     from vigil.plant import Push
+    from vigil.world import FloorPatch
 
     try:
         pushes = tuple(Push.parse(text) for text in args.push)
@@ -121,9 +130,16 @@ def run(args) -> int:
         raise UserError(str(e)) from None
     if pushes and not args.dynamics:
         raise UserError("--push needs --dynamics (a kinematic robot cannot be pushed)")
+    try:
+        patches = tuple(FloorPatch.parse(text) for text in args.slippery)
+    except ValueError as e:
+        raise UserError(str(e)) from None
+    if patches and not args.dynamics:
+        raise UserError("--slippery needs --dynamics (a kinematic robot cannot slip)")
     opt = Options(
         dynamics=args.dynamics,
         pushes=pushes,
+        patches=patches,
         occluder=occluder,
         camera_hz=args.camera_hz,
         size=(int(w), int(h)),
