@@ -32,7 +32,7 @@ export PYTHONUTF8 := 1
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 # Everything the extension module is built from: a change of any of these rebuilds it; a change of
 # Python sources alone does not (the package's Python files are used in place from tools/python).
-RUST_SOURCES := $(shell find planner wholebody servo vision tools -type f \( -name '*.rs' -o -name 'Cargo.toml' \
+RUST_SOURCES := $(shell find geom planner wholebody servo vision tools -type f \( -name '*.rs' -o -name 'Cargo.toml' \
 	-o -name '*.c' -o -name '*.cpp' -o -name '*.h' \) -not -path '*/target/*' 2>/dev/null) Cargo.toml Cargo.lock
 
 .PHONY: help setup toolchain apt venv py demo test lint rust-test py-test bench bench-deps figures clean
