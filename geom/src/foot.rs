@@ -5,9 +5,12 @@
 //! "theta": …}`; a footprint list, a plan and a `vigil synth --json` path carry them in a
 //! top-level `footprints` array, read by [`footprints_from_json`].
 
+use std::fmt;
+
 use serde::{Deserialize, Serialize};
 
 use crate::Pose2;
+use crate::json::{self, Json, JsonError};
 
 /// Which foot stands on a footprint.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -223,20 +226,187 @@ fn orient(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
     (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
 }
 
-/// A document holding footprints: a footprint list, a plan or a `vigil synth --json` path
-/// (other top-level fields are ignored when reading).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct FootprintDocument {
-    /// The footprints, in the order they are stepped on.
-    pub footprints: Vec<Footprint>,
+/// Largest |x|, |y| of a footprint read from JSON, metres: the scene files' coordinate range.
+pub const MAX_COORDINATE: f64 = 10_000.0;
+
+/// Why a document's footprints could not be read. The messages name the footprint by its
+/// index in the array and the field, and show the value found ([`Json::describe`]).
+#[derive(Clone, Debug, PartialEq)]
+pub enum FootprintError {
+    /// The text is not JSON.
+    Json(JsonError),
+    /// The document is not an object with a `footprints` member.
+    NoFootprints,
+    /// `footprints` is not an array.
+    NotAnArray { found: String },
+    /// An element of `footprints` is not an object.
+    NotAnObject { index: usize, found: String },
+    /// `foot` is missing or neither `"left"` nor `"right"`.
+    Foot { index: usize, found: Option<String> },
+    /// `x`, `y` or `theta` is missing or not a number.
+    NotANumber {
+        index: usize,
+        field: &'static str,
+        found: Option<String>,
+    },
+    /// `x`, `y` or `theta` is NaN or infinite.
+    NotFinite {
+        index: usize,
+        field: &'static str,
+        found: String,
+    },
+    /// |`x`| or |`y`| exceeds [`MAX_COORDINATE`].
+    OutOfRange {
+        index: usize,
+        field: &'static str,
+        found: String,
+    },
+}
+
+impl fmt::Display for FootprintError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        use FootprintError::*;
+        match self {
+            Json(e) => write!(
+                f,
+                "line {} column {}: malformed JSON: {}",
+                e.line, e.column, e.reason
+            ),
+            NoFootprints => write!(
+                f,
+                "expected an object with a `footprints` array (a footprint list, a plan, or a \
+                 path from `vigil synth --json`)"
+            ),
+            NotAnArray { found } => write!(f, "`footprints` must be an array, got {found}"),
+            NotAnObject { index, found } => {
+                write!(f, "footprint {index}: expected an object, got {found}")
+            }
+            Foot { index, found } => match found {
+                None => write!(
+                    f,
+                    "footprint {index}: field `foot` is missing, expected \"left\" or \"right\""
+                ),
+                Some(v) => write!(
+                    f,
+                    "footprint {index}: field `foot` is {v}, expected \"left\" or \"right\""
+                ),
+            },
+            NotANumber {
+                index,
+                field,
+                found,
+            } => match found {
+                None => write!(
+                    f,
+                    "footprint {index}: field `{field}` is missing, expected a number"
+                ),
+                Some(v) => write!(
+                    f,
+                    "footprint {index}: field `{field}` must be a number, got {v}"
+                ),
+            },
+            NotFinite {
+                index,
+                field,
+                found,
+            } => write!(
+                f,
+                "footprint {index}: field `{field}` must be a finite number, got {found}"
+            ),
+            OutOfRange {
+                index,
+                field,
+                found,
+            } => write!(
+                f,
+                "footprint {index}: field `{field}` must lie in [-{MAX_COORDINATE}, \
+                 {MAX_COORDINATE}] m (the scene files' range), got {found}"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for FootprintError {}
+
+impl From<JsonError> for FootprintError {
+    fn from(e: JsonError) -> Self {
+        FootprintError::Json(e)
+    }
 }
 
 /// Reads the `footprints` array of a JSON document, `{"footprints": [{"foot": "left"|"right",
-/// "x": …, "y": …, "theta": …}, …]}` (world frame, metres, radians); other top-level fields (as
-/// in a plan) are ignored. The list is not otherwise checked (the pattern generator validates
-/// what it steps on).
-pub fn footprints_from_json(text: &str) -> Result<Vec<Footprint>, serde_json::Error> {
-    serde_json::from_str::<FootprintDocument>(text).map(|doc| doc.footprints)
+/// "x": …, "y": …, "theta": …}, …]}` (world frame, metres, radians): a footprint list, a plan
+/// or a `vigil synth --json` path; other fields are ignored. Each footprint is checked: `foot`
+/// `"left"` or `"right"`, finite numbers, |x|, |y| ≤ [`MAX_COORDINATE`]; the first problem is
+/// returned, naming the footprint and the field (the pattern generator checks the steps
+/// between footprints).
+pub fn footprints_from_json(text: &str) -> Result<Vec<Footprint>, FootprintError> {
+    footprints_of(&json::parse(text)?)
+}
+
+/// The footprints of a parsed document, checked as [`footprints_from_json`] does.
+pub fn footprints_of(doc: &Json) -> Result<Vec<Footprint>, FootprintError> {
+    let Some(items) = doc.get("footprints") else {
+        return Err(FootprintError::NoFootprints);
+    };
+    let Json::Array(items) = items else {
+        return Err(FootprintError::NotAnArray {
+            found: items.describe(),
+        });
+    };
+    items
+        .iter()
+        .enumerate()
+        .map(|(index, item)| footprint_of(index, item))
+        .collect()
+}
+
+fn footprint_of(index: usize, item: &Json) -> Result<Footprint, FootprintError> {
+    if !matches!(item, Json::Object(_)) {
+        return Err(FootprintError::NotAnObject {
+            index,
+            found: item.describe(),
+        });
+    }
+    let foot = match item.get("foot") {
+        Some(Json::String(name)) => Foot::from_name(name),
+        _ => None,
+    }
+    .ok_or_else(|| FootprintError::Foot {
+        index,
+        found: item.get("foot").map(Json::describe),
+    })?;
+    let number = |field: &'static str| match item.get(field) {
+        Some(Json::Number { value, text }) => {
+            let found = || text.clone();
+            if !value.is_finite() {
+                Err(FootprintError::NotFinite {
+                    index,
+                    field,
+                    found: found(),
+                })
+            } else if field != "theta" && value.abs() > MAX_COORDINATE {
+                Err(FootprintError::OutOfRange {
+                    index,
+                    field,
+                    found: found(),
+                })
+            } else {
+                Ok(*value)
+            }
+        }
+        other => Err(FootprintError::NotANumber {
+            index,
+            field,
+            found: other.map(Json::describe),
+        }),
+    };
+    Ok(Footprint::new(
+        foot,
+        number("x")?,
+        number("y")?,
+        number("theta")?,
+    ))
 }
 
 #[cfg(test)]
@@ -248,12 +418,12 @@ mod tests {
         let prints = vec![
             Footprint::new(Foot::Left, 0.0, 0.095, 0.0),
             Footprint::new(Foot::Right, 0.2, -0.095, -0.25),
-            Footprint::new(Foot::Left, 1e-17, 1e300, std::f64::consts::PI),
+            Footprint::new(Foot::Left, 1e-17, -MAX_COORDINATE, std::f64::consts::PI),
         ];
-        let text = serde_json::to_string(&FootprintDocument {
-            footprints: prints.clone(),
-        })
-        .unwrap();
+        let text = format!(
+            r#"{{"footprints": {}}}"#,
+            serde_json::to_string(&prints).unwrap()
+        );
         assert!(text.contains(r#"{"foot":"left","x":0.0,"y":0.095,"theta":0.0}"#));
         assert_eq!(footprints_from_json(&text).unwrap(), prints);
     }
@@ -274,6 +444,169 @@ mod tests {
                 .contains("middle")
         );
         assert!(footprints_from_json(r#"{"steps": []}"#).is_err());
+    }
+
+    /// The message of reading `doc` with footprint 1 replaced by `item`.
+    fn second_footprint_error(item: &str) -> String {
+        let doc = format!(
+            r#"{{"footprints": [{{"foot": "left", "x": 0, "y": 0.095, "theta": 0}}, {item}]}}"#
+        );
+        footprints_from_json(&doc).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn every_error_names_the_footprint_the_field_and_the_value() {
+        let cases = [
+            (
+                r#""step""#,
+                r#"footprint 1: expected an object, got "step""#,
+            ),
+            (
+                r#"{"x": 0, "y": 0, "theta": 0}"#,
+                r#"footprint 1: field `foot` is missing, expected "left" or "right""#,
+            ),
+            (
+                r#"{"foot": "Left", "x": 0, "y": 0, "theta": 0}"#,
+                r#"footprint 1: field `foot` is "Left", expected "left" or "right""#,
+            ),
+            (
+                r#"{"foot": 1, "x": 0, "y": 0, "theta": 0}"#,
+                r#"footprint 1: field `foot` is 1, expected "left" or "right""#,
+            ),
+            (
+                r#"{"foot": "right", "x": "a", "y": 0, "theta": 0}"#,
+                r#"footprint 1: field `x` must be a number, got "a""#,
+            ),
+            (
+                r#"{"foot": "right", "x": 0, "y": true, "theta": 0}"#,
+                "footprint 1: field `y` must be a number, got true",
+            ),
+            (
+                r#"{"foot": "right", "x": 0, "y": 0, "theta": null}"#,
+                "footprint 1: field `theta` must be a number, got null",
+            ),
+            (
+                r#"{"foot": "right", "x": 0, "y": 0}"#,
+                "footprint 1: field `theta` is missing, expected a number",
+            ),
+            (
+                r#"{"foot": "right", "x": NaN, "y": 0, "theta": 0}"#,
+                "footprint 1: field `x` must be a finite number, got NaN",
+            ),
+            (
+                r#"{"foot": "right", "x": 0, "y": 0, "theta": -Infinity}"#,
+                "footprint 1: field `theta` must be a finite number, got -Infinity",
+            ),
+            (
+                r#"{"foot": "right", "x": 0, "y": 1e400, "theta": 0}"#,
+                "footprint 1: field `y` must be a finite number, got 1e400",
+            ),
+            (
+                r#"{"foot": "right", "x": -10000.5, "y": 0, "theta": 0}"#,
+                "footprint 1: field `x` must lie in [-10000, 10000] m (the scene files' range), \
+                 got -10000.5",
+            ),
+        ];
+        for (item, message) in cases {
+            assert_eq!(second_footprint_error(item), message, "{item}");
+        }
+        // theta has no range; |x| = the limit is in it
+        let doc = r#"{"footprints": [{"foot": "left", "x": 10000, "y": -1e4, "theta": 1e9}]}"#;
+        assert_eq!(
+            footprints_from_json(doc).unwrap(),
+            [Footprint::new(Foot::Left, 1e4, -1e4, 1e9)]
+        );
+    }
+
+    #[test]
+    fn documents_without_a_footprint_array_are_named() {
+        let no = "expected an object with a `footprints` array (a footprint list, a plan, or a \
+                  path from `vigil synth --json`)";
+        for doc in ["[]", r#"{"steps": []}"#, "3", r#""footprints""#] {
+            assert_eq!(
+                footprints_from_json(doc).unwrap_err().to_string(),
+                no,
+                "{doc}"
+            );
+        }
+        assert_eq!(
+            footprints_from_json(r#"{"footprints": {"foot": "left"}}"#)
+                .unwrap_err()
+                .to_string(),
+            "`footprints` must be an array, got an object"
+        );
+        let e = footprints_from_json("{\"footprints\": [\n  {\"foot\": \"right\",, }\n]}");
+        assert_eq!(
+            e.unwrap_err().to_string(),
+            "line 2 column 20: malformed JSON: expecting a property name in double quotes"
+        );
+        // duplicate keys: the last one counts, as in Python's json
+        let twice = r#"{"footprints": 1, "footprints": []}"#;
+        assert_eq!(footprints_from_json(twice).unwrap(), []);
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(2000))]
+
+        /// A valid document with bytes replaced, inserted or removed: read or refused, never a
+        /// panic; what is read is checked.
+        #[test]
+        fn mutated_documents_never_panic(
+            edits in proptest::collection::vec(
+                (0usize..10_000, 0u8..3, proptest::sample::select(
+                    b"{}[]\",:\"\\-+.0123456789eEINaflrstuxy \n\x00\xff".to_vec())),
+                1..6,
+            )
+        ) {
+            let mut bytes = br#"{"status": "ok", "footprints": [
+ {"foot": "left", "x": 0.0, "y": 0.095, "theta": 0.0},
+ {"foot": "right", "x": 0.21, "y": -0.095, "theta": -0.25},
+ {"foot": "left", "x": 1e-3, "y": 9999.5, "theta": 3.14159}], "samples": [[0, 1, 2]]}"#
+                .to_vec();
+            for (at, kind, byte) in edits {
+                let at = at % (bytes.len() + 1);
+                match kind {
+                    0 if at < bytes.len() => bytes[at] = byte,
+                    1 => bytes.insert(at, byte),
+                    _ if at < bytes.len() => {
+                        bytes.remove(at);
+                    }
+                    _ => {}
+                }
+            }
+            let text = String::from_utf8_lossy(&bytes);
+            match footprints_from_json(&text) {
+                Ok(prints) => {
+                    for p in prints {
+                        proptest::prop_assert!(p.x.is_finite() && p.y.is_finite());
+                        proptest::prop_assert!(p.theta.is_finite());
+                        proptest::prop_assert!(
+                            p.x.abs() <= MAX_COORDINATE && p.y.abs() <= MAX_COORDINATE
+                        );
+                    }
+                }
+                Err(e) => proptest::prop_assert!(!e.to_string().is_empty()),
+            }
+        }
+
+        /// What serde writes (the planner's plans), the reader reads back exactly.
+        #[test]
+        fn written_footprints_read_back(
+            prints in proptest::collection::vec(
+                (proptest::bool::ANY, -1e4f64..=1e4, -1e4f64..=1e4, -1e6f64..1e6),
+                0..20,
+            )
+        ) {
+            let prints: Vec<Footprint> = prints
+                .into_iter()
+                .map(|(left, x, y, t)| {
+                    Footprint::new(if left { Foot::Left } else { Foot::Right }, x, y, t)
+                })
+                .collect();
+            let text = serde_json::to_string_pretty(&serde_json::json!({ "footprints": prints }))
+                .unwrap();
+            proptest::prop_assert_eq!(footprints_from_json(&text).unwrap(), prints);
+        }
     }
 
     #[test]

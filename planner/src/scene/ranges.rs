@@ -16,8 +16,8 @@
 use std::fmt;
 
 /// Largest absolute coordinate, metres (bounds, landmark x and y, obstacle vertices, query
-/// positions).
-pub const MAX_COORDINATE: f64 = 10_000.0;
+/// positions): vigil-geom's, the range the footprint reader takes too.
+pub const MAX_COORDINATE: f64 = vigil_geom::MAX_COORDINATE;
 
 /// Largest number of random shortcut attempts.
 pub const MAX_SHORTCUT_ITERATIONS: u32 = 1_000_000;
