@@ -7,7 +7,9 @@
 //!   frame.
 
 use crate::camera::PyCamera;
-use crate::walk::{column, load_model, pattern_for, rows, support_margins, value_error};
+use crate::walk::{
+    column, load_model, pattern_arrays, pattern_for, rows, support_margins, value_error,
+};
 use numpy::ndarray::Array2;
 use numpy::prelude::*;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2, PyReadonlyArrayDyn};
@@ -422,16 +424,7 @@ impl PyGazeWalk {
     /// The pattern's `t` (N), `com` (N×3), cart-table `zmp` (N×2) and `zmp_margin` (N, metres,
     /// positive inside the support polygon).
     fn pattern_arrays<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let p = self.walk.stepper().pattern();
-        let d = PyDict::new(py);
-        d.set_item("t", column(py, &p.t))?;
-        d.set_item("com", rows(py, &p.com))?;
-        d.set_item("zmp", rows(py, &p.zmp))?;
-        let margins: Vec<f64> = (0..p.len())
-            .map(|k| p.support_margin(k, &self.sole))
-            .collect();
-        d.set_item("zmp_margin", column(py, &margins))?;
-        Ok(d)
+        pattern_arrays(py, self.walk.stepper().pattern(), &self.sole)
     }
 
     /// Signed distance (metres, positive inside) of ground points (N×2, one per sample) to each
@@ -441,10 +434,7 @@ impl PyGazeWalk {
         py: Python<'py>,
         points: PyReadonlyArray2<'_, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        Ok(column(
-            py,
-            &support_margins(self.walk.stepper().pattern(), &self.sole, &points)?,
-        ))
+        support_margins(py, self.walk.stepper().pattern(), &self.sole, &points)
     }
 }
 

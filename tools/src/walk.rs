@@ -60,12 +60,14 @@ pub(crate) fn column<'py>(py: Python<'py>, data: &[f64]) -> Bound<'py, PyArray1<
 }
 
 /// Signed distance (metres, positive inside) of each ground point `points` (N×2, one per
-/// sample of `pattern`) to that sample's support polygon.
-pub(crate) fn support_margins(
+/// sample of `pattern`) to that sample's support polygon, as a NumPy array (N): the `margins`
+/// of `Walk`, `WalkStepper` and `GazeWalk`.
+pub(crate) fn support_margins<'py>(
+    py: Python<'py>,
     pattern: &Pattern,
     sole: &SoleRectangle,
     points: &PyReadonlyArray2<'_, f64>,
-) -> PyResult<Vec<f64>> {
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let points = points.as_array();
     if points.shape() != [pattern.len(), 2] {
         return Err(value_error(format!(
@@ -74,12 +76,37 @@ pub(crate) fn support_margins(
             points.shape()
         )));
     }
-    Ok((0..pattern.len())
+    let margins: Vec<f64> = (0..pattern.len())
         .map(|k| {
             let polygon = support_polygon(&pattern.feet_on_ground(k), sole);
             signed_distance(&polygon, [points[(k, 0)], points[(k, 1)]])
         })
-        .collect())
+        .collect();
+    Ok(column(py, &margins))
+}
+
+/// The cart-table ZMP's distance to the support polygon at every sample (metres, positive
+/// inside).
+fn zmp_margins(pattern: &Pattern, sole: &SoleRectangle) -> Vec<f64> {
+    (0..pattern.len())
+        .map(|k| pattern.support_margin(k, sole))
+        .collect()
+}
+
+/// The pattern's arrays, one row per sample: `t` (N), `com` (the pattern's CoM, N×3), `zmp`
+/// (cart-table, N×2) and `zmp_margin` (its distance to the support polygon, N; positive
+/// inside): the `pattern_arrays` of `WalkStepper` and `GazeWalk`.
+pub(crate) fn pattern_arrays<'py>(
+    py: Python<'py>,
+    pattern: &Pattern,
+    sole: &SoleRectangle,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("t", column(py, &pattern.t))?;
+    d.set_item("com", rows(py, &pattern.com))?;
+    d.set_item("zmp", rows(py, &pattern.zmp))?;
+    d.set_item("zmp_margin", column(py, &zmp_margins(pattern, sole)))?;
+    Ok(d)
 }
 
 /// A whole-body walk: the pattern and the motion tracking it.
@@ -133,10 +160,7 @@ impl PyWalk {
         d.set_item("foot_position_error", column(py, &m.foot_position_error))?;
         d.set_item("foot_rotation_error", column(py, &m.foot_rotation_error))?;
         d.set_item("com_error", column(py, &m.com_error))?;
-        let margins: Vec<f64> = (0..p.len())
-            .map(|k| p.support_margin(k, &self.sole))
-            .collect();
-        d.set_item("zmp_margin", column(py, &margins))?;
+        d.set_item("zmp_margin", column(py, &zmp_margins(p, &self.sole)))?;
         Ok(d)
     }
 
@@ -202,10 +226,7 @@ impl PyWalk {
         py: Python<'py>,
         points: PyReadonlyArray2<'_, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        Ok(column(
-            py,
-            &support_margins(&self.pattern, &self.sole, &points)?,
-        ))
+        support_margins(py, &self.pattern, &self.sole, &points)
     }
 
     /// The support polygon at sample `k` (counter-clockwise corners, M×2, world frame).
@@ -587,16 +608,7 @@ impl WalkStepper {
     /// `zmp` (cart-table, N×2) and `zmp_margin` (its distance to the support polygon, N;
     /// positive inside).
     fn pattern_arrays<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let p = self.stepper.pattern();
-        let d = PyDict::new(py);
-        d.set_item("t", column(py, &p.t))?;
-        d.set_item("com", rows(py, &p.com))?;
-        d.set_item("zmp", rows(py, &p.zmp))?;
-        let margins: Vec<f64> = (0..p.len())
-            .map(|k| p.support_margin(k, &self.sole))
-            .collect();
-        d.set_item("zmp_margin", column(py, &margins))?;
-        Ok(d)
+        pattern_arrays(py, self.stepper.pattern(), &self.sole)
     }
 
     /// Signed distance (metres, positive inside) of each ground point `points` (N×2, one per
@@ -606,10 +618,7 @@ impl WalkStepper {
         py: Python<'py>,
         points: PyReadonlyArray2<'_, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        Ok(column(
-            py,
-            &support_margins(self.stepper.pattern(), &self.sole, &points)?,
-        ))
+        support_margins(py, self.stepper.pattern(), &self.sole, &points)
     }
 
     /// One control tick (dt seconds); returns what it did: `sample`, `t`, `foot_position_error`,
