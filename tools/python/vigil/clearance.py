@@ -151,21 +151,34 @@ class Extent:
         return out
 
 
+class Polyline:
+    """The path ``xy`` (N, 2) as a polyline, its segments computed once; with ``keep`` (N,
+    booleans), only the segments both of whose samples are kept (a lone kept sample counts as
+    a point). :meth:`point` is the closest point to ``p``."""
+
+    def __init__(self, xy: np.ndarray, keep: np.ndarray | None = None):
+        a, b = xy[:-1], xy[1:]
+        if keep is not None:
+            both = keep[:-1] & keep[1:]
+            a, b = a[both], b[both]
+            if len(a) == 0:
+                a = b = xy[keep]
+        self.a, self.d = a, b - a
+        n2 = np.einsum("ij,ij->i", self.d, self.d)
+        self.n2 = np.where(n2 > 0.0, n2, 1.0)
+
+    def point(self, p: np.ndarray) -> np.ndarray:
+        a, d = self.a, self.d
+        u = np.einsum("ij,ij->i", p - a, d) / self.n2
+        c = a + np.clip(u, 0.0, 1.0)[:, None] * d
+        return c[int(np.argmin(np.einsum("ij,ij->i", c - p, c - p)))]
+
+
 def path_point(xy: np.ndarray, p: np.ndarray, keep: np.ndarray | None = None) -> np.ndarray:
     """The closest point to ``p`` of the path ``xy`` (N, 2) as a polyline; with ``keep`` (N,
     booleans), of the segments both of whose samples are kept (a lone kept sample counts as a
-    point)."""
-    a, b = xy[:-1], xy[1:]
-    if keep is not None:
-        both = keep[:-1] & keep[1:]
-        a, b = a[both], b[both]
-        if len(a) == 0:
-            a = b = xy[keep]
-    d = b - a
-    n2 = np.einsum("ij,ij->i", d, d)
-    u = np.einsum("ij,ij->i", p - a, d) / np.where(n2 > 0.0, n2, 1.0)
-    c = a + np.clip(u, 0.0, 1.0)[:, None] * d
-    return c[int(np.argmin(np.einsum("ij,ij->i", c - p, c - p)))]
+    point): :class:`Polyline`'s."""
+    return Polyline(xy, keep).point(p)
 
 
 @dataclass
@@ -204,6 +217,9 @@ class BodyMonitor:
         self.max_extent = _Extreme(-math.inf)
         self.max_camera = _Extreme(-math.inf)
         self.camera_z = [math.inf, -math.inf]
+        self._path = Polyline(self.path_xy)
+        self._per_landmark: dict[int, Polyline] = {}
+        """The path's segments, and those guided by each landmark, computed once."""
 
     @staticmethod
     def _geom_name(model, g: int) -> str:
@@ -228,14 +244,19 @@ class BodyMonitor:
             self.clearance.append(near[0])
             if near[0] < self.min_clearance.value:
                 self.min_clearance = _Extreme(near[0], t, near[1], near[2])
-        centre_xy = path_point(self.path_xy, np.asarray(q[:2], float))
+        centre_xy = self._path.point(np.asarray(q[:2], float))
         [(reach, g)] = self.extent.at(data, centre_xy)
         self.reach.append(reach)
         if reach > self.max_extent.value:
             self.max_extent = _Extreme(reach, t, g)
         mj.mj_camlight(self.model, data)
         cam = data.cam_xpos[self.camera]
-        seen = path_point(self.path_xy, cam[:2], self.path_landmark == guiding)
+        path = self._per_landmark.get(guiding)
+        if path is None:
+            path = self._per_landmark[guiding] = Polyline(
+                self.path_xy, self.path_landmark == guiding
+            )
+        seen = path.point(cam[:2])
         offset = float(np.hypot(cam[0] - seen[0], cam[1] - seen[1]))
         if offset > self.max_camera.value:
             self.max_camera = _Extreme(offset, t)

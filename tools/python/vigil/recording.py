@@ -144,7 +144,7 @@ class Recorder:
         self.landmarks = self.w.scene["landmarks"]
         self.data = mujoco.MjData(self.w.model)
         xy = np.array([[s["x"], s["y"]] for s in setup.plan["samples"]], float)
-        self.body = _Body(
+        self.body = clearance.BodyMonitor(
             self.w, HEAD_CAMERA, setup.radius, xy, np.asarray(setup.path_landmark, int)
         )
         self.truths: list[dict[str, Any]] = []
@@ -354,67 +354,6 @@ class Recorder:
             self.outside.close()
             self.outside = None
         self.w.close()
-
-
-class _Path:
-    """``clearance.path_point`` on one polyline, its segments computed once (the same
-    arithmetic, so the same point to the last bit)."""
-
-    def __init__(self, xy: np.ndarray, keep: np.ndarray | None = None):
-        a, b = xy[:-1], xy[1:]
-        if keep is not None:
-            both = keep[:-1] & keep[1:]
-            a, b = a[both], b[both]
-            if len(a) == 0:
-                a = b = xy[keep]
-        self.a, self.d = a, b - a
-        n2 = np.einsum("ij,ij->i", self.d, self.d)
-        self.n2 = np.where(n2 > 0.0, n2, 1.0)
-
-    def point(self, p: np.ndarray) -> np.ndarray:
-        a, d = self.a, self.d
-        u = np.einsum("ij,ij->i", p - a, d) / self.n2
-        c = a + np.clip(u, 0.0, 1.0)[:, None] * d
-        return c[int(np.argmin(np.einsum("ij,ij->i", c - p, c - p)))]
-
-
-class _Body(clearance.BodyMonitor):
-    """``clearance.BodyMonitor`` with the path's segments computed once (per guiding
-    landmark for the head camera's offset) instead of at every tick: the same records."""
-
-    def __init__(self, *args, **kwargs):
-        super().__init__(*args, **kwargs)
-        self._whole = _Path(self.path_xy)
-        self._per_landmark: dict[int, _Path] = {}
-
-    def update(self, t: float, q: np.ndarray, guiding: int) -> None:
-        mj, data = self.mj, self.data
-        data.qpos[:] = q
-        mj.mj_kinematics(self.model, data)
-        self.t.append(t)
-        near = clearance.closest_approach(self.model, data, self.robot, self.obstacles)
-        if near is not None:
-            self.clearance.append(near[0])
-            if near[0] < self.min_clearance.value:
-                self.min_clearance = clearance._Extreme(near[0], t, near[1], near[2])
-        centre_xy = self._whole.point(np.asarray(q[:2], float))
-        [(reach, g)] = self.extent.at(data, centre_xy)
-        self.reach.append(reach)
-        if reach > self.max_extent.value:
-            self.max_extent = clearance._Extreme(reach, t, g)
-        mj.mj_camlight(self.model, data)
-        cam = data.cam_xpos[self.camera]
-        path = self._per_landmark.get(guiding)
-        if path is None:
-            path = self._per_landmark[guiding] = _Path(self.path_xy, self.path_landmark == guiding)
-        seen = path.point(cam[:2])
-        offset = float(np.hypot(cam[0] - seen[0], cam[1] - seen[1]))
-        if offset > self.max_camera.value:
-            self.max_camera = clearance._Extreme(offset, t)
-        self.camera_z = [
-            min(self.camera_z[0], float(cam[2])),
-            max(self.camera_z[1], float(cam[2])),
-        ]
 
 
 class _OutsideView:
