@@ -7,6 +7,7 @@
 //!   frame.
 
 use crate::camera::PyCamera;
+use crate::geom::FootprintArg;
 use crate::walk::{
     column, load_model, pattern_arrays, pattern_for, rows, support_margins, value_error,
 };
@@ -82,10 +83,10 @@ impl PySchedule {
     }
 }
 
-/// The closed loop's controller: a whole-body walk along `footprints` (`(foot, x, y, theta)`,
-/// as `walk.track`) with the model at `model_path`, its gaze slot on `gaze_camera` (the
-/// centering task at rate `gaze_gain`, 1/s), the landmark schedule `schedule`
-/// (`(x, y, theta, landmark)` per plan sample) and the landmarks' map poses `map_poses`
+/// The closed loop's controller: a whole-body walk along `footprints` (`Footprint`s or
+/// `(foot, x, y, theta)` tuples, as `walk.track`) with the model at `model_path`, its gaze
+/// slot on `gaze_camera` (the centering task at rate `gaze_gain`, 1/s), the landmark schedule
+/// `schedule` (`(x, y, theta, landmark)` per plan sample) and the landmarks' map poses `map_poses`
 /// (world_T_landmark, 4×4 each). `camera` is the head camera's model (vigil._core.camera.Camera:
 /// corners in pixels become normalised coordinates through it). `hold`, `predict`, `mu`,
 /// `continuity`: the controller's constants (`docs/servo.md`). `servo=False` keeps the
@@ -146,7 +147,7 @@ impl PyGazeWalk {
         continuity=true, servo=true))]
     #[allow(clippy::too_many_arguments)]
     fn new(
-        footprints: Vec<(String, f64, f64, f64)>,
+        footprints: Vec<FootprintArg>,
         model_path: &str,
         schedule: Vec<(f64, f64, f64, usize)>,
         map_poses: Vec<PyReadonlyArray2<'_, f64>>,

@@ -2,7 +2,8 @@
 //!
 //! The extension module `vigil._core`, built by maturin into the Python package `vigil`
 //! (source under `tools/python/vigil`). Each submodule of `_core` wraps one crate:
-//! `camera` and `sequence` (camera models and image sequences), `scene` (vigil-planner's scene format), `synthesis` (free-space optimal paths),
+//! `camera` and `sequence` (camera models and image sequences), `geom` (vigil-geom's footprints and
+//! their JSON reader), `scene` (vigil-planner's scene format), `synthesis` (free-space optimal paths),
 //! `vision` (AprilTag detection), `wholebody` (humanoid kinematics and walking) and, with the `visp` feature, `visp` (ViSP's model-based
 //! tracker). The Python package adds the `vigil` command line, plots and videos on top.
 
@@ -10,6 +11,7 @@ use pyo3::prelude::*;
 
 mod camera;
 mod gaze;
+mod geom;
 mod planner;
 mod scene;
 mod sequence;
@@ -45,6 +47,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     add_submodule(m, "camera", camera::register)?;
     add_submodule(m, "gaze", gaze::register)?;
+    add_submodule(m, "geom", geom::register)?;
     add_submodule(m, "planner", planner::register)?;
     add_submodule(m, "scene", scene::register)?;
     add_submodule(m, "sequence", sequence::register)?;

@@ -11,6 +11,8 @@ use vigil_planner::synthesis::{
     Direction, Fov, Kind, Optimality, Path, Pose, Query, Sign, SynthesisError, shortest as solve,
 };
 
+use crate::geom::PyFootprint;
+
 fn to_py(err: SynthesisError) -> PyErr {
     PyValueError::new_err(err.to_string())
 }
@@ -117,7 +119,7 @@ impl PyPath {
     }
 
     /// The footprints along the path (vigil-planner's one footprint generator, paper §4.4):
-    /// `(foot, x, y, θ)` tuples, foot `"left"` or `"right"`, world frame; double support at
+    /// `Footprint`s (foot `"left"` or `"right"`, x, y, θ), world frame; double support at
     /// the start, before every cusp and rotation in place, and at the goal; steps of at most
     /// `step_length` metres and `max_turn` radians, feet `step_width` apart.
     #[pyo3(signature = (step_length, step_width, max_turn = 0.3))]
@@ -126,7 +128,7 @@ impl PyPath {
         step_length: f64,
         step_width: f64,
         max_turn: f64,
-    ) -> PyResult<Vec<(&'static str, f64, f64, f64)>> {
+    ) -> PyResult<Vec<PyFootprint>> {
         let stepping = Stepping {
             step_length,
             step_width,
@@ -136,10 +138,7 @@ impl PyPath {
         let pieces: Vec<_> = self.0.segments().iter().map(|s| (*s, landmark)).collect();
         let prints = footprints(self.0.start(), &pieces, &stepping)
             .map_err(|e| PyValueError::new_err(format!("footprints: {e}")))?;
-        Ok(prints
-            .iter()
-            .map(|f| (f.foot.name(), f.x, f.y, f.theta))
-            .collect())
+        Ok(prints.into_iter().map(PyFootprint).collect())
     }
 }
 

@@ -22,8 +22,7 @@ use vigil_wholebody::nalgebra::{
     DVector, Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3,
 };
 use vigil_wholebody::pattern::{
-    Foot, Footstep, Pattern, PatternGenerator, PatternParams, SoleRectangle, signed_distance,
-    support_polygon,
+    Pattern, PatternGenerator, PatternParams, SoleRectangle, signed_distance, support_polygon,
 };
 use vigil_wholebody::sot::GazeTask;
 use vigil_wholebody::sot::{
@@ -33,6 +32,8 @@ use vigil_wholebody::walk::{
     GazeSlot, Stepper, TrackingParams, WholeBodyMotion, pattern_params_for, track as track_walk,
 };
 use vigil_wholebody::{Data, Frame, Model, ModelError};
+
+use crate::geom::{self, FootprintArg, PyFootprint};
 
 pub(crate) fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
@@ -247,34 +248,27 @@ impl PyWalk {
         ))
     }
 
-    /// The footprints (foot, x, y, theta) the pattern was generated from.
-    fn footprints(&self) -> Vec<(String, f64, f64, f64)> {
+    /// The footprints the pattern was generated from.
+    fn footprints(&self) -> Vec<PyFootprint> {
         self.pattern
             .footsteps
             .iter()
-            .map(|s| (s.foot.name().to_string(), s.x, s.y, s.theta))
+            .copied()
+            .map(PyFootprint)
             .collect()
     }
 }
 
-/// The pattern of `footprints` (`(foot, x, y, theta)`) for `model`, with the parameters it
-/// was generated with; ValueError naming a bad footprint or parameter.
+/// The pattern of `footprints` (`Footprint`s or `(foot, x, y, theta)` tuples) for `model`,
+/// with the parameters it was generated with; ValueError naming a bad footprint or parameter.
 pub(crate) fn pattern_for(
     model: &Model,
-    footprints: Vec<(String, f64, f64, f64)>,
+    footprints: Vec<FootprintArg>,
     step_period: Option<f64>,
     double_support_ratio: Option<f64>,
     step_height: Option<f64>,
 ) -> PyResult<(Pattern, PatternParams)> {
-    let mut steps = Vec::with_capacity(footprints.len());
-    for (i, (foot, x, y, theta)) in footprints.into_iter().enumerate() {
-        let Some(foot) = Foot::from_name(&foot) else {
-            return Err(value_error(format!(
-                "footprint {i}: field `foot` is {foot:?}, expected \"left\" or \"right\""
-            )));
-        };
-        steps.push(Footstep::new(foot, x, y, theta));
-    }
+    let steps = geom::footprints(footprints)?;
     let mut params = pattern_params_for(model).map_err(value_error)?;
     if let Some(v) = step_period {
         params.timing.step_period = v;
@@ -290,9 +284,9 @@ pub(crate) fn pattern_for(
     Ok((pattern, params))
 }
 
-/// Generates the pattern for `footprints` (`(foot, x, y, theta)` with foot `"left"` or
-/// `"right"`; world frame, metres, radians) with the model at `model_path` (its `home`
-/// CoM height and sole) and tracks it with the whole body. Raises ValueError naming the
+/// Generates the pattern for `footprints` (`Footprint`s, or `(foot, x, y, theta)` tuples with
+/// foot `"left"` or `"right"`; world frame, metres, radians) with the model at `model_path`
+/// (its `home` CoM height and sole) and tracks it with the whole body. Raises ValueError naming the
 /// footprint index and the reason for a bad list, OSError for an unreadable model.
 #[pyfunction]
 #[pyo3(signature = (footprints, model_path, *, step_period=None, double_support_ratio=None,
@@ -300,7 +294,7 @@ pub(crate) fn pattern_for(
     com_tolerance=1e-3))]
 #[allow(clippy::too_many_arguments)]
 fn track(
-    footprints: Vec<(String, f64, f64, f64)>,
+    footprints: Vec<FootprintArg>,
     model_path: &str,
     step_period: Option<f64>,
     double_support_ratio: Option<f64>,
@@ -558,7 +552,7 @@ impl WalkStepper {
         gaze_gain=2.0, gaze_damping=1e-2))]
     #[allow(clippy::too_many_arguments)]
     fn new(
-        footprints: Vec<(String, f64, f64, f64)>,
+        footprints: Vec<FootprintArg>,
         model_path: &str,
         step_period: Option<f64>,
         double_support_ratio: Option<f64>,

@@ -34,9 +34,9 @@ def _floats(name: str, value) -> np.ndarray:
 
 
 class WalkStepper:
-    """A walk along ``footprints`` (``(foot, x, y, theta)``, world frame, metres, radians; the
-    first two are the initial stance) with the robot model ``model_json`` (default: the bundled
-    HRP-2-class model's exported JSON). ``gaze_camera`` (e.g. ``"head_camera"``) adds the gaze
+    """A walk along ``footprints`` (:class:`vigil.footprints.Footprint` or ``(foot, x, y,
+    theta)``, world frame, metres, radians; the first two are the initial stance) with the
+    robot model ``model_json`` (default: the bundled HRP-2-class model's exported JSON). ``gaze_camera`` (e.g. ``"head_camera"``) adds the gaze
     slot: a 2-row centering task (``centering``) and a ``gaze_rows``-row visual task at rate
     ``gaze_gain`` (1/s). The other keywords are those of ``vigil._core.walk.track``."""
 

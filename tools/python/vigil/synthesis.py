@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from vigil._core import synthesis as _synthesis
+from vigil._core.geom import Footprint
 
 FovSpec = float | Sequence[float]
 
@@ -68,9 +69,9 @@ class Path:
 
     def footprints(
         self, step_length: float = 0.2, step_width: float = 0.19, max_turn: float = 0.3
-    ) -> list[tuple[str, float, float, float]]:
-        """The footprints along the path, ``(foot, x, y, θ)`` with foot ``"left"``/``"right"``
-        (world frame): vigil-planner's one footprint generator (paper §4.4) — double support at
+    ) -> list[Footprint]:
+        """The footprints along the path (:class:`vigil.footprints.Footprint`: foot
+        ``"left"``/``"right"``, x, y, θ, world frame): vigil-planner's one footprint generator (paper §4.4) — double support at
         the start, before each cusp and rotation in place and at the goal, steps of at most
         ``step_length`` m and ``max_turn`` rad, feet ``step_width`` m apart."""
         try:

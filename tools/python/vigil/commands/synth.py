@@ -124,7 +124,7 @@ def run(args) -> int:
                 for s in path.segments
             ],
             "samples": [[float(v) for v in row[:4]] + [int(row[4])] for row in samples],
-            "footprints": [{"foot": f, "x": x, "y": y, "theta": t} for f, x, y, t in feet],
+            "footprints": [f.to_dict() for f in feet],
         }
         json.dump(doc, sys.stdout)
         sys.stdout.write("\n")
