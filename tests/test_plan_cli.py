@@ -66,18 +66,20 @@ def sight_blocked(p, lm, poly, margin=1e-3):
     return blocked
 
 
-def check_samples(scene: dict, doc: dict) -> None:
-    rob = scene["robot"]
-    (x0, y0), (x1, y1) = scene["bounds"]["min"], scene["bounds"]["max"]
+def check_samples(scene, doc: dict) -> None:
+    """The plan document ``doc``'s samples against the rules of ``scene`` (a typed
+    ``vigil.scene.Scene``)."""
+    rob = scene.robot
+    (x0, y0), (x1, y1) = scene.bounds
     s = doc["samples"]
     p = np.array([[q["x"], q["y"]] for q in s])
     th = np.array([q["theta"] for q in s])
-    r = rob["radius"]
+    r = rob.radius
     tol = 1e-6
     assert np.all(p[:, 0] >= x0 + r - tol) and np.all(p[:, 0] <= x1 - r + tol)
     assert np.all(p[:, 1] >= y0 + r - tol) and np.all(p[:, 1] <= y1 - r + tol)
-    for ob in scene["obstacles"]:
-        poly = ob["polygon"]
+    for ob in scene.obstacles:
+        poly = ob.polygon
         assert not inside(p, poly).any()
         dmin = np.min(
             [
@@ -87,25 +89,25 @@ def check_samples(scene: dict, doc: dict) -> None:
             axis=0,
         )
         assert dmin.min() >= r - tol, f"clearance {dmin.min():.6f} < radius {r}"
-    lms = {lm["name"]: lm for lm in scene["landmarks"]}
-    lo, hi = rob["fov"]
-    rmin, rmax = rob["range"]
+    lms = {lm.name: lm for lm in scene.landmarks}
+    lo, hi = rob.fov
+    rmin, rmax = rob.range
     for name in {q["landmark"] for q in s}:
         mask = np.array([q["landmark"] == name for q in s])
         lm = lms[name]
-        lxy = np.array(lm["position"][:2])
+        lxy = np.array(lm.position[:2])
         d = lxy - p[mask]
         phi = wrap(np.arctan2(d[:, 1], d[:, 0]) - th[mask])
         assert np.allclose(phi, [q["phi"] for q, m in zip(s, mask, strict=True) if m], atol=1e-9)
         assert phi.min() >= lo - tol and phi.max() <= hi + tol, name
         dist = np.linalg.norm(d, axis=1)
-        assert dist.min() >= rmin - tol and (rmax is None or dist.max() <= rmax + tol)
-        for ob in scene["obstacles"]:
-            assert not sight_blocked(p[mask], lxy, ob["polygon"]).any(), f"{name} occluded"
-        if lm.get("facing") is not None:
-            n = np.array([math.cos(lm["facing"]), math.sin(lm["facing"])])
+        assert dist.min() >= rmin - tol and dist.max() <= rmax + tol
+        for ob in scene.obstacles:
+            assert not sight_blocked(p[mask], lxy, ob.polygon).any(), f"{name} occluded"
+        if lm.facing is not None:
+            n = np.array([math.cos(lm.facing), math.sin(lm.facing)])
             inc = np.arccos(np.clip((-d / dist[:, None]) @ n, -1, 1))
-            assert inc.max() <= lm["max_incidence"] + tol
+            assert inc.max() <= lm.max_incidence + tol
 
 
 @pytest.mark.parametrize("name", MULTI)
@@ -122,7 +124,7 @@ def test_vigil_plan_on_the_shipped_scenes(vigil, tmp_path, name):
         assert seg["direction"] in (-1, 0, 1)
         assert (seg["direction"] == 0) == (seg["primitive"] == "rotation")
     planner = Planner(SCENES / name)
-    q = planner.scene["planner"]["q_backward"]
+    q = planner.scene.planner.q_backward
     segs = doc["segments"]
     assert doc["length"] == pytest.approx(sum(g["length"] for g in segs), rel=1e-9)
     recount = sum(g["length"] * (q if g["direction"] < 0 else 1.0) for g in segs)

@@ -3,7 +3,8 @@
 //! The extension module `vigil._core`, built by maturin into the Python package `vigil`
 //! (source under `tools/python/vigil`). Each submodule of `_core` wraps one crate:
 //! `camera` and `sequence` (camera models and image sequences), `geom` (vigil-geom's footprints and
-//! their JSON reader), `scene` (vigil-planner's scene format), `synthesis` (free-space optimal paths),
+//! their JSON reader), `planner` (planning among obstacles: `Planner`, `Plan`), `scene`
+//! (vigil-planner's scene format, the typed `Scene`), `synthesis` (free-space optimal paths),
 //! `vision` (AprilTag detection), `wholebody` (humanoid kinematics and walking) and, with the `visp` feature, `visp` (ViSP's model-based
 //! tracker). The Python package adds the `vigil` command line, plots and videos on top.
 
@@ -13,6 +14,7 @@ mod camera;
 mod gaze;
 mod geom;
 mod planner;
+mod pyjson;
 mod scene;
 mod sequence;
 mod servo;

@@ -3,15 +3,58 @@
 
 use serde_json::{Value, json};
 
-use super::{Plan, Status};
-use crate::synthesis::{Kind, Optimality, Path, Sign};
+use super::{Plan, PlanSegment, Status};
+use crate::synthesis::{Kind, Optimality, Path, Sample, Sign};
 
 /// Largest travel between samples, metres.
 pub const SAMPLE_DS: f64 = 0.01;
 /// Largest heading change between samples, radians (1°).
 pub const SAMPLE_DTHETA: f64 = std::f64::consts::PI / 180.0;
 
+impl PlanSegment {
+    /// The primitive's name in `plan.json`: `"spiral+"`, `"spiral-"`, `"line"` or
+    /// `"rotation"`.
+    pub fn primitive(&self) -> &'static str {
+        match self.segment.kind {
+            Kind::Spiral(Sign::Plus) => "spiral+",
+            Kind::Spiral(Sign::Minus) => "spiral-",
+            Kind::Line => "line",
+            Kind::Rotate => "rotation",
+        }
+    }
+
+    /// +1 forward, −1 backward, 0 for a rotation in place.
+    pub fn direction(&self) -> i8 {
+        match self.segment.kind {
+            Kind::Rotate => 0,
+            _ => self.segment.direction.as_i8(),
+        }
+    }
+}
+
 impl Plan {
+    /// The path sampled every [`SAMPLE_DS`] metres and [`SAMPLE_DTHETA`] radians at most, from
+    /// the start to the goal, each sample with the landmark (scene order) guiding it; `phi` is
+    /// that landmark's bearing. Empty when there is no path.
+    pub fn samples(&self) -> Vec<(Sample, usize)> {
+        let mut out = Vec::new();
+        for (i, p) in self.pieces.iter().enumerate() {
+            let path = Path {
+                segments: vec![p.segment],
+                landmark: self.landmark_xy[p.landmark],
+                start: p.segment.start,
+                optimality: Optimality::Optimal,
+            };
+            let pts = path.sample(SAMPLE_DS, SAMPLE_DTHETA);
+            out.extend(
+                pts.into_iter()
+                    .skip(usize::from(i > 0))
+                    .map(|s| (s, p.landmark)),
+            );
+        }
+        out
+    }
+
     /// The plan as a JSON value (see `docs/planner.md` for the fields).
     pub fn to_json(&self) -> Value {
         let name = |k: usize| self.landmark_names[k].clone();
@@ -21,16 +64,8 @@ impl Plan {
             .map(|p| {
                 let s = &p.segment;
                 json!({
-                    "primitive": match s.kind {
-                        Kind::Spiral(Sign::Plus) => "spiral+",
-                        Kind::Spiral(Sign::Minus) => "spiral-",
-                        Kind::Line => "line",
-                        Kind::Rotate => "rotation",
-                    },
-                    "direction": match s.kind {
-                        Kind::Rotate => 0,
-                        _ => s.direction.as_i8(),
-                    },
+                    "primitive": p.primitive(),
+                    "direction": p.direction(),
                     "landmark": name(p.landmark),
                     "length": s.length,
                     "start": [s.start.x, s.start.y, s.start.theta],
@@ -38,23 +73,17 @@ impl Plan {
                 })
             })
             .collect();
-        let mut samples: Vec<Value> = Vec::new();
-        for (i, p) in self.pieces.iter().enumerate() {
-            let path = Path {
-                segments: vec![p.segment],
-                landmark: self.landmark_xy[p.landmark],
-                start: p.segment.start,
-                optimality: Optimality::Optimal,
-            };
-            let pts = path.sample(SAMPLE_DS, SAMPLE_DTHETA);
-            for s in pts.iter().skip(usize::from(i > 0)) {
-                samples.push(json!({
+        let samples: Vec<Value> = self
+            .samples()
+            .iter()
+            .map(|(s, k)| {
+                json!({
                     "x": s.x, "y": s.y, "theta": s.theta, "phi": s.phi,
-                    "landmark": name(p.landmark),
+                    "landmark": name(*k),
                     "direction": s.dir,
-                }));
-            }
-        }
+                })
+            })
+            .collect();
         let gaze: Vec<Value> = self
             .gaze
             .iter()

@@ -25,6 +25,7 @@ import numpy as np
 
 from vigil import footprints
 from vigil.errors import UserError
+from vigil.scene import Scene
 
 SNAPSHOTS = 6
 SNAPSHOT_SIZE = (400, 300)
@@ -128,7 +129,7 @@ def snapshots(run: Run, out: Path, renderer) -> Path:
     return path
 
 
-def topview(run: Run, out: Path, scene: dict) -> Path:
+def topview(run: Run, out: Path, scene: Scene) -> Path:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -137,14 +138,15 @@ def topview(run: Run, out: Path, scene: dict) -> Path:
     from vigil.plotting.synthesis import save
 
     fig, ax = plt.subplots(figsize=(9, 6))
-    for ob in scene["obstacles"]:
-        p = np.array(ob["polygon"])
+    for ob in scene.obstacles:
+        p = np.array(ob.polygon)
         ax.fill(p[:, 0], p[:, 1], color="0.6", zorder=1)
     xy = np.array([[s["x"], s["y"]] for s in run.plan["samples"]])
     ax.plot(xy[:, 0], xy[:, 1], "-", color="0.3", linewidth=0.8, zorder=2, label="plan")
-    feet = np.array([[x, y] for _, x, y, _ in footprints.of_document(run.plan, "plan")])
+    prints = footprints.of_document(run.plan, str(run.folder / "plan.json"))
+    feet = np.array([[f.x, f.y] for f in prints])
     ax.plot(feet[:, 0], feet[:, 1], ".", color="0.5", markersize=2, zorder=2)
-    landmarks = {lm["name"]: np.array(lm["position"][:2]) for lm in scene["landmarks"]}
+    landmarks = {lm.name: np.array(lm.position[:2]) for lm in scene.landmarks}
     colour = {n: np.array(COLOURS[i % len(COLOURS)]) / 255 for i, n in enumerate(landmarks)}
     for f in run.frames[:: max(1, round(1.0 / max(1e-9, _frame_period(run))))]:
         cam = np.array(f["camera_pose"])[:2, 3]
@@ -155,9 +157,9 @@ def topview(run: Run, out: Path, scene: dict) -> Path:
     for n, p in landmarks.items():
         ax.plot(p[0], p[1], "s", color=colour[n], markersize=9, zorder=4)
         ax.annotate(n, p, textcoords="offset points", xytext=(6, 6), fontsize=9)
-    b = scene["bounds"]
-    ax.set_xlim(b["min"][0], b["max"][0])
-    ax.set_ylim(b["min"][1], b["max"][1])
+    (x0, y0), (x1, y1) = scene.bounds
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
@@ -210,12 +212,13 @@ def switches(run: Run, out: Path, renderer, size: tuple[int, int]) -> Path | Non
     return path
 
 
-def make(run_folder: Path, out: Path, scene: dict, camera_size=(320, 240)) -> list[Path]:
-    """Writes the three figures of ``run_folder`` into ``out``; returns the files written."""
+def make(run_folder: Path, out: Path, scene: Scene, camera_size=(320, 240)) -> list[Path]:
+    """Writes the three figures of ``run_folder`` (a run on ``scene``) into ``out``; returns
+    the files written."""
     from vigil import render
 
     run = Run(run_folder)
-    run.names_in_scene = [lm["name"] for lm in scene["landmarks"]]
+    run.names_in_scene = scene.landmark_names
     out.mkdir(parents=True, exist_ok=True)
     written = []
     with render.Renderer(run.model, offsamples=0) as renderer:

@@ -5,66 +5,29 @@ queries. Poses are ``(x, y, theta)`` in metres and radians, in the world frame.
 >>> from vigil.planner import Planner
 >>> planner = Planner("datasets/scenes/two_landmarks.toml")
 >>> plan = planner.plan()            # the scene's [query]; or plan(start, goal, seed=…)
->>> plan.ok, round(plan.cost, 3), plan.stats["switches"]
+>>> plan.ok, round(plan.cost, 3), len(plan.switches()), len(plan.footprints)
+
+A :class:`Plan` (``vigil._core.planner.Plan``) is typed: ``segments``, ``samples``, ``gaze``
+(the landmark schedule), ``switches()``, ``footprints`` (:class:`vigil.footprints.Footprint`),
+``cost``, ``length``, ``backward_fraction``, ``stats``; ``to_json()`` is the document
+``vigil plan`` writes (``docs/planner.md``). ``Planner.scene`` is the typed
+:class:`vigil.scene.Scene`.
 """
 
 from __future__ import annotations
 
-import itertools
 import json
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 from vigil._core import planner as _planner
+from vigil.scene import Scene
 
 Pose = tuple[float, float, float]
 
-
-class Plan:
-    """One answer of :meth:`Planner.plan`: the fields of ``plan.json`` (``docs/planner.md``)."""
-
-    def __init__(self, doc: dict[str, Any]):
-        self._doc = doc
-
-    @property
-    def ok(self) -> bool:
-        """Whether a path was found (``status == "ok"``)."""
-        return self._doc["status"] == "ok"
-
-    def __getattr__(self, name: str) -> Any:
-        try:
-            return self._doc[name]
-        except KeyError:
-            raise AttributeError(name) from None
-
-    def switches(self) -> list[dict[str, Any]]:
-        """Where the guiding landmark changes: ``{"x", "y", "from", "to"}`` per switch."""
-        out = []
-        segs = self._doc["segments"]
-        for a, b in itertools.pairwise(segs):
-            if a["landmark"] != b["landmark"]:
-                out.append(
-                    {
-                        "x": b["start"][0],
-                        "y": b["start"][1],
-                        "from": a["landmark"],
-                        "to": b["landmark"],
-                    }
-                )
-        return out
-
-    def to_json(self) -> dict[str, Any]:
-        """The plan as the JSON document ``vigil plan`` writes."""
-        return self._doc
-
-    def __repr__(self) -> str:
-        if self.ok:
-            return (
-                f"Plan(ok, cost={self.cost:.3f} m, length={self.length:.3f} m, "
-                f"segments={len(self.segments)}, switches={self.stats['switches']})"
-            )
-        return f"Plan(no_path: {self.reason})"
+Plan = _planner.Plan
+"""One answer of :meth:`Planner.plan` (``vigil._core.planner.Plan``)."""
 
 
 def _pose(name: str, p: Sequence[float] | None) -> Pose | None:
@@ -84,7 +47,7 @@ class Planner:
     def __init__(self, scene: str | Path):
         self.path = Path(scene)
         self._core = _planner.Planner(str(self.path))
-        self.scene: dict[str, Any] = json.loads(self._core.scene_json())
+        self.scene: Scene = self._core.scene
         self._geometry: dict[str, Any] | None = None
 
     def query(self) -> tuple[Pose, Pose] | None:
@@ -117,8 +80,7 @@ class Planner:
             raise ValueError(
                 f"shortcut_iterations: must be a non-negative integer, got {shortcut_iterations}"
             )
-        text = self._core.plan(a, b, seed, shortcut_iterations, time_limit)
-        return Plan(json.loads(text))
+        return self._core.plan(a, b, seed, shortcut_iterations, time_limit)
 
     def geometry(self) -> dict[str, Any]:
         """What was built, for figures: ``collision_free`` polygons and, per landmark, its

@@ -1,12 +1,20 @@
-"""Scene files: validation and loading (the format is documented in ``vigil_planner::scene``)."""
+"""Scene files: validation and loading (the format is documented in ``vigil_planner::scene``
+and ``docs/scene-format.md``).
+
+:func:`read` gives the typed :class:`Scene` (``vigil._core.scene.Scene``): ``bounds``,
+``robot`` (radius, fov, range, camera_offset, …), ``planner`` (q_backward, …), ``landmarks``
+(name, position, kind, facing, …), ``obstacles`` (polygon, height), ``query``; its
+``to_dict()`` is the scene's document, which :func:`load` returns.
+"""
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
 from vigil._core import scene as _scene
+
+Scene = _scene.Scene
 
 
 def check(path: str | Path) -> list[str]:
@@ -14,6 +22,12 @@ def check(path: str | Path) -> list[str]:
     return list(_scene.check(str(path)))
 
 
+def read(path: str | Path) -> Scene:
+    """The validated scene (SI units, radians); raises ValueError listing every problem."""
+    return Scene.load(str(path))
+
+
 def load(path: str | Path) -> dict[str, Any]:
-    """The validated scene as a dict (SI units, radians); raises ValueError if it is invalid."""
-    return json.loads(_scene.load_json(str(path)))
+    """The validated scene as its document, a dict (SI units, radians); raises ValueError if
+    it is invalid."""
+    return read(path).to_dict()

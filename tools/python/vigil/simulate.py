@@ -367,8 +367,6 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
     w.save(staging)
     times.world = time.perf_counter() - t0
     model_json = staging / "robot.model.json"
-    from vigil import footprints as footprint_reader
-
     index = {n: i for i, n in enumerate(names)}
     setup = recording.Setup(
         scene_path=str(scene_path),
@@ -393,7 +391,7 @@ def _simulate(planner, plan, scene_path: Path, staging: Path, opt: Options, time
     # started before the controller is built: the worker's start-up overlaps the pattern's
     recorder = recording.start(setup, in_process=opt.record_inline)
     try:
-        footprints = footprint_reader.of_document(doc, "plan.json")
+        footprints = plan.footprints
         width, height = opt.size
         head_fovy = math.radians(float(w.model.cam_fovy[w.model.camera(HEAD_CAMERA).id]))
         camera = render.camera_intrinsics(width, height, head_fovy)

@@ -125,9 +125,9 @@ def run_paper(args) -> int:
     from vigil import paper_figures, scene
 
     try:
-        doc = scene.load(args.scene)
+        loaded = scene.read(args.scene)
     except ValueError as err:
         raise UserError(str(err)) from None
-    for f in paper_figures.make(args.run, args.output, doc):
+    for f in paper_figures.make(args.run, args.output, loaded):
         print(f)
     return 0

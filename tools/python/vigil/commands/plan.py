@@ -84,8 +84,8 @@ def run(args) -> int:
         from vigil.plotting.synthesis import save
 
         title = f"{Path(args.scene).name}: " + (
-            f"cost {doc['cost']:.2f} m, {doc['backward_fraction'] * 100:.0f} % backward, "
-            f"{doc['stats']['switches']} switch(es)"
+            f"cost {plan.cost:.2f} m, {plan.backward_fraction * 100:.0f} % backward, "
+            f"{len(plan.switches())} switch(es)"
             if plan.ok
             else "no path"
         )
@@ -94,13 +94,12 @@ def run(args) -> int:
             save(fig, target)
     write_json(args.output, doc)
     if plan.ok:
-        st = doc["stats"]
         print(
-            f"plan: cost {doc['cost']:.3f} m, length {doc['length']:.3f} m, "
-            f"backward {doc['backward_fraction'] * 100:.1f} %, {len(doc['segments'])} segments, "
-            f"{st['switches']} switches, {len(doc['footprints'])} footprints, "
-            f"query {st['time_ms']['query']:.1f} ms -> {args.output}"
+            f"plan: cost {plan.cost:.3f} m, length {plan.length:.3f} m, "
+            f"backward {plan.backward_fraction * 100:.1f} %, {len(plan.segments)} segments, "
+            f"{len(plan.switches())} switches, {len(plan.footprints)} footprints, "
+            f"query {doc['stats']['time_ms']['query']:.1f} ms -> {args.output}"
         )
         return 0
-    print(f"plan: no path ({doc['reason']}) -> {args.output}", file=sys.stderr)
+    print(f"plan: no path ({plan.reason}) -> {args.output}", file=sys.stderr)
     return 1

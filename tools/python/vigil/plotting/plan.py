@@ -18,6 +18,7 @@ from matplotlib.patches import PathPatch, Polygon
 from matplotlib.path import Path as MplPath
 
 from vigil import footprints
+from vigil.scene import Scene
 
 COLOURS = ["tab:orange", "tab:green", "tab:purple", "tab:blue", "tab:red", "tab:brown"]
 
@@ -34,19 +35,20 @@ def _polygon_patch(poly: dict[str, Any], **style) -> PathPatch:
 
 
 def plan_figure(
-    scene: dict[str, Any],
+    scene: Scene,
     geometry: dict[str, Any],
     plan: dict[str, Any],
     start,
     goal,
     title: str,
 ):
-    """The figure (matplotlib ``Figure``) of ``plan`` from ``start`` to ``goal`` (x, y, θ rad)
-    on ``scene``, with what the planner built (``Planner.geometry()``)."""
-    (x0, y0), (x1, y1) = scene["bounds"]["min"], scene["bounds"]["max"]
+    """The figure (matplotlib ``Figure``) of ``plan`` (its document, ``Plan.to_json()`` or a
+    ``plan.json`` read back) from ``start`` to ``goal`` (x, y, θ rad) on ``scene``, with what
+    the planner built (``Planner.geometry()``)."""
+    (x0, y0), (x1, y1) = scene.bounds
     width = 9.0
     fig, ax = plt.subplots(figsize=(width, max(3.0, width * (y1 - y0) / (x1 - x0)) + 0.8))
-    names = [lm["name"] for lm in scene["landmarks"]]
+    names = scene.landmark_names
     colour = {n: COLOURS[i % len(COLOURS)] for i, n in enumerate(names)}
     ax.add_patch(
         Polygon(
@@ -73,23 +75,23 @@ def plan_figure(
         ax.add_patch(
             _polygon_patch(poly, fill=False, edgecolor="0.45", linestyle=":", linewidth=0.8)
         )
-    for ob in scene["obstacles"]:
+    for ob in scene.obstacles:
         ax.add_patch(
-            Polygon(ob["polygon"], closed=True, facecolor="0.35", edgecolor="black", linewidth=0.8)
+            Polygon(ob.polygon, closed=True, facecolor="0.35", edgecolor="black", linewidth=0.8)
         )
-    for lm in scene["landmarks"]:
-        x, y = lm["position"][0], lm["position"][1]
-        c = colour[lm["name"]]
+    for lm in scene.landmarks:
+        x, y, _ = lm.position
+        c = colour[lm.name]
         ax.plot(x, y, "s", color=c, markersize=9, markeredgecolor="black")
-        if lm.get("facing") is not None:
-            f = lm["facing"]
+        if lm.facing is not None:
+            f = lm.facing
             ax.annotate(
                 "",
                 xy=(x + 0.5 * math.cos(f), y + 0.5 * math.sin(f)),
                 xytext=(x, y),
                 arrowprops={"arrowstyle": "->", "color": c, "linewidth": 1.2},
             )
-        ax.annotate(lm["name"], (x, y), textcoords="offset points", xytext=(6, 6), fontsize=9)
+        ax.annotate(lm.name, (x, y), textcoords="offset points", xytext=(6, 6), fontsize=9)
     # The path, by guiding landmark and direction.
     samples = plan.get("samples") or []
     run: list[dict[str, Any]] = []
