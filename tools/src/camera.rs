@@ -53,12 +53,29 @@ impl PyCamera {
             .map_err(to_py)
     }
 
-    /// OpenCV parameters: fx, fy, cx, cy and [k1, k2, p1, p2, k3].
+    /// OpenCV parameters: fx, fy, cx, cy and [k1, k2, p1, p2, k3] (ROS's plumb_bob), and the
+    /// image `size` `(width, height)` when known.
     #[staticmethod]
-    fn from_opencv(fx: f64, fy: f64, cx: f64, cy: f64, dist: [f64; 5]) -> PyResult<Self> {
-        Camera::from_opencv(fx, fy, cx, cy, dist)
-            .map(PyCamera)
-            .map_err(to_py)
+    #[pyo3(signature = (fx, fy, cx, cy, dist, size = None))]
+    fn from_opencv(
+        fx: f64,
+        fy: f64,
+        cx: f64,
+        cy: f64,
+        dist: [f64; 5],
+        size: Option<(u32, u32)>,
+    ) -> PyResult<Self> {
+        let mut cam = Camera::from_opencv(fx, fy, cx, cy, dist).map_err(to_py)?;
+        if let Some((w, h)) = size {
+            cam = Camera::new(Some([w, h]), cam.px, cam.py, cam.u0, cam.v0, cam.distortion)
+                .map_err(to_py)?;
+        }
+        Ok(PyCamera(cam))
+    }
+
+    /// The same camera without distortion (the camera of undistorted images).
+    fn undistorted(&self) -> Self {
+        PyCamera(self.0.undistorted())
     }
 
     /// Pixels of points in the optical frame (x right, y down, z forward, metres), with the

@@ -187,3 +187,46 @@ fn bad_camera_files_name_the_file_field_and_reason() {
         "{msg}"
     );
 }
+
+#[test]
+fn a_ros_camera_info_yaml_loads_as_plumb_bob() {
+    let cam = Camera::from_file(data("ros_camera_info.yaml"), None).unwrap();
+    assert_eq!(cam.size, Some([640, 480]));
+    assert_eq!(
+        (cam.px, cam.py, cam.u0, cam.v0),
+        (520.5, 515.75, 318.25, 245.5)
+    );
+    assert_eq!(
+        cam.distortion,
+        Distortion::OpenCv {
+            k1: -0.28,
+            k2: 0.07,
+            p1: 0.001,
+            p2: -0.0005,
+            k3: 0.01
+        }
+    );
+}
+
+#[test]
+fn ros_camera_info_models_other_than_plumb_bob_and_uncalibrated_cameras_are_refused() {
+    let text = std::fs::read_to_string(data("ros_camera_info.yaml")).unwrap();
+    let p = scratch("fisheye.yaml", &text.replace("plumb_bob", "equidistant"));
+    let msg = err_text(Camera::from_file(&p, None));
+    assert!(
+        msg.contains("distortion_model: \"equidistant\" is not supported"),
+        "{msg}"
+    );
+    let p = scratch("none.yaml", &text.replace("plumb_bob", "none"));
+    let msg = err_text(Camera::from_file(&p, None));
+    assert!(msg.contains("distortion_model is none but"), "{msg}");
+    let p = scratch(
+        "uncalibrated.yaml",
+        &text.replace("[520.5, 0, 318.25", "[0, 0, 0"),
+    );
+    let msg = err_text(Camera::from_file(&p, None));
+    assert!(
+        msg.contains("K[0] = 0: the camera is not calibrated"),
+        "{msg}"
+    );
+}

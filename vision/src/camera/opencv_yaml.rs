@@ -1,6 +1,10 @@
 //! OpenCV's calibration files (`cv::FileStorage` YAML): `camera_matrix` (3×3) and
 //! `distortion_coefficients` (4, 5 or more; k1 k2 p1 p2 [k3]) as `!!opencv-matrix`, and
-//! optionally `image_width` / `image_height`.
+//! optionally `image_width` / `image_height`; and ROS's camera_info YAML
+//! (`camera_calibration_parsers`), which has the same keys as plain mappings plus
+//! `distortion_model` (`plumb_bob`, the same k1 k2 p1 p2 k3, or `none`; other models are
+//! refused), `camera_name`, `rectification_matrix` and `projection_matrix` (a monocular
+//! camera's rectification is the identity; both are ignored).
 
 use std::path::Path;
 
@@ -103,7 +107,35 @@ impl Camera {
                 reason: "empty document".into(),
             });
         };
+        let ros_model = match &doc["distortion_model"] {
+            Yaml::BadValue => None,
+            Yaml::String(m) => Some(m.trim().to_string()),
+            Yaml::Null => Some(String::new()),
+            other => {
+                return Err(field(
+                    path,
+                    "distortion_model",
+                    format!("expected a string, got {other:?}"),
+                ));
+            }
+        };
+        if let Some(m) = &ros_model
+            && !matches!(m.as_str(), "plumb_bob" | "none" | "")
+        {
+            return Err(field(
+                path,
+                "distortion_model",
+                format!("{m:?} is not supported: vigil reads plumb_bob (k1 k2 p1 p2 k3) and none"),
+            ));
+        }
         let (rows, cols, k) = matrix(path, doc, "camera_matrix")?;
+        if k[0] == 0.0 {
+            return Err(field(
+                path,
+                "camera_matrix",
+                "K[0] = 0: the camera is not calibrated",
+            ));
+        }
         if (rows, cols) != (3, 3) {
             return Err(field(
                 path,
@@ -133,6 +165,13 @@ impl Camera {
                 ));
             }
             let k3 = d.get(4).copied().unwrap_or(0.0);
+            if matches!(ros_model.as_deref(), Some("none" | "")) && d.iter().any(|&v| v != 0.0) {
+                return Err(field(
+                    path,
+                    "distortion_coefficients",
+                    "distortion_model is none but the coefficients are not all zero",
+                ));
+            }
             if d.iter().all(|&v| v == 0.0) {
                 Distortion::None
             } else {
