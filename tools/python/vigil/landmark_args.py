@@ -9,11 +9,38 @@ from vigil.errors import UserError
 
 
 def add(p, target: bool = False) -> None:
-    """Adds SEQUENCE, --camera, --tags, --tag-size, (--target), --model, --init and
-    --tracker-settings to parser ``p``."""
-    p.add_argument("sequence", metavar="SEQUENCE", help="folder, %%0Nd pattern or glob of images")
+    """Adds SEQUENCE, --camera, the bag options (--topic, --camera-info-topic, --stamp,
+    --start, --end), --tags, --tag-size, (--target), --model, --init and --tracker-settings to
+    parser ``p``."""
     p.add_argument(
-        "--camera", required=True, metavar="FILE", help="camera: ViSP XML or OpenCV YAML"
+        "sequence",
+        metavar="SEQUENCE",
+        help="folder, %%0Nd pattern or glob of images; a ROS bag (.bag, rosbag2 directory, "
+        ".mcap); or a video (.mp4, .mkv, .avi)",
+    )
+    p.add_argument(
+        "--camera",
+        metavar="FILE",
+        help="camera: ViSP XML, OpenCV YAML or ROS camera_info YAML (for a bag, default: its "
+        "CameraInfo topic)",
+    )
+    p.add_argument("--topic", metavar="T", help="a bag's image topic (default: its only one)")
+    p.add_argument(
+        "--camera-info-topic",
+        metavar="T",
+        help="a bag's CameraInfo topic (default: camera_info beside the image topic)",
+    )
+    p.add_argument(
+        "--stamp",
+        choices=("header", "bag"),
+        default="header",
+        help="a bag's frame times: the messages' header stamps (default) or the bag's",
+    )
+    p.add_argument(
+        "--start", type=float, metavar="S", help="bags and videos: from S s after the first frame"
+    )
+    p.add_argument(
+        "--end", type=float, metavar="S", help="bags and videos: up to S s after the first frame"
     )
     p.add_argument("--tags", metavar="FAMILY", help="AprilTag family, e.g. tag36h11")
     p.add_argument("--tag-size", type=float, metavar="M", help="side of the tag's black square, m")
@@ -47,5 +74,25 @@ def read(args, target: bool = False):
         return tags, None
     if args.init is None:
         raise UserError("--model needs --init FILE.pos (initial pose)")
-    settings = Path(args.tracker_settings or args.camera)
-    return None, (settings, Path(args.model), Path(args.init))
+    settings = args.tracker_settings
+    if settings is None:
+        if args.camera is None or Path(args.camera).suffix.lower() != ".xml":
+            raise UserError(
+                "--model needs ViSP tracker settings: --tracker-settings FILE.xml (or a ViSP "
+                "XML --camera)"
+            )
+        settings = args.camera
+    return None, (Path(settings), Path(args.model), Path(args.init))
+
+
+def source_options(args):
+    """The :class:`vigil.recorded.Options` of parsed ``args``."""
+    from vigil.recorded import Options
+
+    return Options(
+        topic=args.topic,
+        camera_info_topic=args.camera_info_topic,
+        stamp=args.stamp,
+        start=args.start,
+        end=args.end,
+    )

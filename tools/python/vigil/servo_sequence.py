@@ -11,6 +11,7 @@ image. ``docs/servo.md`` ("Offline servoing") documents the output.
 
 from __future__ import annotations
 
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -20,7 +21,7 @@ import numpy as np
 from vigil._core import servo as _servo
 from vigil._core import track as _track
 from vigil.errors import UserError
-from vigil.track import load_camera, load_frame, make_model_tracker, track_sequence
+from vigil.track import load_frame, make_model_tracker, settings_with_camera, track_sequence
 
 
 @dataclass
@@ -81,18 +82,18 @@ def _tag_pose(detections, target: int) -> tuple[np.ndarray, np.ndarray] | None:
 
 def desired_from_image(
     path: str,
-    camera_path: str | Path,
+    camera,
     tags: tuple[str, float, int] | None,
     model: tuple[Path, Path, Path] | None,
 ) -> np.ndarray:
-    """The landmark's pose (``cdMo``) in the desired image ``path``: the target tag's pose
-    estimate, or the model tracked once from its initial pose (which must be close to the
-    desired image's, as for the sequence's first frame)."""
+    """The landmark's pose (``cdMo``) in the desired image ``path`` seen by ``camera``: the
+    target tag's pose estimate, or the model tracked once from its initial pose (which must be
+    close to the desired image's, as for the sequence's first frame)."""
     image = load_frame(path)
     if tags is not None:
         family, size, target = tags
         try:
-            tracker = _track.TagTracker(family, size, load_camera(camera_path))
+            tracker = _track.TagTracker(family, size, camera)
         except ValueError as err:
             raise UserError(str(err)) from err
         obs = [o for o in tracker.process(image) if o["corners"] is not None]
@@ -109,7 +110,7 @@ def desired_from_image(
 
 def servo_sequence(
     spec: str,
-    camera_path: str | Path,
+    camera_path: str | Path | None,
     tags: tuple[str, float, int] | None = None,
     model: tuple[Path, Path, Path] | None = None,
     desired_pose: np.ndarray | None = None,
@@ -117,8 +118,10 @@ def servo_sequence(
     options: ServoOptions | None = None,
     quiet: bool = False,
     on_frame=None,
+    source=None,
 ) -> dict[str, Any]:
-    """Servos on every frame of ``spec``. ``tags`` = (family, size m, target id) or ``model`` =
+    """Servos on every frame of ``spec`` (or of the opened ``source``, see
+    :mod:`vigil.recorded`). ``tags`` = (family, size m, target id) or ``model`` =
     (tracker settings, ``.cao``, ``.pos``); exactly one of ``desired_pose`` (4×4 ``cdMo``)
     and ``desired_image``. Returns ``{"camera", "source", "landmark", "options", "desired",
     "frames": [...]}``; each frame has ``index``, ``file``, ``stamp``, ``state`` (``servoed``
@@ -131,7 +134,11 @@ def servo_sequence(
         raise UserError("give either a tag (--tags, --tag-size, --target) or --model with --init")
     if (desired_pose is None) == (desired_image is None):
         raise UserError("give either --desired-pose X,Y,Z,RX,RY,RZ or --desired-image FILE")
-    camera = load_camera(camera_path)
+    if source is None:
+        from vigil import recorded
+
+        source = recorded.open_source(spec, camera_path)
+    camera = source.camera
     points = _servo.tag_corner_points(tags[1]) if tags is not None else model_points(model[1])
     try:
         law = _servo.PointServo(
@@ -145,7 +152,12 @@ def servo_sequence(
     except ValueError as err:
         raise UserError(f"servo options: {err}") from err
     if desired_image is not None:
-        desired_pose = desired_from_image(desired_image, camera_path, tags, model)
+        if model is not None and source.kind != "folder":
+            with tempfile.TemporaryDirectory(prefix="vigil-servo-") as tmp:
+                patched = (settings_with_camera(model[0], camera, Path(tmp)), *model[1:])
+                desired_pose = desired_from_image(desired_image, camera, tags, patched)
+        else:
+            desired_pose = desired_from_image(desired_image, camera, tags, model)
     try:
         law.set_desired_pose(np.asarray(desired_pose, float))
     except ValueError as err:
@@ -155,9 +167,9 @@ def servo_sequence(
 
     def step(image, record):
         out: dict[str, Any] = {
-            "index": record["index"],
-            "file": record["file"],
-            "stamp": record["stamp"],
+            k: record[k]
+            for k in ("index", "file", "stamp", "header_stamp", "bag_stamp")
+            if k in record
         }
         pose, xy = None, None
         if tags is not None:
@@ -207,6 +219,7 @@ def servo_sequence(
     tracked = track_sequence(
         spec,
         camera_path,
+        source=source,
         tags=None if tags is None else (tags[0], tags[1]),
         model=model,
         quiet=quiet,

@@ -31,8 +31,8 @@ def _depth(text: str) -> str | float:
 
 
 def run(args) -> int:
+    from vigil import recorded
     from vigil.servo_sequence import ServoOptions, draw, parse_pose, servo_sequence
-    from vigil.track import load_camera
     from vigil.video import VideoWriter
 
     tags, model = landmark_args.read(args, target=True)
@@ -46,7 +46,8 @@ def run(args) -> int:
         adaptive=_adaptive(args.adaptive_gain) if args.adaptive_gain else None,
         depth=_depth(args.depth),
     )
-    camera = load_camera(args.camera)
+    source = recorded.open_source(args.sequence, args.camera, landmark_args.source_options(args))
+    camera = source.camera
     writer = VideoWriter(args.video, fps=15.0, order="bgr") if args.video else None
 
     def on_frame(image, frame):
@@ -57,6 +58,7 @@ def run(args) -> int:
         result = servo_sequence(
             args.sequence,
             args.camera,
+            source=source,
             tags=tags,
             model=model,
             desired_pose=desired_pose,
@@ -72,6 +74,7 @@ def run(args) -> int:
     if writer is not None:
         writer.close()
     write_json(args.output, result)
+    recorded.print_warnings(source, "servo")
     if not args.quiet:
         frames = result["frames"]
         norms = [f["error_norm"] for f in frames if f["error_norm"] is not None]

@@ -10,11 +10,13 @@ from vigil.output import write_json
 
 
 def run(args) -> int:
-    from vigil import overlay
+    from vigil import overlay, recorded
     from vigil.track import load_camera, track_sequence
     from vigil.video import VideoWriter
 
     tags, model = landmark_args.read(args)
+    source = recorded.open_source(args.sequence, args.camera, landmark_args.source_options(args))
+    camera = source.camera
     writer = VideoWriter(args.video, fps=15.0, order="bgr") if args.video else None
     model_camera = None
     model_lines = None
@@ -24,7 +26,11 @@ def run(args) -> int:
         if writer is None:
             return
         if model is not None and model_camera is None:
-            model_camera = load_camera(model[0])
+            # from a bag or a video the model tracker sees undistorted frames with the
+            # source's intrinsics
+            model_camera = (
+                load_camera(model[0]) if source.kind == "folder" else camera.undistorted()
+            )
             try:
                 model_lines = overlay.load_model_lines(model[1])
             except (OSError, ValueError, RuntimeError) as err:
@@ -32,11 +38,11 @@ def run(args) -> int:
         frame = overlay.draw_frame(image, record, camera, args.tag_size, model_camera, model_lines)
         writer.write(frame)
 
-    camera = load_camera(args.camera)
     try:
         result = track_sequence(
             args.sequence,
             args.camera,
+            source=source,
             tags=tags,
             model=model,
             quiet=args.quiet,
@@ -50,6 +56,7 @@ def run(args) -> int:
     if writer is not None:
         writer.close()
     write_json(args.output, result)
+    recorded.print_warnings(source, "track")
     if not args.quiet:
         frames = result["frames"]
         n_det = sum(len(f["detections"]) for f in frames)
@@ -66,7 +73,8 @@ def register(sub) -> None:
         "track",
         help="track AprilTags or a CAD model through an image sequence",
         description="Track landmarks through SEQUENCE (a folder of images, a pattern such as "
-        "'dir/image%%04d.pgm', or a glob) and write track.json; optionally an overlay MP4.",
+        "'dir/image%%04d.pgm', a glob, a ROS bag or a video) and write track.json; optionally "
+        "an overlay MP4.",
     )
     landmark_args.add(p)
     p.add_argument(
