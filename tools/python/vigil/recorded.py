@@ -2,7 +2,8 @@
 videos, each giving its camera and its frames as the one grey image type of the Rust trackers.
 
 - A folder, ``%0Nd`` pattern or glob of images: ``vigil._core.sequence`` (Rust) lists the
-  frames and their ``timestamps.txt``; the camera is ``--camera FILE``.
+  frames and their ``timestamps.txt``; the camera is ``--camera FILE`` or the
+  ``camera.xml``/``camera.yml`` beside the images.
 - A ROS bag: ROS 1 ``.bag`` files and rosbag2 directories (sqlite3 or MCAP storage) through
   ``rosbags``, bare ``.mcap`` files through ``mcap`` + ``mcap-ros2-support``; no ROS
   installation. One image topic (``sensor_msgs/Image`` or ``CompressedImage``) is read, decoded
@@ -99,7 +100,7 @@ def open_source(spec: str, camera_path: str | Path | None, options: Options | No
         raise UserError("--start and --end apply to ROS bags and videos")
     if options.start is not None and options.end is not None and options.end < options.start:
         raise UserError(f"--end {options.end} is before --start {options.start}")
-    if kind != "bag" and camera_path is None:
+    if kind == "video" and camera_path is None:
         raise UserError(
             f"{spec}: give the camera with --camera FILE (ViSP XML, OpenCV or ROS YAML)"
         )
@@ -116,6 +117,12 @@ def open_folder(spec: str, camera, camera_path) -> Source:
 
     seq = open_sequence(spec, camera_path)
     frames = seq["frames"]
+    if camera is None:
+        camera = seq["camera"]
+        if camera is None:
+            raise UserError(
+                f"{spec}: no camera.xml or camera.yml beside the images: give --camera FILE"
+            )
 
     def gen():
         for f in frames:
@@ -154,13 +161,21 @@ class _Rosbags:
     """ROS 1 bags and rosbag2 directories through ``rosbags``' AnyReader."""
 
     def __init__(self, path: Path):
-        from rosbags.highlevel import AnyReader
+        from rosbags.highlevel import AnyReader, AnyReaderError
         from rosbags.typesys import Stores, get_typestore
 
         self.path = path
         self.storage = "ros1" if path.suffix == ".bag" else self._rosbag2_storage(path)
-        self.reader = AnyReader([path], default_typestore=get_typestore(Stores.LATEST))
-        self.reader.open()
+        # The bag's own message definitions when it has them (ROS 1 always, rosbag2 as
+        # recorded since Iron); ROS 2's latest LTS types otherwise (built only then: 0.1 s).
+        try:
+            self.reader = AnyReader([path])
+            self.reader.open()
+        except AnyReaderError as err:
+            if "no type definitions" not in str(err):
+                raise
+            self.reader = AnyReader([path], default_typestore=get_typestore(Stores.LATEST))
+            self.reader.open()
 
     @staticmethod
     def _rosbag2_storage(path: Path) -> str:
