@@ -496,3 +496,16 @@ def test_a_video_needs_a_camera_and_a_corrupt_one_is_named(sequence, tmp_path):
     video.write_bytes(b"not a video at all" * 10)
     err = fails(tmp_path, video, "--camera", sequence / "camera.xml")
     assert f"{video}: cannot read the video" in err
+
+
+def test_a_rosbag2_without_message_definitions_reads_with_ros2s_types(sequence, tmp_path):
+    """Bags recorded before rosbag2 stored message definitions (Humble's sqlite3) are read
+    with ROS 2's own types."""
+    import sqlite3
+
+    bag = small_bag(tmp_path, sequence, "sqlite3")
+    [db] = bag.glob("*.db3")
+    with sqlite3.connect(db) as con:
+        con.execute("DELETE FROM message_definitions")
+    frames = track_sequence(str(bag), None, tags=TAGS, quiet=True)["frames"]
+    assert len(frames) == 3 and frames[0]["detections"]

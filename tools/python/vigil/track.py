@@ -115,7 +115,7 @@ def track_sequence(
                     undistort = undistorter(cam)
             model_tracker = make_model_tracker(settings, model[1], model[2])
         last_good = None
-        progress = bar(source.count, "track", quiet=quiet)
+        progress = bar(source.count or None, "track", quiet=quiet)
         records = []
         for frame, image in source.frames():
             record: dict[str, Any] = {
