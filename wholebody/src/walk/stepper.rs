@@ -76,6 +76,49 @@ impl Targets {
     }
 }
 
+/// A correction of one tick's targets ([`Stepper::step_with`]), world frame: the CoM target
+/// moved by `com`; each foot's (left, right) sole-centre target moved by its offset and turned
+/// about the sole centre by its rotation (applied on the left of the target's orientation);
+/// the pelvis (and chest) attitude target turned by `attitude`. The default corrects nothing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Correction {
+    /// CoM target offset, metres.
+    pub com: Vector3<f64>,
+    /// (offset m, rotation) of the left and right foot targets.
+    pub feet: [(Vector3<f64>, UnitQuaternion<f64>); 2],
+    /// Rotation of the attitude targets.
+    pub attitude: UnitQuaternion<f64>,
+}
+
+impl Default for Correction {
+    fn default() -> Self {
+        Correction {
+            com: Vector3::zeros(),
+            feet: [(Vector3::zeros(), UnitQuaternion::identity()); 2],
+            attitude: UnitQuaternion::identity(),
+        }
+    }
+}
+
+impl Correction {
+    fn validate(&self) -> Result<(), WalkError> {
+        let finite = self.com.iter().all(|x| x.is_finite())
+            && self.feet.iter().all(|(p, r)| {
+                p.iter().all(|x| x.is_finite()) && r.coords.iter().all(|x| x.is_finite())
+            })
+            && self.attitude.coords.iter().all(|x| x.is_finite());
+        if finite {
+            Ok(())
+        } else {
+            Err(WalkError::Parameter {
+                name: "correction",
+                value: f64::NAN,
+                reason: "must be finite",
+            })
+        }
+    }
+}
+
 /// The achieved level-1 errors at a sample.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TickErrors {
@@ -509,8 +552,37 @@ impl Stepper {
                 samples: self.pattern.len(),
             });
         }
+        let targets = Targets::at(&self.pattern, self.sample + 1);
+        self.advance(targets)
+    }
+
+    /// [`step`](Stepper::step) with the next sample's level-1 and attitude targets corrected
+    /// by `correction` (a stabiliser's: [`Correction`]); the errors of the tick are measured
+    /// against the corrected targets. `step_with(&Correction::default())` is `step()`.
+    pub fn step_with(&mut self, correction: &Correction) -> Result<&Tick, WalkError> {
+        if self.done() {
+            return Err(WalkError::Finished {
+                samples: self.pattern.len(),
+            });
+        }
+        correction.validate()?;
+        let mut targets = Targets::at(&self.pattern, self.sample + 1);
+        if *correction != Correction::default() {
+            targets.com += correction.com;
+            for (target, (offset, turn)) in [&mut targets.left, &mut targets.right]
+                .into_iter()
+                .zip(correction.feet)
+            {
+                target.translation.vector += offset;
+                target.rotation = turn * target.rotation;
+            }
+            targets.attitude = correction.attitude * targets.attitude;
+        }
+        self.advance(targets)
+    }
+
+    fn advance(&mut self, targets: Targets) -> Result<&Tick, WalkError> {
         let k = self.sample + 1;
-        let targets = Targets::at(&self.pattern, k);
         self.set_targets(&targets);
         self.stack.solve(&self.model, &self.data, &mut self.qdot)?;
         let speed = limit_speed(&mut self.qdot, self.params.max_joint_speed);
