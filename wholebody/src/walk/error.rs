@@ -65,4 +65,8 @@ pub enum WalkError {
         /// What is wrong.
         reason: String,
     },
+    /// Sensor readings of the wrong shape or not finite, or a bad estimator or stabiliser
+    /// parameter.
+    #[error("sensed: {0}")]
+    Sensed(String),
 }

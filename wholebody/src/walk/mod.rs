@@ -29,11 +29,15 @@
 //! model's (MuJoCo's) qpos order, poses as position + quaternion (w, x, y, z).
 
 mod error;
+mod estimator;
+mod stabilizer;
 mod stepper;
 mod tracker;
 
 pub use error::WalkError;
-pub use stepper::{GazeSlot, Stepper, Tick, TickErrors, walking_keyframe};
+pub use estimator::{Estimate, Estimator, EstimatorParams, GRAVITY, Sensed};
+pub use stabilizer::{Stabilizer, StabilizerParams, StabilizerState};
+pub use stepper::{Correction, GazeSlot, Stepper, Tick, TickErrors, walking_keyframe};
 pub use tracker::{
     JointLimitReport, TrackingParams, TrackingViolation, WholeBodyMotion, mean_yaw,
     pattern_params_for, track,
