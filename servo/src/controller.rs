@@ -18,7 +18,10 @@ use crate::feature::ImagePoint;
 use crate::predict::{LandmarkPrediction, PoseSource};
 use nalgebra::{DMatrixView, Isometry3, Point3};
 use vigil_geom::wrap_angle;
-use vigil_wholebody::walk::Stepper;
+use vigil_wholebody::walk::{
+    Correction, Estimate, Estimator, EstimatorParams, Sensed, Stabilizer, StabilizerParams,
+    StabilizerState, Stepper,
+};
 
 /// One sample of the plan: the planar pose of the robot's centre and the landmark guiding there.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -449,6 +452,16 @@ pub struct GazeWalk {
     camera: usize,
     guiding: usize,
     servo: bool,
+    /// The estimator and the stabiliser of the dynamic mode, built at the first
+    /// [`GazeWalk::step_sensed`].
+    sensed: Option<(Estimator, Stabilizer)>,
+    /// The joint servos' stiffness per dof (N·m/rad; 0: no deflection compensation), if set.
+    stiffness: Option<Vec<f64>>,
+    /// Time constant of the deflection compensation's filter, s.
+    deflection_time_constant: f64,
+    /// The filtered deflection compensation Δq per dof, and the servos' reference q + Δq.
+    deflection: Vec<f64>,
+    servo_q: Vec<f64>,
 }
 
 /// Heading of the floating base from its quaternion (w, x, y, z) in `q[3..7]` (MuJoCo's order).
@@ -492,6 +505,11 @@ impl GazeWalk {
             camera,
             guiding: 0,
             servo: true,
+            sensed: None,
+            stiffness: None,
+            deflection_time_constant: 0.5,
+            deflection: Vec::new(),
+            servo_q: Vec::new(),
         };
         walk.guiding = walk.match_schedule();
         Ok(walk)
@@ -575,5 +593,114 @@ impl GazeWalk {
         self.stepper.step()?;
         self.guiding = self.match_schedule();
         Ok(self.guiding)
+    }
+
+    /// One control tick of the dynamic mode: the estimator reads `sensed` (the plant's sensors
+    /// after it tracked the current references), the stabiliser corrects the next sample's
+    /// targets from the estimate (not when `stabilize` is false: the references are then
+    /// [`step`](GazeWalk::step)'s), the stack of tasks steps on the reference model, and the
+    /// schedule is matched. Returns the guiding landmark; the references for the joint servos
+    /// are the stepper's `q()` and `qdot()`. The estimator starts from the stepper's
+    /// configuration at the first call (the known start), with `EstimatorParams::default()`
+    /// and `StabilizerParams::default()` unless [`set_dynamics`](GazeWalk::set_dynamics) chose
+    /// others.
+    pub fn step_sensed(&mut self, sensed: &Sensed, stabilize: bool) -> Result<usize, ServoError> {
+        if self.sensed.is_none() {
+            self.set_dynamics(EstimatorParams::default(), StabilizerParams::default())?;
+        }
+        let Some((estimator, stabilizer)) = self.sensed.as_mut() else {
+            unreachable!("built above");
+        };
+        let model = self.stepper.model();
+        let estimate = estimator.update(model, sensed)?;
+        let correction = stabilizer.update(estimate, self.stepper.pattern(), self.stepper.sample());
+        // Deflection compensation: the servos' reference leads by the static deflection the
+        // measured loads cause, Δq = τ/k, filtered over `deflection_time_constant`.
+        let nv = model.nv;
+        self.deflection.resize(nv, 0.0);
+        if let Some(k) = &self.stiffness {
+            let a = self.stepper.dt() / (self.deflection_time_constant + self.stepper.dt());
+            for d in 6..nv {
+                let target = if k[d] > 0.0 {
+                    estimate.joint_torque[d] / k[d]
+                } else {
+                    0.0
+                };
+                self.deflection[d] += a * (target - self.deflection[d]);
+            }
+        }
+        if stabilize {
+            self.stepper.step_with(&correction)?;
+        } else {
+            self.stepper.step_with(&Correction::default())?;
+        }
+        // Hinges only (qpos 7.. ↔ dofs 6..).
+        self.servo_q.clear();
+        self.servo_q.extend_from_slice(self.stepper.q().as_slice());
+        for d in 6..nv {
+            self.servo_q[d + 1] += self.deflection[d];
+        }
+        self.guiding = self.match_schedule();
+        Ok(self.guiding)
+    }
+
+    /// Sets the joint servos' stiffness per dof (nv entries, N·m/rad; 0 or none: no
+    /// compensation) for the deflection compensation of [`step_sensed`](GazeWalk::step_sensed),
+    /// its estimate of the loads filtered with `time_constant` (s).
+    pub fn set_servo_stiffness(
+        &mut self,
+        stiffness: Option<Vec<f64>>,
+        time_constant: f64,
+    ) -> Result<(), ServoError> {
+        if !(time_constant.is_finite() && time_constant >= 0.0) {
+            return Err(ServoError::Count {
+                what: "deflection time constant",
+                reason: format!("expected a finite value ≥ 0, got {time_constant}"),
+            });
+        }
+        self.deflection_time_constant = time_constant;
+        if let Some(k) = &stiffness {
+            let nv = self.stepper.model().nv;
+            if k.len() != nv || k.iter().any(|x| !(x.is_finite() && *x >= 0.0)) {
+                return Err(ServoError::Count {
+                    what: "servo stiffness",
+                    reason: format!("expected {nv} finite non-negative values, got {}", k.len()),
+                });
+            }
+        }
+        self.stiffness = stiffness;
+        Ok(())
+    }
+
+    /// The joint servos' reference configuration of the last
+    /// [`step_sensed`](GazeWalk::step_sensed) (nq): the stepper's q plus the deflection
+    /// compensation (the stepper's q when there is none).
+    pub fn servo_reference(&self) -> &[f64] {
+        if self.servo_q.is_empty() {
+            self.stepper.q().as_slice()
+        } else {
+            &self.servo_q
+        }
+    }
+
+    /// Builds the dynamic mode's estimator (from the stepper's current configuration) and
+    /// stabiliser with these parameters.
+    pub fn set_dynamics(
+        &mut self,
+        estimator: EstimatorParams,
+        stabilizer: StabilizerParams,
+    ) -> Result<(), ServoError> {
+        let model = self.stepper.model();
+        let sole = model.sole.unwrap_or([0.24, 0.14]);
+        let e = Estimator::new(model, estimator, self.stepper.dt(), self.stepper.q())?;
+        let s = Stabilizer::new(stabilizer, self.stepper.pattern(), sole)?;
+        self.sensed = Some((e, s));
+        Ok(())
+    }
+
+    /// The dynamic mode's last estimate and stabiliser state (none before the first
+    /// [`step_sensed`](GazeWalk::step_sensed)).
+    pub fn estimate(&self) -> Option<(&Estimate, &StabilizerState)> {
+        self.sensed.as_ref().map(|(e, s)| (e.estimate(), s.state()))
     }
 }

@@ -10,7 +10,9 @@ use crate::camera::PyCamera;
 use crate::walk::{column, load_model, pattern_for, rows, support_margins, value_error};
 use numpy::ndarray::Array2;
 use numpy::prelude::*;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2, PyReadonlyArrayDyn};
+use numpy::{
+    IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArrayDyn,
+};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::time::Instant;
@@ -23,7 +25,9 @@ use vigil_vision::apriltag::{DetectorOptions, Family};
 use vigil_vision::track::{TagTracker, TrackOptions, TrackState, sight_landmark};
 use vigil_wholebody::nalgebra::Isometry3;
 use vigil_wholebody::pattern::SoleRectangle;
-use vigil_wholebody::walk::{GazeSlot, Stepper, TrackingParams};
+use vigil_wholebody::walk::{
+    EstimatorParams, GazeSlot, Sensed, StabilizerParams, Stepper, TrackingParams,
+};
 
 fn samples(rows: Vec<(f64, f64, f64, usize)>) -> Vec<ScheduleSample> {
     rows.into_iter()
@@ -434,6 +438,137 @@ impl PyGazeWalk {
         Ok(d)
     }
 
+    /// One control tick of the dynamic mode from the plant's sensors (MuJoCo's sensordata,
+    /// sensor-site frames): `joint_pos` (30 encoders, qpos order), `joint_vel` (30), `gyro`
+    /// (3, rad/s), `accel` (3, m/s², +g up at rest), `ft_right`, `ft_left` (6 each: force N
+    /// then torque N·m, the foot's wrench on its sole plate). The estimator and the stabiliser
+    /// correct the next sample's targets (`stabilize=False`: uncorrected), the stack steps on
+    /// the reference model. Returns `(q_ref (37), qdot_ref (36), guiding)`: the joint
+    /// servos' references are `q_ref[7:]` (the stack's q, plus the deflection compensation
+    /// when `set_servo_stiffness` gave the servos' stiffness) and `qdot_ref[6:]`.
+    #[pyo3(signature = (joint_pos, joint_vel, gyro, accel, ft_right, ft_left, *, stabilize=true))]
+    #[allow(clippy::too_many_arguments, clippy::type_complexity)]
+    fn step_sensed<'py>(
+        &mut self,
+        py: Python<'py>,
+        joint_pos: PyReadonlyArray1<'_, f64>,
+        joint_vel: PyReadonlyArray1<'_, f64>,
+        gyro: PyReadonlyArray1<'_, f64>,
+        accel: PyReadonlyArray1<'_, f64>,
+        ft_right: PyReadonlyArray1<'_, f64>,
+        ft_left: PyReadonlyArray1<'_, f64>,
+        stabilize: bool,
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, usize)> {
+        let sensed = Sensed {
+            joint_pos: joint_pos.as_array().to_vec(),
+            joint_vel: joint_vel.as_array().to_vec(),
+            gyro: reading::<3>(&gyro, "gyro")?,
+            accel: reading::<3>(&accel, "accel")?,
+            ft_left: reading::<6>(&ft_left, "ft_left")?,
+            ft_right: reading::<6>(&ft_right, "ft_right")?,
+        };
+        sensed
+            .validate(self.walk.stepper().model())
+            .map_err(value_error)?;
+        let guiding = self
+            .walk
+            .step_sensed(&sensed, stabilize)
+            .map_err(value_error)?;
+        self.com.push(self.walk.stepper().com().into());
+        Ok((
+            column(py, self.walk.servo_reference()),
+            column(py, self.walk.stepper().qdot().as_slice()),
+            guiding,
+        ))
+    }
+
+    /// Chooses the dynamic mode's estimator and stabiliser constants (`docs/dynamics.md`):
+    /// `estimator` and `stabilizer` map field names of `EstimatorParams` / `StabilizerParams`
+    /// to floats; fields not given keep their defaults. Restarts the estimator from the
+    /// current reference configuration. An unknown name or a bad value is a ValueError.
+    #[pyo3(signature = (estimator=None, stabilizer=None))]
+    fn set_dynamics(
+        &mut self,
+        estimator: Option<std::collections::HashMap<String, f64>>,
+        stabilizer: Option<std::collections::HashMap<String, f64>>,
+    ) -> PyResult<()> {
+        let mut e = EstimatorParams::default();
+        for (k, v) in estimator.unwrap_or_default() {
+            let slot = match k.as_str() {
+                "tilt_time_constant" => &mut e.tilt_time_constant,
+                "yaw_time_constant" => &mut e.yaw_time_constant,
+                "gravity_band" => &mut e.gravity_band,
+                "contact_on" => &mut e.contact_on,
+                "contact_off" => &mut e.contact_off,
+                "sensor_height" => &mut e.sensor_height,
+                "zmp_min_force" => &mut e.zmp_min_force,
+                _ => return Err(value_error(format!("estimator: unknown parameter {k:?}"))),
+            };
+            *slot = v;
+        }
+        let mut s = StabilizerParams::default();
+        for (k, v) in stabilizer.unwrap_or_default() {
+            let slot = match k.as_str() {
+                "dcm_gain" => &mut s.dcm_gain,
+                "dcm_error_limit" => &mut s.dcm_error_limit,
+                "com_gain" => &mut s.com_gain,
+                "zmp_gain" => &mut s.zmp_gain,
+                "com_limit" => &mut s.com_limit,
+                "foot_damping" => &mut s.foot_damping,
+                "foot_time_constant" => &mut s.foot_time_constant,
+                "swing_time_constant" => &mut s.swing_time_constant,
+                "foot_rotation_limit" => &mut s.foot_rotation_limit,
+                "sole_margin" => &mut s.sole_margin,
+                "attitude_gain" => &mut s.attitude_gain,
+                "attitude_time_constant" => &mut s.attitude_time_constant,
+                "attitude_limit" => &mut s.attitude_limit,
+                _ => return Err(value_error(format!("stabilizer: unknown parameter {k:?}"))),
+            };
+            *slot = v;
+        }
+        self.walk.set_dynamics(e, s).map_err(value_error)
+    }
+
+    /// The joint servos' stiffness per dof (36 floats, N·m/rad, 0 for none; the base's six
+    /// are ignored) for the deflection compensation of `step_sensed`, or None to turn it off.
+    /// `time_constant` (s) filters the estimated loads.
+    #[pyo3(signature = (stiffness=None, time_constant=0.5))]
+    fn set_servo_stiffness(
+        &mut self,
+        stiffness: Option<PyReadonlyArray1<'_, f64>>,
+        time_constant: f64,
+    ) -> PyResult<()> {
+        self.walk
+            .set_servo_stiffness(stiffness.map(|k| k.as_array().to_vec()), time_constant)
+            .map_err(value_error)
+    }
+
+    /// The dynamic mode's last estimate: `base` (7: x y z qw qx qy qz), `base_velocity` (3,
+    /// world), `com`, `com_velocity`, `zmp_measured` (2, or None when no foot carries weight),
+    /// `contacts` (left, right), `normal_force` (left, right, N), `dcm_error` (2), `zmp_desired`
+    /// (2), `com_offset` (2), `foot_rotation` (2×2: left, right; about the sole's x, y),
+    /// `attitude` (roll, pitch correction), `drift` (2). None before the first `step_sensed`.
+    fn estimate<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some((e, s)) = self.walk.estimate() else {
+            return Ok(None);
+        };
+        let d = PyDict::new(py);
+        d.set_item("base", column(py, &e.q.as_slice()[..7]))?;
+        d.set_item("base_velocity", column(py, &e.v.as_slice()[..3]))?;
+        d.set_item("com", column(py, e.com.as_slice()))?;
+        d.set_item("com_velocity", column(py, e.com_velocity.as_slice()))?;
+        d.set_item("zmp_measured", e.zmp.map(|z| column(py, &z)))?;
+        d.set_item("contacts", (e.contacts[0], e.contacts[1]))?;
+        d.set_item("normal_force", (e.normal_force[0], e.normal_force[1]))?;
+        d.set_item("dcm_error", column(py, &s.dcm_error))?;
+        d.set_item("zmp_desired", column(py, &s.zmp_desired))?;
+        d.set_item("com_offset", column(py, &s.com_offset))?;
+        d.set_item("foot_rotation", rows(py, &s.foot_rotation))?;
+        d.set_item("attitude", column(py, &s.attitude))?;
+        d.set_item("drift", column(py, &s.drift))?;
+        Ok(Some(d))
+    }
+
     /// Signed distance (metres, positive inside) of ground points (N×2, one per sample) to each
     /// sample's support polygon.
     fn margins<'py>(
@@ -446,6 +581,18 @@ impl PyGazeWalk {
             &support_margins(self.walk.stepper().pattern(), &self.sole, &points)?,
         ))
     }
+}
+
+/// A sensor reading as a vector of `n` finite floats, or a ValueError naming it.
+fn reading<const N: usize>(a: &PyReadonlyArray1<'_, f64>, name: &str) -> PyResult<[f64; N]> {
+    let v = a.as_array();
+    if v.len() != N {
+        return Err(pyo3::exceptions::PyValueError::new_err(format!(
+            "{name}: expected {N} values, got {}",
+            v.len()
+        )));
+    }
+    Ok(std::array::from_fn(|i| v[i]))
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
