@@ -502,6 +502,10 @@ impl PyGazeWalk {
                 "contact_off" => &mut e.contact_off,
                 "sensor_height" => &mut e.sensor_height,
                 "zmp_min_force" => &mut e.zmp_min_force,
+                "pivot_odometry" => {
+                    e.pivot_odometry = v != 0.0;
+                    continue;
+                }
                 _ => return Err(value_error(format!("estimator: unknown parameter {k:?}"))),
             };
             *slot = v;

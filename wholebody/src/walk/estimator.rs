@@ -8,9 +8,11 @@
 //!   `gravity_band` of g.
 //! - **Yaw**: the gyro, corrected towards the stance feet's yaw (their yaw when they landed)
 //!   with time constant `yaw_time_constant`.
-//! - **Position**: leg odometry. A foot in contact keeps the pose it had when it landed (its
-//!   anchor, on the floor z = 0); the base is placed so that the contact feet, weighted by
-//!   their normal forces, sit on their anchors. Airborne, the base moves at its last velocity.
+//! - **Position**: leg odometry. A contact foot's pivot — the point of its sole under its
+//!   centre of pressure — stays where it was on the floor (z = 0) from one tick to the next;
+//!   the base is placed so that the contact feet, weighted by their normal forces, keep their
+//!   pivots (`pivot_odometry`; otherwise each sole centre stays where the foot landed, its
+//!   anchor). Airborne, the base moves at its last velocity.
 //! - **Contact**: a foot's normal force (through its sensor) above `contact_on` makes it a
 //!   contact, below `contact_off` releases it (hysteresis).
 //! - **Twist**: the gyro's angular velocity; the base's linear velocity from the contact
@@ -98,6 +100,10 @@ pub struct EstimatorParams {
     pub sensor_height: f64,
     /// Least total normal force for a measured ZMP, N.
     pub zmp_min_force: f64,
+    /// Leg odometry by pivots (a contact foot's point under its centre of pressure stays
+    /// where it was from one tick to the next) instead of anchors (a contact foot's sole
+    /// centre stays where it landed): a foot rolling on an edge keeps its edge.
+    pub pivot_odometry: bool,
 }
 
 impl Default for EstimatorParams {
@@ -113,6 +119,7 @@ impl Default for EstimatorParams {
             contact_off: 30.0,
             sensor_height: 0.02,
             zmp_min_force: 30.0,
+            pivot_odometry: true,
         }
     }
 }
@@ -206,6 +213,8 @@ pub struct Estimator {
     position: Vector3<f64>,
     velocity: Vector3<f64>,
     anchors: [Option<(Vector3<f64>, f64)>; 2],
+    /// Each contact foot's pivot: (sole-frame point, its world position on the floor).
+    pivots: [Option<(Vector3<f64>, Vector3<f64>)>; 2],
     estimate: Estimate,
     jac: Matrix6xX<f64>,
     com_jac: Matrix3xX<f64>,
@@ -270,6 +279,7 @@ impl Estimator {
             position: base.translation.vector,
             velocity: Vector3::zeros(),
             anchors,
+            pivots: [None, None],
             estimate,
             jac: Matrix6xX::zeros(model.nv),
             com_jac: Matrix3xX::zeros(model.nv),
@@ -334,6 +344,7 @@ impl Estimator {
         self.write_base();
         forward_kinematics(model, &mut self.data, self.estimate.q.as_slice())?;
         let mut cops = [None, None];
+        let mut cops_ft = [None, None];
         let mut forces = [0.0; 2];
         let mut wrenches = [(Vector3::zeros(), Vector3::zeros()); 2];
         for (i, reading) in [sensed.ft_left, sensed.ft_right].iter().enumerate() {
@@ -345,6 +356,7 @@ impl Estimator {
             if f.z > params.zmp_min_force.min(params.contact_off) {
                 let d = params.sensor_height;
                 let local = Vector3::new(-(tau.y + f.x * d) / f.z, (tau.x - f.y * d) / f.z, -d);
+                cops_ft[i] = Some(nalgebra::Point3::from(local));
                 cops[i] = Some(self.data.site_pose(self.ft[i]) * nalgebra::Point3::from(local));
             }
         }
@@ -387,18 +399,49 @@ impl Estimator {
                 self.anchors[i] = None;
             }
         }
-        // Position from the anchored feet.
-        if total > 0.0 {
-            let mut p = Vector3::zeros();
-            for i in 0..2 {
-                if let (true, Some((anchor, _))) = (contacts[i], self.anchors[i]) {
-                    let foot = self.data.site_pose(self.feet[i]).translation.vector;
-                    p += weights[i] * (anchor - (foot - self.position));
-                }
+        // Position from the contact feet: each keeps its pivot (the point of the sole under
+        // its centre of pressure at the last tick, on the floor) where it was, or, without
+        // `pivot_odometry`, its sole centre on its anchor.
+        let mut p = Vector3::zeros();
+        let mut used = 0.0;
+        for i in 0..2 {
+            if !contacts[i] {
+                continue;
             }
-            self.position = p / total;
-        } else {
+            let pose = self.data.site_pose(self.feet[i]);
+            let held = if params.pivot_odometry {
+                self.pivots[i].map(|(local, world)| (pose * nalgebra::Point3::from(local), world))
+            } else {
+                self.anchors[i]
+                    .map(|(anchor, _)| (nalgebra::Point3::from(pose.translation.vector), anchor))
+            };
+            if let Some((now, world)) = held {
+                p += weights[i] * (world - (now.coords - self.position));
+                used += weights[i];
+            }
+        }
+        if used > 0.0 {
+            self.position = p / used;
+        } else if total == 0.0 {
             self.position += self.velocity * dt;
+        }
+        self.write_base();
+        forward_kinematics(model, &mut self.data, self.estimate.q.as_slice())?;
+        // The pivots of the next tick: the sole's point under the CoP now (the sole centre
+        // without one), moved onto the floor.
+        for i in 0..2 {
+            self.pivots[i] = contacts[i].then(|| {
+                let pose = self.data.site_pose(self.feet[i]);
+                let ft = self.data.site_pose(self.ft[i]);
+                let world = cops_ft[i]
+                    .map(|c| ft * c)
+                    .unwrap_or(nalgebra::Point3::from(pose.translation.vector));
+                let mut local = pose.inverse() * world;
+                local.z = 0.0;
+                let mut on_floor = (pose * local).coords;
+                on_floor.z = 0.0;
+                (local.coords, on_floor)
+            });
         }
         self.write_base();
         forward_kinematics(model, &mut self.data, self.estimate.q.as_slice())?;
@@ -430,7 +473,9 @@ impl Estimator {
         self.estimate.com = com(model, &self.data);
         self.estimate.com_velocity = &self.com_jac * &self.estimate.v;
 
-        // The measured ZMP.
+        // The measured ZMP, from the centres of pressure at the final estimate.
+        let cops: [Option<nalgebra::Point3<f64>>; 2] =
+            std::array::from_fn(|i| cops_ft[i].map(|c| self.data.site_pose(self.ft[i]) * c));
         let mut sum = Vector3::zeros();
         let mut weight = 0.0;
         for i in 0..2 {
