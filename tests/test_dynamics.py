@@ -65,9 +65,13 @@ def test_a_dynamic_run_records_the_physics(pushed):
     # (at tick 0 the soles only touch the floor: no contact force yet)
     assert tr["zmp_contacts"].shape == (n, 2) and np.all(np.isfinite(tr["zmp_contacts"][1:]))
     assert m["zmp_margin"]["contacts_min"] > -1e-6
-    # standing on both feet at the start, the centre of pressure between them: half the sole
-    # length (0.12 m) from the polygon's front and back edges
-    assert tr["zmp_contacts_margin"][40] == pytest.approx(0.12, abs=0.01)
+    # standing on both feet at the start, the centre of pressure near the middle between them:
+    # at most half the sole length (0.12 m) from the polygon's front and back edges
+    assert 0.08 < tr["zmp_contacts_margin"][40] <= 0.12 + 1e-9
+    # the controller's estimate of the base (leg odometry + IMU) follows the truth
+    assert tr["base_estimate"].shape == (n - 1, 7)
+    assert d["estimate_error_max_m"] < 0.05
+    assert d["dcm_error_max_m"] < 0.1
     # the push acted for 0.2 s: 200 physics steps
     assert np.count_nonzero(tr["push"][:, :, 1]) == 200
 
@@ -107,6 +111,16 @@ def test_the_sensors_read_the_robots_weight(pushed):
     fz = tr["sensordata"][40, [adr["right_ft_force"] + 2, adr["left_ft_force"] + 2]]
     weight = (58.0 - 0.6) * 9.81
     assert -fz.sum() == pytest.approx(weight, rel=0.02)
+
+
+def test_the_stabiliser_survives_the_issues_pushes_while_walking(tmp_path):
+    """100 N × 0.1 s sagittal, then 60 N × 0.1 s lateral (the start faces +y)."""
+    out = tmp_path / "pushes"
+    res = _simulate(out, "--seconds", "6", "--push", "2.5,0,100,0,0.1", "--push", "4.0,60,0,0,0.1")
+    assert res.returncode == 0, res.stderr + res.stdout
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["status"] == "completed"
+    assert m["zmp_margin"]["contacts_min"] > -1e-6
 
 
 def test_a_hard_push_makes_it_fall_and_the_outputs_are_kept(tmp_path):

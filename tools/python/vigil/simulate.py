@@ -440,6 +440,7 @@ def _loop(controller, recorder, w, scene, doc, goal, staging, opt, times, tags, 
             plant = plants.Plant(w.model, controller.q, dt, opt.pushes, w.root_body())
         except ValueError as e:
             raise UserError(f"{w.robot_mjcf}: {e} (nothing was written)") from None
+        controller.servo_stiffness(plant)
     physics = _PhysicsLog()
     stopping = False
     sent = 0  # ticks handed to the recorder so far
@@ -529,13 +530,18 @@ def _loop(controller, recorder, w, scene, doc, goal, staging, opt, times, tags, 
                 )
                 sent = len(t_log)
             t1 = time.perf_counter()
+            qdot_ref = None
             if tick + 1 < n_ticks:
-                controller.step()
+                if plant is None:
+                    controller.step()
+                else:
+                    qdot_ref = controller.step_sensed(plant.sensors())
+                    physics.estimate(controller.walk.estimate())
             times.sot += time.perf_counter() - t1
             if plant is not None and tick + 1 < n_ticks:
                 t1 = time.perf_counter()
                 try:
-                    plant.advance(controller.q)
+                    plant.advance(controller.q, qdot_ref)
                 except plants.Diverged as e:
                     physics.stop("diverged", plant.time, str(e))
                     break
@@ -617,6 +623,9 @@ class _PhysicsLog:
         self.q_ref: list[np.ndarray] = []
         self.zmp: list[np.ndarray] = []
         self.margin: list[float] = []
+        self.base_est: list[np.ndarray] = []
+        self.zmp_measured: list[np.ndarray] = []
+        self.dcm_error: list[np.ndarray] = []
         self.ctrl: list[np.ndarray] = []
         self.push: list[np.ndarray] = []
         self.status = "completed"
@@ -632,6 +641,15 @@ class _PhysicsLog:
         zmp, margin = plant.contact_zmp()
         self.zmp.append(zmp)
         self.margin.append(margin)
+
+    def estimate(self, est: dict[str, Any] | None) -> None:
+        """The controller's estimate after a tick (``GazeWalk.estimate``)."""
+        if est is None:
+            return
+        self.base_est.append(np.asarray(est["base"], float))
+        z = est["zmp_measured"]
+        self.zmp_measured.append(np.full(2, np.nan) if z is None else np.asarray(z, float))
+        self.dcm_error.append(np.asarray(est["dcm_error"], float))
 
     def step(self, plant) -> None:
         self.ctrl.append(plant.ctrl_steps.copy())
@@ -650,6 +668,9 @@ class _PhysicsLog:
             "q_ref": np.array(self.q_ref),
             "zmp_contacts": np.array(self.zmp).reshape(-1, 2),
             "zmp_contacts_margin": np.array(self.margin, float),
+            "base_estimate": np.array(self.base_est).reshape(-1, 7),
+            "zmp_measured": np.array(self.zmp_measured).reshape(-1, 2),
+            "dcm_error": np.array(self.dcm_error).reshape(-1, 2),
             "ctrl": ctrl,
             "push": np.array(self.push[: max(n - 1, 0)]),
         }
@@ -677,12 +698,20 @@ class _PhysicsLog:
         n = min(len(ref), len(q))
         joints = np.abs(ref[:n, 7:] - q[:n, 7:])
         drift = np.hypot(*(ref[:n, :2] - q[:n, :2]).T) if n else np.zeros(0)
+        # the estimate of tick k is from that tick's sensors: the state logged at tick k
+        est = np.array(self.base_est).reshape(-1, 7)
+        m = min(len(est), len(q))
+        est_err = np.hypot(*(est[:m, :2] - q[:m, :2]).T) if m else np.zeros(0)
+        dcm = np.hypot(*np.array(self.dcm_error).reshape(-1, 2).T)
         worst = int(np.argmax(joints.max(axis=1))) if n else 0
         return {
             "tracking_error_max_rad": float(joints.max()) if n else 0.0,
             "tracking_error_max_t": worst * plant.dt,
             "base_drift_final_m": float(drift[-1]) if n else 0.0,
             "base_drift_max_m": float(drift.max()) if n else 0.0,
+            "estimate_error_max_m": float(est_err.max()) if m else None,
+            "estimate_error_final_m": float(est_err[-1]) if m else None,
+            "dcm_error_max_m": float(dcm.max()) if len(dcm) else None,
             "status": self.status,
             "stopped_at": self.time,
             "reason": self.reason,
@@ -1079,6 +1108,28 @@ class _Controller:
 
     def step(self) -> None:
         self.q, self.guiding = self.walk.step()
+
+    def step_sensed(self, sensors: dict[str, np.ndarray]) -> np.ndarray:
+        """Dynamic mode's tick from what the robot senses (``Plant.sensors``): the estimator
+        and the stabiliser correct the reference model's targets, the stack steps; returns
+        q̇_ref (``self.q`` is q_ref)."""
+        q, qdot, self.guiding = self.walk.step_sensed(
+            sensors["joint_pos"],
+            sensors["joint_vel"],
+            sensors["gyro"],
+            sensors["accel"],
+            sensors["ft_right"],
+            sensors["ft_left"],
+        )
+        self.q = np.asarray(q)
+        return np.asarray(qdot)
+
+    def servo_stiffness(self, plant) -> None:
+        """The joint servos' stiffness (``plant``'s kp per dof) for the deflection
+        compensation of the references (``docs/dynamics.md``, "Stabiliser")."""
+        stiffness = np.zeros(plant.model.nv)
+        stiffness[plant.dadr] = plant.kp
+        self.walk.set_servo_stiffness(stiffness, 0.5)
 
     def camera_pose(self) -> np.ndarray:
         """The head camera's optical frame in the world at the current q, from the robot's
