@@ -170,7 +170,7 @@ impl Stabilizer {
     ) -> Result<Stabilizer, WalkError> {
         params.validate()?;
         let height = pattern.com.first().map_or(0.0, |c| c[2]);
-        if !(height > 0.0) {
+        if !(height.is_finite() && height > 0.0) {
             return Err(WalkError::Sensed(
                 "the stabiliser needs a positive CoM height".into(),
             ));
