@@ -620,13 +620,13 @@ impl GazeWalk {
         self.deflection.resize(nv, 0.0);
         if let Some(k) = &self.stiffness {
             let a = self.stepper.dt() / (self.deflection_time_constant + self.stepper.dt());
-            for d in 6..nv {
-                let target = if k[d] > 0.0 {
-                    estimate.joint_torque[d] / k[d]
-                } else {
-                    0.0
-                };
-                self.deflection[d] += a * (target - self.deflection[d]);
+            for ((deflection, &k), &torque) in self.deflection[6..nv]
+                .iter_mut()
+                .zip(&k[6..nv])
+                .zip(&estimate.joint_torque.as_slice()[6..nv])
+            {
+                let target = if k > 0.0 { torque / k } else { 0.0 };
+                *deflection += a * (target - *deflection);
             }
         }
         if stabilize {

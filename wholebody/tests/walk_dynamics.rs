@@ -33,7 +33,7 @@ fn steps(n: usize, length: f64) -> Vec<Footstep> {
             0.0,
         ));
     }
-    let last = out.last().unwrap().clone();
+    let last = *out.last().unwrap();
     let other = if last.foot == Foot::Left {
         Foot::Right
     } else {
