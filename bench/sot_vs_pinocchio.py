@@ -60,11 +60,16 @@ def pinocchio_model(mj: mujoco.MjModel) -> tuple[pin.Model, int]:
         body = mj.jnt_bodyid[j - 1]
         frame = model.frames[model.getFrameId(mj.body(body).name, pin.FrameType.BODY)]
         assert frame.parentJoint == j
+        model.inertias[j] = pin.Inertia.Zero()
+    # each body's inertia, in the frame of the joint that moves it (a body welded to its parent,
+    # such as a sole plate under its ankle, adds to its parent's joint)
+    for body in range(1, mj.nbody):
+        frame = model.frames[model.getFrameId(mj.body(body).name, pin.FrameType.BODY)]
         rot = np.zeros(9)
         mujoco.mju_quat2Mat(rot, mj.body_iquat[body])
         r = frame.placement.rotation @ rot.reshape(3, 3)
         lever = frame.placement.act(mj.body_ipos[body])
-        model.inertias[j] = pin.Inertia(
+        model.inertias[frame.parentJoint] += pin.Inertia(
             float(mj.body_mass[body]), lever, r @ np.diag(mj.body_inertia[body]) @ r.T
         )
     cam = mj.camera("head_camera")
@@ -216,14 +221,13 @@ def write_problem(path: Path, mj, q, feet, com, points, desired) -> None:
     cam = mj.camera("head_camera")
     lines.append(f"camera {mj.body(cam.bodyid[0]).name} {row(cam.pos, cam.quat)}")
     lines += [f"point {row(p, d)}" for p, d in zip(points, desired, strict=True)]
-    for j in range(mj.njnt):
-        b = mj.jnt_bodyid[j]
+    for b in range(1, mj.nbody):  # every body: the welded ones add to their parent's joint
         lines.append(
             f"inertia {mj.body(b).name} "
             f"{row(mj.body_mass[b], mj.body_ipos[b], mj.body_iquat[b], mj.body_inertia[b])}"
         )
-        if j > 0:
-            lines.append(f"range {mj.joint(j).name} {row(mj.jnt_range[j])}")
+    for j in range(1, mj.njnt):
+        lines.append(f"range {mj.joint(j).name} {row(mj.jnt_range[j])}")
     path.write_text("\n".join(lines) + "\n")
 
 

@@ -19,13 +19,17 @@ SCENE = "datasets/scenes/model_landmark.toml"
 # start pose already has it near the image centre: the whole run stays within IMAGE_BOUND;
 # 3 s after each (re-)acquisition within SETTLED_BOUND (measured: 6.6e-3 on the whole walk,
 # 4.4e-3 after the switch of tests/data/simulate/tag_then_closet.toml; 0.161 at the first frame;
-# the tracked corners: 3.5 px worst on the whole walk (2026-12-18; median 1.7 px), 5.1 px
-# after the switch's transient, below).
+# the tracked corners: see CORNER_BOUND_PX; 5.1 px after the switch's transient, below).
 IMAGE_BOUND = 0.3
 SETTLE = 3.0
 SETTLED_BOUND = 0.02
 # The tracked front face's corners against the projected ground truth (pixels; recorded only).
-CORNER_BOUND_PX = 6.0
+# Between about 19 and 26 s the model tracker drifts off the face by 5-6.5 px for seconds
+# (not one frame), then recovers or loses the closet: measured 6.51 px (23-25 s, median
+# 4.04 px, one frame lost) with hrp2c's welded sole plates, 5.38 px (20 s, then three frames
+# lost at 20.5 s) without them, 4.37 px with the camera at 33.3 Hz. The bound is above that
+# spread; a tracker off the face is tens of pixels away.
+CORNER_BOUND_PX = 7.0
 # After the switch of tag_then_closet.toml the closet enters the image moving. The transient
 # was measured on two builds whose stack solves differ only by rounding (2026-12-18: the gaze
 # levels solved over all joint velocities, and in the camera's velocity space):

@@ -115,6 +115,7 @@ std::vector<double> numbers(std::istringstream& in, const std::string& file, int
 /// Reads the problem file: one item a line, `key [name] numbers…`.
 ///   mjcf PATH | q v… | home v… | com x y z | foot SITE x y z w x y z
 ///   camera BODY x y z w x y z | point X Y Z u v | inertia BODY mass x y z w x y z d1 d2 d3
+///   (one `inertia` line per body, jointed or welded)
 ///   range JOINT lo hi
 Problem read_problem(const std::string& file) {
   std::ifstream stream(file);
@@ -250,21 +251,24 @@ class Stack {
  public:
   Stack(const Problem& p, bool use_svd) : problem_(p) {
     pinocchio::mjcf::buildModel(p.mjcf, model_);
-    // MuJoCo's compiled inertias (Pinocchio's parser does not derive them from the geoms).
+    // MuJoCo's compiled inertias (Pinocchio's parser does not derive them from the geoms),
+    // each body's in the frame of the joint that moves it: a body welded to its parent (a sole
+    // plate under its ankle) adds to its parent's joint.
     std::vector<int> assigned(size_t(model_.njoints), 0);
+    for (pinocchio::JointIndex j = 1; j < pinocchio::JointIndex(model_.njoints); ++j)
+      model_.inertias[j] = pinocchio::Inertia::Zero();
     for (const auto& f : model_.frames) {
       if (f.type != pinocchio::BODY || !p.inertias.count(f.name)) continue;
       const BodyInertia& b = p.inertias.at(f.name);
       const Eigen::Matrix3d r =
           f.placement.rotation() * rotation(b.iquat[0], b.iquat[1], b.iquat[2], b.iquat[3]);
-      model_.inertias[f.parentJoint] = pinocchio::Inertia(
+      model_.inertias[f.parentJoint] += pinocchio::Inertia(
           b.mass, f.placement.act(b.ipos), r * b.diag.asDiagonal() * r.transpose());
       ++assigned[f.parentJoint];
     }
     for (pinocchio::JointIndex j = 1; j < pinocchio::JointIndex(model_.njoints); ++j)
-      if (assigned[j] != 1)
-        fail("joint `" + model_.names[j] + "`: " + std::to_string(assigned[j]) +
-             " `inertia` lines for its bodies, expected 1");
+      if (assigned[j] < 1)
+        fail("joint `" + model_.names[j] + "`: no `inertia` line for its bodies");
     // The head camera's OpenCV/ViSP optical frame (MuJoCo cameras look along −z, y up).
     if (!model_.existBodyName(p.camera_body)) fail("camera body `" + p.camera_body + "` not in the model");
     const auto& head = model_.frames[model_.getBodyId(p.camera_body)];
