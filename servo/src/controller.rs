@@ -15,9 +15,10 @@
 
 use crate::ServoError;
 use crate::feature::ImagePoint;
+use crate::localize::{Localizer, lift, planar, planar_base};
 use crate::predict::{LandmarkPrediction, PoseSource};
 use nalgebra::{DMatrixView, Isometry3, Point3};
-use vigil_geom::wrap_angle;
+use vigil_geom::{Pose2, wrap_angle};
 use vigil_wholebody::walk::{
     Correction, Estimate, Estimator, EstimatorParams, Sensed, Stabilizer, StabilizerParams,
     StabilizerState, Stepper,
@@ -309,6 +310,11 @@ impl GazeController {
         Ok(())
     }
 
+    /// The map pose `wMo` of `landmark`.
+    pub fn map_pose(&self, landmark: usize) -> Option<&Isometry3<f64>> {
+        self.map.get(landmark)
+    }
+
     /// The map pose of `landmark` seen from the camera pose `w_m_c` (`cMo`).
     pub fn map_view(&self, landmark: usize, w_m_c: &Isometry3<f64>) -> Option<Isometry3<f64>> {
         self.map.get(landmark).map(|w_m_o| {
@@ -462,6 +468,8 @@ pub struct GazeWalk {
     /// The filtered deflection compensation Δq per dof, and the servos' reference q + Δq.
     deflection: Vec<f64>,
     servo_q: Vec<f64>,
+    /// The dynamic mode's drift correction, if set ([`GazeWalk::set_localizer`]).
+    localizer: Option<Localizer>,
 }
 
 /// Heading of the floating base from its quaternion (w, x, y, z) in `q[3..7]` (MuJoCo's order).
@@ -510,6 +518,7 @@ impl GazeWalk {
             deflection_time_constant: 0.5,
             deflection: Vec::new(),
             servo_q: Vec::new(),
+            localizer: None,
         };
         walk.guiding = walk.match_schedule();
         Ok(walk)
@@ -517,7 +526,35 @@ impl GazeWalk {
 
     fn match_schedule(&mut self) -> usize {
         let q = self.stepper.q().as_slice();
-        self.schedule.at(q[0], q[1], base_yaw(q))
+        let d = self.drift();
+        if d == Pose2::identity() {
+            return self.schedule.at(q[0], q[1], base_yaw(q));
+        }
+        let p = d.compose(&planar_base(q));
+        self.schedule.at(p.x, p.y, p.theta)
+    }
+
+    /// The robot's planar drift from the reference model, `D` (true base = D ∘ reference
+    /// base), as the localizer estimates it; identity in kinematic mode, without a localizer
+    /// or with the correction off.
+    pub fn drift(&self) -> Pose2 {
+        match (&self.localizer, &self.sensed) {
+            (Some(l), Some((e, _))) => l.drift(
+                planar(&e.estimate().base()),
+                planar_base(self.stepper.q().as_slice()),
+            ),
+            _ => Pose2::identity(),
+        }
+    }
+
+    /// Sets the dynamic mode's drift correction (`None`: none, the default).
+    pub fn set_localizer(&mut self, localizer: Option<Localizer>) {
+        self.localizer = localizer;
+    }
+
+    /// The localizer, if any.
+    pub fn localizer(&self) -> Option<&Localizer> {
+        self.localizer.as_ref()
     }
 
     /// Whether the controller's commands reach the gaze tasks (default); without, the walk
@@ -551,14 +588,32 @@ impl GazeWalk {
         &self.schedule
     }
 
-    /// The servoed camera's optical frame in the world at the current configuration.
+    /// The servoed camera's optical frame in the world at the current configuration: the
+    /// reference model's, moved by the estimated [`drift`](GazeWalk::drift) in dynamic mode.
     pub fn camera_pose(&self) -> Isometry3<f64> {
-        self.stepper.data().camera_optical_pose(self.camera)
+        let reference = self.stepper.data().camera_optical_pose(self.camera);
+        let d = self.drift();
+        if d == Pose2::identity() {
+            reference
+        } else {
+            lift(d) * reference
+        }
     }
 
     /// The frame taken now (the stepper's time and configuration) of the guiding landmark,
     /// `sighting` when the eye found it: the controller's answer, applied to the gaze tasks.
     pub fn frame(&mut self, sighting: Option<&Sighting>) -> Result<GazeFrame, ServoError> {
+        if let (Some(localizer), Some((estimator, _)), Some(seen)) =
+            (self.localizer.as_mut(), self.sensed.as_ref(), sighting)
+            && let (true, Some(c_m_o), Some(w_m_o)) = (
+                seen.confident,
+                seen.c_m_o,
+                self.controller.map_pose(self.guiding),
+            )
+        {
+            let w_m_c = estimator.data().camera_optical_pose(self.camera);
+            localizer.sighting(w_m_o, &c_m_o, &w_m_c);
+        }
         let w_m_c = self.camera_pose();
         let out = self
             .controller
@@ -628,6 +683,15 @@ impl GazeWalk {
                 let target = if k > 0.0 { torque / k } else { 0.0 };
                 *deflection += a * (target - *deflection);
             }
+        }
+        // at a double support's first sample, the remaining footprints re-anchored onto the
+        // plan by the estimated drift
+        let drift = self.drift();
+        if let Some(localizer) = self.localizer.as_mut()
+            && let Some(next) =
+                localizer.reanchor(self.stepper.pattern(), self.stepper.sample(), drift)
+        {
+            self.stepper.replace_pattern(next)?;
         }
         if stabilize {
             self.stepper.step_with(&correction)?;

@@ -38,6 +38,38 @@ pub fn base_from_landmark(
     w_m_o * c_m_o.inverse() * b_m_c.inverse()
 }
 
+/// The planar correction `C` one sighting measures of a pose estimate: the robot's true pose
+/// is `C ∘ estimate` (world frame, SE(2)). `w_m_c_estimated` is the camera's pose by the
+/// estimate (the estimated base and the sensed joints), `w_m_o` the landmark's map pose and
+/// `c_m_o` its measured pose in the camera. `heading` is the correction's heading to place the
+/// translation with (the filter's current one).
+///
+/// A landmark pose's orientation is noisier than its position, and at a few metres a degree of
+/// it is centimetres of base position; so the two are taken apart: the heading of `C` is the
+/// yaw between the camera's orientation the landmark gives (`wMo · cMo⁻¹`) and the estimated
+/// one, and its translation puts the camera where the landmark's measured position in the
+/// camera says, the camera turned by `heading` from its estimated orientation.
+pub fn correction_from_landmark(
+    w_m_o: &Isometry3<f64>,
+    c_m_o: &Isometry3<f64>,
+    w_m_c_estimated: &Isometry3<f64>,
+    heading: f64,
+) -> Pose2 {
+    let seen = w_m_o.rotation * c_m_o.rotation.inverse();
+    let turn = seen * w_m_c_estimated.rotation.inverse();
+    // the yaw of a near-vertical-axis turn: where it takes the horizontal axis across the
+    // camera's line of sight (any horizontal direction works for a pure yaw)
+    let yaw = planar(&Isometry3::from_parts(nalgebra::Translation3::identity(), turn)).theta;
+    let rz = nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Vector3::z_axis(), heading);
+    let camera = w_m_o.translation.vector - rz * (w_m_c_estimated.rotation * c_m_o.translation.vector);
+    let estimated = rz * w_m_c_estimated.translation.vector;
+    Pose2::new(
+        camera.x - estimated.x,
+        camera.y - estimated.y,
+        wrap_angle(yaw),
+    )
+}
+
 /// Settings of [`DriftEstimator`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DriftParams {
@@ -202,6 +234,305 @@ impl DriftEstimator {
     }
 }
 
+/// How the dynamic mode corrects the walk's drift from the plan.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DriftCorrection {
+    /// None: the reference model walks the plan's footprints and the robot ends where its
+    /// slips took it.
+    Off,
+    /// From the estimator alone (leg odometry and the IMU): the drift of the estimated base
+    /// from the reference model's. Blind to a stance foot sliding.
+    Odometry,
+    /// The estimator's drift, itself corrected by the landmark sightings (the default).
+    Landmark,
+}
+
+impl DriftCorrection {
+    /// `off`, `odometry` or `landmark`.
+    pub fn name(self) -> &'static str {
+        match self {
+            DriftCorrection::Off => "off",
+            DriftCorrection::Odometry => "odometry",
+            DriftCorrection::Landmark => "landmark",
+        }
+    }
+}
+
+impl std::str::FromStr for DriftCorrection {
+    type Err = ServoError;
+    fn from_str(s: &str) -> Result<Self, ServoError> {
+        match s {
+            "off" => Ok(DriftCorrection::Off),
+            "odometry" => Ok(DriftCorrection::Odometry),
+            "landmark" => Ok(DriftCorrection::Landmark),
+            _ => Err(ServoError::Option {
+                option: "drift correction",
+                reason: format!("expected off, odometry or landmark, got {s:?}"),
+            }),
+        }
+    }
+}
+
+/// How far one re-anchoring may move the remaining footprints.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ReanchorParams {
+    /// Largest move of the next footprint per re-anchoring, metres: the first moved
+    /// footprint stays within the step's reach of the one stood on.
+    pub max_shift: f64,
+    /// Largest turn of the applied correction (hence of each footprint) per re-anchoring,
+    /// radians.
+    pub max_turn: f64,
+    /// A re-anchoring that would move the next footprint by less than this (metres, plus its
+    /// turn in radians as metres at 1 m) leaves the pattern as it is.
+    pub deadband: f64,
+}
+
+impl Default for ReanchorParams {
+    fn default() -> Self {
+        ReanchorParams {
+            max_shift: 0.02,
+            max_turn: 3f64.to_radians(),
+            deadband: 0.003,
+        }
+    }
+}
+
+/// The planar base of a MuJoCo free-joint configuration (x y z qw qx qy qz first).
+pub fn planar_base(q: &[f64]) -> Pose2 {
+    let (w, x, y, z) = (q[3], q[4], q[5], q[6]);
+    Pose2::new(
+        q[0],
+        q[1],
+        (2.0 * (w * z + x * y)).atan2(1.0 - 2.0 * (y * y + z * z)),
+    )
+}
+
+/// A planar pose as a 3-D one (a turn about z, a shift in the floor's plane).
+pub fn lift(p: Pose2) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        nalgebra::Translation3::new(p.x, p.y, 0.0),
+        nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Vector3::z_axis(), p.theta),
+    )
+}
+
+/// What the localizer did so far.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LocalizerReport {
+    /// The landmark's correction of the estimator, `C` (true = C ∘ estimate).
+    pub correction: Pose2,
+    /// The drift the remaining footprints are re-anchored by (reference frame = applied⁻¹ ∘ plan).
+    pub applied: Pose2,
+    /// Re-anchorings done and refused (a footprint out of reach, a pattern that does not continue).
+    pub reanchors: usize,
+    /// Re-anchorings refused.
+    pub refused: usize,
+    /// Why the last one was refused.
+    pub last_refusal: Option<String>,
+    /// Sightings accepted and rejected by the correction's filter.
+    pub sightings: (usize, usize),
+}
+
+/// The dynamic mode's localisation: the drift of the robot from the reference model (from the
+/// estimator, corrected by landmark sightings) and the re-anchoring of the remaining footprints
+/// at each double support, so that the robot's feet land on the plan.
+#[derive(Clone, Debug)]
+pub struct Localizer {
+    mode: DriftCorrection,
+    params: ReanchorParams,
+    generator: vigil_wholebody::pattern::PatternGenerator,
+    plan: Vec<Footprint>,
+    filter: DriftEstimator,
+    applied: Pose2,
+    last_phase: Option<usize>,
+    reanchors: usize,
+    refused: usize,
+    last_refusal: Option<String>,
+}
+
+impl Localizer {
+    /// A localizer in `mode` for the walk of `plan` (the planned footprints) generated by
+    /// `generator`; `drift` filters the landmark's correction.
+    pub fn new(
+        mode: DriftCorrection,
+        generator: vigil_wholebody::pattern::PatternGenerator,
+        plan: Vec<Footprint>,
+        drift: DriftParams,
+        params: ReanchorParams,
+    ) -> Result<Self, ServoError> {
+        for (option, value) in [
+            ("re-anchor shift", params.max_shift),
+            ("re-anchor turn", params.max_turn),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(ServoError::Option {
+                    option,
+                    reason: format!("must be positive, got {value}"),
+                });
+            }
+        }
+        if !(params.deadband.is_finite() && params.deadband >= 0.0) {
+            return Err(ServoError::Option {
+                option: "re-anchor deadband",
+                reason: format!("must be ≥ 0, got {}", params.deadband),
+            });
+        }
+        Ok(Localizer {
+            mode,
+            params,
+            generator,
+            plan,
+            filter: DriftEstimator::new(drift)?,
+            applied: Pose2::identity(),
+            last_phase: None,
+            reanchors: 0,
+            refused: 0,
+            last_refusal: None,
+        })
+    }
+
+    /// The mode.
+    pub fn mode(&self) -> DriftCorrection {
+        self.mode
+    }
+
+    /// The robot's drift from the reference model `D` (true base = D ∘ reference base) for
+    /// the estimator's `estimated` base and the reference model's `reference` base: the
+    /// estimate's drift `estimated ∘ reference⁻¹`, corrected by the landmark in `Landmark`
+    /// mode; identity when `Off`.
+    pub fn drift(&self, estimated: Pose2, reference: Pose2) -> Pose2 {
+        let odometry = estimated.compose(&reference.inverse());
+        let d = match self.mode {
+            DriftCorrection::Off => return Pose2::identity(),
+            DriftCorrection::Odometry => odometry,
+            DriftCorrection::Landmark => self.filter.drift().compose(&odometry),
+        };
+        Pose2::new(d.x, d.y, wrap_angle(d.theta))
+    }
+
+    /// One confident sighting of a landmark: map pose `w_m_o`, measured `c_m_o`, the camera
+    /// at `w_m_c_estimated` by the estimate ([`correction_from_landmark`]). Ignored (None)
+    /// unless in `Landmark` mode.
+    pub fn sighting(
+        &mut self,
+        w_m_o: &Isometry3<f64>,
+        c_m_o: &Isometry3<f64>,
+        w_m_c_estimated: &Isometry3<f64>,
+    ) -> Option<DriftUpdate> {
+        if self.mode != DriftCorrection::Landmark {
+            return None;
+        }
+        let heading = self.filter.drift().theta;
+        let measured = correction_from_landmark(w_m_o, c_m_o, w_m_c_estimated, heading);
+        Some(self.filter.update(measured))
+    }
+
+    /// At the first sample of a double support of `pattern` (`sample`, the stepper's current
+    /// one), the walk continued from there onto the remaining footprints re-anchored by
+    /// `drift` (each re-anchoring moving the applied correction by at most the
+    /// [`ReanchorParams`]): `Some(pattern)` to walk on, or None (not a double support's first
+    /// sample, `Off`, a change within the deadband, or a refusal, counted).
+    pub fn reanchor(
+        &mut self,
+        pattern: &vigil_wholebody::pattern::Pattern,
+        sample: usize,
+        drift: Pose2,
+    ) -> Option<vigil_wholebody::pattern::Pattern> {
+        use vigil_wholebody::pattern::PhaseKind;
+        if self.mode == DriftCorrection::Off || self.plan.len() != pattern.footsteps.len() {
+            return None;
+        }
+        let phase = pattern
+            .phases
+            .iter()
+            .position(|p| p.start <= sample && sample < p.end())?;
+        if self.last_phase == Some(phase)
+            || pattern.phases[phase].start != sample
+            || !matches!(
+                pattern.phases[phase].kind,
+                PhaseKind::Double { .. } | PhaseKind::InitialDouble
+            )
+        {
+            return None;
+        }
+        self.last_phase = Some(phase);
+        let used = pattern.footprints_in_use(sample);
+        let next = self.plan.get(used + 1)?.pose();
+        // the applied correction moves towards the drift, a bounded step at a time: the next
+        // footprint moves by at most `max_shift` and turns by at most `max_turn` (a turn of
+        // the correction about the world's origin is a shift far from it; what the feet feel
+        // is the move of the footprint they step on next)
+        let full = drift.relative_to(&self.applied);
+        let moved = |step: &Pose2| {
+            let before = self.applied.inverse().compose(&next);
+            let after = self.applied.compose(step).inverse().compose(&next);
+            (after.x - before.x).hypot(after.y - before.y)
+        };
+        let shift = moved(&full);
+        let mut scale: f64 = 1.0;
+        if shift > self.params.max_shift {
+            scale = scale.min(self.params.max_shift / shift);
+        }
+        if full.theta.abs() > self.params.max_turn {
+            scale = scale.min(self.params.max_turn / full.theta.abs());
+        }
+        let mut step = Pose2::new(full.x * scale, full.y * scale, full.theta * scale);
+        // the move is nearly linear in the step: a few rescalings bring it within the bound
+        for _ in 0..4 {
+            let m = moved(&step);
+            if m <= self.params.max_shift {
+                break;
+            }
+            let k = self.params.max_shift / m * (1.0 - 1e-9);
+            step = Pose2::new(step.x * k, step.y * k, step.theta * k);
+        }
+        if moved(&step) + step.theta.abs() < self.params.deadband {
+            return None;
+        }
+        // a step the feet cannot take (out of reach, soles overlapping) is halved, twice
+        let mut refusal = String::new();
+        for _ in 0..3 {
+            let applied = self.applied.compose(&step);
+            let applied = Pose2::new(applied.x, applied.y, wrap_angle(applied.theta));
+            let back = applied.inverse();
+            let steps: Vec<Footprint> = (0..self.plan.len())
+                .map(|i| {
+                    if i <= used {
+                        pattern.footsteps[i]
+                    } else {
+                        let f = &self.plan[i];
+                        let p = back.compose(&Pose2::new(f.x, f.y, f.theta));
+                        Footprint::new(f.foot, p.x, p.y, wrap_angle(p.theta))
+                    }
+                })
+                .collect();
+            match self.generator.regenerate(pattern, sample, &steps) {
+                Ok(next) => {
+                    self.applied = applied;
+                    self.reanchors += 1;
+                    return Some(next);
+                }
+                Err(e) => refusal = e.to_string(),
+            }
+            step = Pose2::new(step.x / 2.0, step.y / 2.0, step.theta / 2.0);
+        }
+        self.refused += 1;
+        self.last_refusal = Some(refusal);
+        None
+    }
+
+    /// What the localizer did so far.
+    pub fn report(&self) -> LocalizerReport {
+        LocalizerReport {
+            correction: self.filter.drift(),
+            applied: self.applied,
+            reanchors: self.reanchors,
+            refused: self.refused,
+            last_refusal: self.last_refusal.clone(),
+            sightings: self.filter.counts(),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -338,6 +669,144 @@ mod tests {
                 1e-12
             ));
         }
+    }
+
+    #[test]
+    fn a_landmark_sighting_measures_the_correction_of_an_estimate() {
+        // the truth is C ∘ estimate; the camera sees the landmark from the true pose
+        let c = Pose2::new(0.3, -0.2, 0.04);
+        let w_m_o = iso(4.0, 1.5, 1.2, -1.57, 0.0, 2.8);
+        let w_m_b_est = iso(1.0, 0.5, 0.65, 0.01, -0.02, 0.3);
+        let b_m_c = iso(0.05, 0.0, 0.75, -1.6, 0.1, -1.5);
+        let w_m_c_est = w_m_b_est * b_m_c;
+        let c_m_o = (planar3(c) * w_m_c_est).inverse() * w_m_o;
+        // with the right heading the translation is exact; the heading is measured exactly
+        let got = correction_from_landmark(&w_m_o, &c_m_o, &w_m_c_est, c.theta);
+        assert!(near(got, c, 1e-12), "{got:?}");
+        // a heading 1° off moves the translation by the camera's distance from the landmark
+        // times 1°, not by the whole base's lever from the origin
+        let off = correction_from_landmark(&w_m_o, &c_m_o, &w_m_c_est, c.theta + 1f64.to_radians());
+        assert!((off.theta - c.theta).abs() < 1e-12);
+        let distance = (w_m_o.translation.vector - (planar3(c) * w_m_c_est).translation.vector).norm();
+        let moved = (off.x - c.x).hypot(off.y - c.y);
+        assert!(moved > 0.0, "{moved}");
+        // the filter over such sightings converges to C
+        let mut e = DriftEstimator::new(DriftParams::default()).unwrap();
+        for _ in 0..300 {
+            let m = correction_from_landmark(&w_m_o, &c_m_o, &w_m_c_est, e.drift().theta);
+            e.update(m);
+        }
+        assert!(near(e.drift(), c, 1e-6), "{:?} (distance {distance})", e.drift());
+    }
+
+    fn walk() -> (
+        vigil_wholebody::pattern::PatternGenerator,
+        vigil_wholebody::pattern::Pattern,
+    ) {
+        use vigil_wholebody::pattern::{PatternGenerator, PatternParams, walk_footsteps};
+        let steps = walk_footsteps([0.0, 0.0, 0.0], 0.19, Foot::Left, &[[0.2, 0.0]; 8]);
+        let generator = PatternGenerator::new(PatternParams::default()).unwrap();
+        let pattern = generator.generate(&steps).unwrap();
+        (generator, pattern)
+    }
+
+    #[test]
+    fn reanchoring_moves_the_unused_footprints_onto_the_plan_a_bounded_step_at_a_time() {
+        use vigil_wholebody::pattern::PhaseKind;
+        let (generator, pattern) = walk();
+        let plan = pattern.footsteps.clone();
+        let mut l = Localizer::new(
+            DriftCorrection::Odometry,
+            generator,
+            plan.clone(),
+            DriftParams::default(),
+            ReanchorParams::default(),
+        )
+        .unwrap();
+        // the robot 8 cm ahead of the reference model and turned 1°
+        let drift = Pose2::new(0.08, 0.0, 1f64.to_radians());
+        let starts: Vec<usize> = pattern
+            .phases
+            .iter()
+            .filter(|p| matches!(p.kind, PhaseKind::Double { .. }))
+            .map(|p| p.start)
+            .collect();
+        // not at a double support's first sample: nothing
+        assert!(l.reanchor(&pattern, starts[0] + 1, drift).is_none());
+        let mut walked = pattern.clone();
+        let limits = ReanchorParams::default();
+        let mut done = 0;
+        for &k in &starts {
+            let before = l.report().applied;
+            let Some(next) = l.reanchor(&walked, k, drift) else {
+                break;
+            };
+            done += 1;
+            // the past and the footprints in use are kept, the CoM is continuous
+            let used = walked.footprints_in_use(k);
+            assert_eq!(next.footsteps[..=used], walked.footsteps[..=used]);
+            assert_eq!(next.com[..=k], walked.com[..=k]);
+            // the next footprint moved and turned by at most the limits
+            let (a, b) = (walked.footsteps[used + 1], next.footsteps[used + 1]);
+            assert!((a.x - b.x).hypot(a.y - b.y) <= limits.max_shift + 1e-12);
+            assert!(wrap_angle(a.theta - b.theta).abs() <= limits.max_turn + 1e-12);
+            // the moved footprints land, on the robot, where applied ∘ footprint says
+            let applied = l.report().applied;
+            assert_ne!(applied, before);
+            for (f, p) in next.footsteps[used + 1..].iter().zip(&plan[used + 1..]) {
+                let landed = applied.compose(&Pose2::new(f.x, f.y, f.theta));
+                assert!(near(landed, Pose2::new(p.x, p.y, p.theta), 1e-12));
+            }
+            // the same sample twice: once
+            assert!(l.reanchor(&next, k, drift).is_none());
+            walked = next;
+        }
+        // 8 cm at 2 cm a step: four re-anchorings, then the correction is the drift (within
+        // the deadband) and the pattern is left alone
+        assert_eq!(done, 4, "{:?}", l.report());
+        assert!(near(l.report().applied, drift, limits.deadband));
+        assert!(l.reanchor(&walked, starts[done + 1], drift).is_none());
+        // off: never
+        let (generator, pattern) = walk();
+        let mut off = Localizer::new(
+            DriftCorrection::Off,
+            generator,
+            plan,
+            DriftParams::default(),
+            ReanchorParams::default(),
+        )
+        .unwrap();
+        assert!(off.reanchor(&pattern, starts[0], drift).is_none());
+        assert_eq!(off.drift(Pose2::new(1.0, 0.0, 0.0), Pose2::identity()), Pose2::identity());
+    }
+
+    #[test]
+    fn a_refused_reanchoring_keeps_the_walk_and_says_why() {
+        let (generator, pattern) = walk();
+        let mut l = Localizer::new(
+            DriftCorrection::Odometry,
+            generator,
+            pattern.footsteps.clone(),
+            DriftParams::default(),
+            ReanchorParams {
+                max_shift: 1.0,
+                ..ReanchorParams::default()
+            },
+        )
+        .unwrap();
+        // a 1 m jump puts the next footprint out of the stance foot's reach
+        let k = pattern
+            .phases
+            .iter()
+            .find(|p| matches!(p.kind, vigil_wholebody::pattern::PhaseKind::Double { .. }))
+            .unwrap()
+            .start;
+        assert!(l.reanchor(&pattern, k, Pose2::new(-1.0, 0.0, 0.0)).is_none());
+        let r = l.report();
+        assert_eq!((r.reanchors, r.refused), (0, 1));
+        let why = r.last_refusal.unwrap();
+        assert!(why.contains("reach"), "{why}");
+        assert_eq!(r.applied, Pose2::identity());
     }
 
     #[test]

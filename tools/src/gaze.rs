@@ -27,7 +27,8 @@ use vigil_vision::GrayView;
 use vigil_vision::apriltag::{DetectorOptions, Family};
 use vigil_vision::track::{TagTracker, TrackOptions, TrackState, sight_landmark};
 use vigil_wholebody::nalgebra::Isometry3;
-use vigil_wholebody::pattern::SoleRectangle;
+use vigil_servo::localize::{DriftCorrection, DriftParams, Localizer, ReanchorParams};
+use vigil_wholebody::pattern::{PatternGenerator, PatternParams, SoleRectangle};
 use vigil_wholebody::walk::{
     EstimatorParams, GazeSlot, Sensed, StabilizerParams, Stepper, TrackingParams,
 };
@@ -100,6 +101,8 @@ struct PyGazeWalk {
     walk: GazeWalk,
     camera: vigil_vision::camera::Camera,
     sole: SoleRectangle,
+    /// The pattern's parameters (the localizer regenerates with them).
+    pattern_params: PatternParams,
     com: Vec<[f64; 3]>,
     seconds: f64,
     /// One tag tracker per (family, tag size): the eye of tag landmarks.
@@ -197,6 +200,7 @@ impl PyGazeWalk {
             walk,
             camera: camera.0,
             sole: params.sole,
+            pattern_params: params,
             com,
             seconds: 0.0,
             tags: Vec::new(),
@@ -564,6 +568,72 @@ impl PyGazeWalk {
         d.set_item("foot_rotation", rows(py, &s.foot_rotation))?;
         d.set_item("attitude", column(py, &s.attitude))?;
         d.set_item("drift", column(py, &s.drift))?;
+        Ok(Some(d))
+    }
+
+    /// Chooses the dynamic mode's drift correction (`docs/dynamics.md`, "Drift"): `mode`
+    /// `"landmark"` (the estimator's drift corrected by confident landmark sightings),
+    /// `"odometry"` (the estimator's alone) or `"off"`; the correction filter's `gain`,
+    /// `gate_position` (m), `gate_heading` (rad) and `restart_after`; each re-anchoring's
+    /// `max_shift` (m), `max_turn` (rad) and `deadband`. The remaining footprints are
+    /// re-anchored at each double support's first sample. Bad values are a ValueError.
+    #[pyo3(signature = (mode="landmark", *, gain=None, gate_position=None, gate_heading=None,
+        restart_after=None, max_shift=None, max_turn=None, deadband=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn set_drift_correction(
+        &mut self,
+        mode: &str,
+        gain: Option<f64>,
+        gate_position: Option<f64>,
+        gate_heading: Option<f64>,
+        restart_after: Option<usize>,
+        max_shift: Option<f64>,
+        max_turn: Option<f64>,
+        deadband: Option<f64>,
+    ) -> PyResult<()> {
+        let mode: DriftCorrection = mode.parse().map_err(value_error)?;
+        let d = DriftParams::default();
+        let drift = DriftParams {
+            gain: gain.unwrap_or(d.gain),
+            gate_position: gate_position.unwrap_or(d.gate_position),
+            gate_heading: gate_heading.unwrap_or(d.gate_heading),
+            restart_after: restart_after.unwrap_or(d.restart_after),
+        };
+        let r = ReanchorParams::default();
+        let reanchor = ReanchorParams {
+            max_shift: max_shift.unwrap_or(r.max_shift),
+            max_turn: max_turn.unwrap_or(r.max_turn),
+            deadband: deadband.unwrap_or(r.deadband),
+        };
+        let generator = PatternGenerator::new(self.pattern_params).map_err(value_error)?;
+        let plan = self.walk.stepper().pattern().footsteps.clone();
+        let localizer =
+            Localizer::new(mode, generator, plan, drift, reanchor).map_err(value_error)?;
+        self.walk.set_localizer(Some(localizer));
+        Ok(())
+    }
+
+    /// The drift correction's state: `mode`, `drift` (x, y, θ: the robot's estimated drift
+    /// from the reference model, true = drift ∘ reference), `correction` (the landmark's
+    /// correction of the estimator), `applied` (what the remaining footprints are re-anchored
+    /// by), `reanchors`, `refused`, `last_refusal`, `accepted` and `rejected` sightings; None
+    /// without `set_drift_correction`.
+    fn drift<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(l) = self.walk.localizer() else {
+            return Ok(None);
+        };
+        let r = l.report();
+        let pose = |p: vigil_geom::Pose2| column(py, &[p.x, p.y, p.theta]);
+        let d = PyDict::new(py);
+        d.set_item("mode", l.mode().name())?;
+        d.set_item("drift", pose(self.walk.drift()))?;
+        d.set_item("correction", pose(r.correction))?;
+        d.set_item("applied", pose(r.applied))?;
+        d.set_item("reanchors", r.reanchors)?;
+        d.set_item("refused", r.refused)?;
+        d.set_item("last_refusal", r.last_refusal)?;
+        d.set_item("accepted", r.sightings.0)?;
+        d.set_item("rejected", r.sightings.1)?;
         Ok(Some(d))
     }
 

@@ -75,6 +75,11 @@ class Options:
     pushes: tuple = ()
     """Forces on the pelvis in dynamic mode (``vigil.plant.Push``)."""
     patches: tuple = ()
+    correction: str = "landmark"
+    """Dynamic mode's drift correction: ``landmark``, ``odometry`` or ``off``
+    (``GazeWalk.set_drift_correction``)."""
+    correction_params: tuple = ()
+    """(name, value) pairs for ``GazeWalk.set_drift_correction`` (the harness's scans)."""
     """Slippery floor patches in dynamic mode (``vigil.world.FloorPatch``)."""
     check_extent: bool = True
     """Refuse a scene whose ``robot.radius`` is below the robot's recorded walking extent
@@ -441,6 +446,7 @@ def _loop(controller, recorder, w, scene, doc, goal, staging, opt, times, tags, 
         except ValueError as e:
             raise UserError(f"{w.robot_mjcf}: {e} (nothing was written)") from None
         controller.servo_stiffness(plant)
+        controller.walk.set_drift_correction(opt.correction, **dict(opt.correction_params))
     physics = _PhysicsLog()
     stopping = False
     sent = 0  # ticks handed to the recorder so far
@@ -536,7 +542,7 @@ def _loop(controller, recorder, w, scene, doc, goal, staging, opt, times, tags, 
                     controller.step()
                 else:
                     qdot_ref = controller.step_sensed(plant.sensors())
-                    physics.estimate(controller.walk.estimate())
+                    physics.estimate(controller.walk.estimate(), controller.walk.drift())
             times.sot += time.perf_counter() - t1
             if plant is not None and tick + 1 < n_ticks:
                 t1 = time.perf_counter()
@@ -575,7 +581,7 @@ def _loop(controller, recorder, w, scene, doc, goal, staging, opt, times, tags, 
         com=arrays["com"],
         zmp=arrays["zmp"],
         zmp_multibody=zmp_mb,
-        **(physics.arrays() if plant is not None else {}),
+        **(physics.arrays(q_arr) if plant is not None else {}),
     )
     t1 = time.perf_counter()
     done = recorder.finish()
@@ -616,7 +622,6 @@ class _PhysicsLog:
     the next (``tests/test_dynamics.py``); and how the run ended."""
 
     def __init__(self) -> None:
-        self.qpos: list[np.ndarray] = []
         self.qvel: list[np.ndarray] = []
         self.warm: list[np.ndarray] = []
         self.sensordata: list[np.ndarray] = []
@@ -626,6 +631,9 @@ class _PhysicsLog:
         self.base_est: list[np.ndarray] = []
         self.zmp_measured: list[np.ndarray] = []
         self.dcm_error: list[np.ndarray] = []
+        self.drift_est: list[np.ndarray] = []
+        self.drift_applied: list[np.ndarray] = []
+        self.drift_report: dict[str, Any] | None = None
         self.ctrl: list[np.ndarray] = []
         self.push: list[np.ndarray] = []
         self.status = "completed"
@@ -642,8 +650,13 @@ class _PhysicsLog:
         self.zmp.append(zmp)
         self.margin.append(margin)
 
-    def estimate(self, est: dict[str, Any] | None) -> None:
-        """The controller's estimate after a tick (``GazeWalk.estimate``)."""
+    def estimate(self, est: dict[str, Any] | None, drift: dict[str, Any] | None = None) -> None:
+        """The controller's estimate after a tick (``GazeWalk.estimate``) and its drift
+        correction's state (``GazeWalk.drift``)."""
+        if drift is not None:
+            self.drift_est.append(np.asarray(drift["drift"], float))
+            self.drift_applied.append(np.asarray(drift["applied"], float))
+            self.drift_report = drift
         if est is None:
             return
         self.base_est.append(np.asarray(est["base"], float))
@@ -658,7 +671,7 @@ class _PhysicsLog:
     def stop(self, status: str, t: float, reason: str) -> None:
         self.status, self.time, self.reason = status, t, reason
 
-    def arrays(self) -> dict[str, np.ndarray]:
+    def arrays(self, q: np.ndarray) -> dict[str, np.ndarray]:
         n = len(self.qvel)
         ctrl = np.array(self.ctrl[: max(n - 1, 0)])
         return {
@@ -671,9 +684,25 @@ class _PhysicsLog:
             "base_estimate": np.array(self.base_est).reshape(-1, 7),
             "zmp_measured": np.array(self.zmp_measured).reshape(-1, 2),
             "dcm_error": np.array(self.dcm_error).reshape(-1, 2),
+            "drift_estimate": np.array(self.drift_est).reshape(-1, 3),
+            "drift_applied": np.array(self.drift_applied).reshape(-1, 3),
+            "drift_true": self.true_drift(q),
             "ctrl": ctrl,
             "push": np.array(self.push[: max(n - 1, 0)]),
         }
+
+    def true_drift(self, q: np.ndarray) -> np.ndarray:
+        """Per tick, the true base's planar drift from the reference model's (x, y, θ: true =
+        drift ∘ reference), from the true configurations ``q`` and the logged references."""
+        n = min(len(q), len(self.q_ref))
+        if n == 0:
+            return np.zeros((0, 3))
+        true, ref = _planar(np.asarray(q[:n])), _planar(np.array(self.q_ref[:n]))
+        theta = true[:, 2] - ref[:, 2]
+        c, s = np.cos(theta), np.sin(theta)
+        x = true[:, 0] - (c * ref[:, 0] - s * ref[:, 1])
+        y = true[:, 1] - (s * ref[:, 0] + c * ref[:, 1])
+        return np.column_stack([x, y, np.angle(np.exp(1j * theta))])
 
     def margins(self, pushes, dt: float, settle: float = 1.0) -> dict[str, Any]:
         """The contact ZMP's margins to the support polygon of the soles standing on the floor
@@ -703,6 +732,24 @@ class _PhysicsLog:
         m = min(len(est), len(q))
         est_err = np.hypot(*(est[:m, :2] - q[:m, :2]).T) if m else np.zeros(0)
         dcm = np.hypot(*np.array(self.dcm_error).reshape(-1, 2).T)
+        correction = None
+        if self.drift_report is not None:
+            r = self.drift_report
+            est, truth = np.array(self.drift_est).reshape(-1, 3), self.true_drift(q)
+            k = min(len(est), len(truth))
+            # the drift estimated after tick k is for tick k + 1's state
+            err = np.hypot(*(est[: k - 1, :2] - truth[1:k, :2]).T) if k > 1 else np.zeros(0)
+            correction = {
+                "mode": r["mode"],
+                "reanchors": int(r["reanchors"]),
+                "refused": int(r["refused"]),
+                "last_refusal": r["last_refusal"],
+                "sightings_accepted": int(r["accepted"]),
+                "sightings_rejected": int(r["rejected"]),
+                "drift_estimate_error_max_m": float(err.max()) if len(err) else None,
+                "drift_estimate_error_final_m": float(err[-1]) if len(err) else None,
+                "applied_final": [float(v) for v in r["applied"]],
+            }
         worst = int(np.argmax(joints.max(axis=1))) if n else 0
         return {
             "tracking_error_max_rad": float(joints.max()) if n else 0.0,
@@ -712,6 +759,7 @@ class _PhysicsLog:
             "estimate_error_max_m": float(est_err.max()) if m else None,
             "estimate_error_final_m": float(est_err[-1]) if m else None,
             "dcm_error_max_m": float(dcm.max()) if len(dcm) else None,
+            "drift_correction": correction,
             "status": self.status,
             "stopped_at": self.time,
             "reason": self.reason,
@@ -722,6 +770,13 @@ class _PhysicsLog:
                 for p in pushes
             ],
         }
+
+
+def _planar(q: np.ndarray) -> np.ndarray:
+    """Planar base poses (N × 3: x, y, yaw) of free-joint configurations (N × nq)."""
+    w, x, y, z = q[:, 3], q[:, 4], q[:, 5], q[:, 6]
+    yaw = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    return np.column_stack([q[:, 0], q[:, 1], yaw])
 
 
 @dataclass
@@ -1185,7 +1240,9 @@ class _Controller:
         return found, out["error"]
 
     def arrays(self, n: int) -> dict[str, np.ndarray]:
-        """The first n ticks' achieved CoM, cart-table ZMP and its support margin."""
+        """The first n ticks' achieved CoM, cart-table ZMP and its support margin (of the
+        pattern walked: re-anchoring regenerates it from the re-anchoring's sample on)."""
+        self._arrays = self.walk.pattern_arrays()
         com = np.asarray(self.walk.com_log())[:n]
         return {
             "com": com,

@@ -134,6 +134,21 @@ impl Pattern {
         signed_distance(&support_polygon(&self.feet_on_ground(k), sole), self.zmp[k])
     }
 
+    /// The last footprint in use at sample `k`: footprints 0 and 1 are stood on from the
+    /// start, footprint s once the swing onto it has begun. Footprints after it can still be
+    /// moved ([`PatternGenerator::regenerate`]).
+    pub fn footprints_in_use(&self, k: usize) -> usize {
+        self.phases
+            .iter()
+            .filter_map(|p| match p.kind {
+                PhaseKind::Single { step } if p.start <= k => Some(step),
+                _ => None,
+            })
+            .max()
+            .unwrap_or(1)
+            .max(1)
+    }
+
     /// Largest distance between the cart-table ZMP and the reference ZMP, metres.
     pub fn max_tracking_error(&self) -> f64 {
         self.zmp
@@ -268,16 +283,7 @@ impl PatternGenerator {
                 reason: "the walk was generated with another timing".into(),
             });
         }
-        // footprints 0 and 1 are stood on from the start; step s once its swing has begun
-        let used = phases
-            .iter()
-            .filter_map(|p| match p.kind {
-                PhaseKind::Single { step } if p.start <= from => Some(step),
-                _ => None,
-            })
-            .max()
-            .unwrap_or(1)
-            .max(1);
+        let used = old.footprints_in_use(from);
         if let Some(i) = (0..=used).find(|&i| steps[i] != old.footsteps[i]) {
             return Err(PatternError::Regenerate {
                 reason: format!("footprint {i} is already in use at sample {from}"),

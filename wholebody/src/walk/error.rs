@@ -69,4 +69,8 @@ pub enum WalkError {
     /// parameter.
     #[error("sensed: {0}")]
     Sensed(String),
+    /// [`Stepper::replace_pattern`](super::Stepper::replace_pattern) with a pattern that does
+    /// not continue the current one.
+    #[error("replacing the pattern: {0}")]
+    Replace(String),
 }

@@ -614,6 +614,33 @@ impl Stepper {
         Ok(&self.tick)
     }
 
+    /// Replaces the pattern walked from the current sample on by `pattern`, a continuation of
+    /// the current one (e.g. [`PatternGenerator::regenerate`](crate::pattern::PatternGenerator::regenerate)
+    /// from [`sample`](Stepper::sample), with re-anchored footprints). Refused, the current
+    /// pattern kept, when `pattern` has another length, sample period or phase schedule, or
+    /// differs from the current one at the current sample (the targets would jump).
+    pub fn replace_pattern(&mut self, pattern: Pattern) -> Result<(), WalkError> {
+        let old = &self.pattern;
+        let k = self.sample;
+        let reason = if pattern.len() != old.len() {
+            Some(format!("{} samples, the walk has {}", pattern.len(), old.len()))
+        } else if pattern.sample_period != old.sample_period || pattern.phases != old.phases {
+            Some("another sample period or phase schedule".to_string())
+        } else if pattern.com[k] != old.com[k]
+            || pattern.left_foot[k] != old.left_foot[k]
+            || pattern.right_foot[k] != old.right_foot[k]
+        {
+            Some(format!("it differs from the walk's at the current sample {k}"))
+        } else {
+            None
+        };
+        if let Some(reason) = reason {
+            return Err(WalkError::Replace(reason));
+        }
+        self.pattern = pattern;
+        Ok(())
+    }
+
     /// The last tick (sample 0 right after [`new`](Stepper::new)).
     pub fn tick(&self) -> &Tick {
         &self.tick

@@ -91,6 +91,19 @@ def register(sub) -> None:
         metavar="X0,Y0,X1,Y1,MU",
         help="with --dynamics: a floor rectangle (world, m) with sliding friction MU; repeatable",
     )
+    p.add_argument(
+        "--correction",
+        choices=("landmark", "odometry", "off"),
+        default=None,
+        help="with --dynamics: how the walk's drift from the plan is corrected: the estimator's "
+        "drift corrected by the landmark (default), the estimator's alone, or not at all",
+    )
+    p.add_argument(
+        "--no-visual-correction",
+        action="store_true",
+        help="with --dynamics: the same as --correction odometry (the landmark does not "
+        "correct the pose estimate)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -136,8 +149,19 @@ def run(args) -> int:
         raise UserError(str(e)) from None
     if patches and not args.dynamics:
         raise UserError("--slippery needs --dynamics (a kinematic robot cannot slip)")
+    correction = args.correction
+    if args.no_visual_correction:
+        if correction not in (None, "odometry"):
+            raise UserError(f"--no-visual-correction contradicts --correction {correction}")
+        correction = "odometry"
+    if correction is not None and not args.dynamics:
+        raise UserError(
+            "--correction and --no-visual-correction need --dynamics (a kinematic robot "
+            "does not drift)"
+        )
     opt = Options(
         dynamics=args.dynamics,
+        correction=correction or "landmark",
         pushes=pushes,
         patches=patches,
         occluder=occluder,
