@@ -239,3 +239,52 @@ def test_bad_patches_exit_2(tmp_path, patch, message):
     res = _simulate(tmp_path / "bad", "--seconds", "1", f"--slippery={patch}")
     assert res.returncode == 2 and message in res.stderr, res.stderr
     assert not list(tmp_path.iterdir())
+
+
+def test_the_landmark_corrects_the_drift_to_the_goal(tmp_path):
+    """The whole of `two_landmarks` in physics: the soles slide on its turns (the bias: a
+    stance foot sliding, which leg odometry cannot see). With the landmark's correction the
+    goal is reached within 5 cm and 5°; with the estimator's odometry alone
+    (``--no-visual-correction``) the miss is reported, and larger."""
+    corrected = tmp_path / "landmark"
+    res = _simulate(corrected)
+    assert res.returncode == 0, res.stderr + res.stdout
+    m = json.loads((corrected / "metrics.json").read_text())
+    c = m["dynamics"]["drift_correction"]
+    assert m["status"] == "completed"
+    assert c["mode"] == "landmark" and c["reanchors"] > 50 and c["refused"] == 0
+    assert c["sightings_accepted"] > 1000
+    assert m["goal"]["position_error"] < 0.05, m["goal"]
+    assert m["goal"]["heading_error_deg"] < 5.0, m["goal"]
+    # the localizer's drift against the truth recorded beside it
+    tr = np.load(corrected / "trajectory.npz")
+    assert tr["drift_estimate"].shape == tr["drift_applied"].shape == (len(tr["t"]) - 1, 3)
+    assert np.hypot(*tr["drift_true"][-1, :2]) > 0.5  # the robot did drift from its reference
+    err = np.hypot(*(tr["drift_estimate"][-1, :2] - tr["drift_true"][-1, :2]))
+    assert err < 0.1, err
+
+    blind = tmp_path / "odometry"
+    res = _simulate(blind, "--no-visual-correction")
+    m_blind = json.loads((blind / "metrics.json").read_text())
+    miss = m_blind["goal"]["position_error"]
+    print(
+        f"goal error with the landmark {m['goal']['position_error'] * 100:.1f} cm / "
+        f"{m['goal']['heading_error_deg']:.2f}°; odometry alone: status {m_blind['status']}, "
+        f"{miss * 100:.1f} cm / {m_blind['goal']['heading_error_deg']:.2f}°"
+    )
+    assert m_blind["dynamics"]["drift_correction"]["mode"] == "odometry"
+    assert m_blind["status"] != "completed" or miss > 2 * m["goal"]["position_error"]
+
+
+def test_correction_options_need_dynamics_and_agree(tmp_path):
+    for extra, message in [
+        (["--correction", "off"], "need --dynamics"),
+        (["--no-visual-correction", "--correction", "off"], "contradicts"),
+    ]:
+        cmd = [sys.executable, "-m", "vigil", "simulate", SCENE, "-o", str(tmp_path / "x")]
+        if "contradicts" in message:
+            cmd.append("--dynamics")
+        res = subprocess.run(cmd + extra, cwd=REPO, capture_output=True, text=True, check=False)
+        assert res.returncode == 2, res.stderr
+        assert message in res.stderr, res.stderr
+        assert not (tmp_path / "x").exists()

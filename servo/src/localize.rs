@@ -59,9 +59,14 @@ pub fn correction_from_landmark(
     let turn = seen * w_m_c_estimated.rotation.inverse();
     // the yaw of a near-vertical-axis turn: where it takes the horizontal axis across the
     // camera's line of sight (any horizontal direction works for a pure yaw)
-    let yaw = planar(&Isometry3::from_parts(nalgebra::Translation3::identity(), turn)).theta;
+    let yaw = planar(&Isometry3::from_parts(
+        nalgebra::Translation3::identity(),
+        turn,
+    ))
+    .theta;
     let rz = nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Vector3::z_axis(), heading);
-    let camera = w_m_o.translation.vector - rz * (w_m_c_estimated.rotation * c_m_o.translation.vector);
+    let camera =
+        w_m_o.translation.vector - rz * (w_m_c_estimated.rotation * c_m_o.translation.vector);
     let estimated = rz * w_m_c_estimated.translation.vector;
     Pose2::new(
         camera.x - estimated.x,
@@ -290,7 +295,7 @@ pub struct ReanchorParams {
 impl Default for ReanchorParams {
     fn default() -> Self {
         ReanchorParams {
-            max_shift: 0.02,
+            max_shift: 0.015,
             max_turn: 3f64.to_radians(),
             deadband: 0.003,
         }
@@ -687,7 +692,8 @@ mod tests {
         // times 1°, not by the whole base's lever from the origin
         let off = correction_from_landmark(&w_m_o, &c_m_o, &w_m_c_est, c.theta + 1f64.to_radians());
         assert!((off.theta - c.theta).abs() < 1e-12);
-        let distance = (w_m_o.translation.vector - (planar3(c) * w_m_c_est).translation.vector).norm();
+        let distance =
+            (w_m_o.translation.vector - (planar3(c) * w_m_c_est).translation.vector).norm();
         let moved = (off.x - c.x).hypot(off.y - c.y);
         assert!(moved > 0.0, "{moved}");
         // the filter over such sightings converges to C
@@ -696,7 +702,11 @@ mod tests {
             let m = correction_from_landmark(&w_m_o, &c_m_o, &w_m_c_est, e.drift().theta);
             e.update(m);
         }
-        assert!(near(e.drift(), c, 1e-6), "{:?} (distance {distance})", e.drift());
+        assert!(
+            near(e.drift(), c, 1e-6),
+            "{:?} (distance {distance})",
+            e.drift()
+        );
     }
 
     fn walk() -> (
@@ -720,7 +730,10 @@ mod tests {
             generator,
             plan.clone(),
             DriftParams::default(),
-            ReanchorParams::default(),
+            ReanchorParams {
+                max_shift: 0.02,
+                ..ReanchorParams::default()
+            },
         )
         .unwrap();
         // the robot 8 cm ahead of the reference model and turned 1°
@@ -734,7 +747,10 @@ mod tests {
         // not at a double support's first sample: nothing
         assert!(l.reanchor(&pattern, starts[0] + 1, drift).is_none());
         let mut walked = pattern.clone();
-        let limits = ReanchorParams::default();
+        let limits = ReanchorParams {
+            max_shift: 0.02,
+            ..ReanchorParams::default()
+        };
         let mut done = 0;
         for &k in &starts {
             let before = l.report().applied;
@@ -777,7 +793,10 @@ mod tests {
         )
         .unwrap();
         assert!(off.reanchor(&pattern, starts[0], drift).is_none());
-        assert_eq!(off.drift(Pose2::new(1.0, 0.0, 0.0), Pose2::identity()), Pose2::identity());
+        assert_eq!(
+            off.drift(Pose2::new(1.0, 0.0, 0.0), Pose2::identity()),
+            Pose2::identity()
+        );
     }
 
     #[test]
@@ -801,7 +820,10 @@ mod tests {
             .find(|p| matches!(p.kind, vigil_wholebody::pattern::PhaseKind::Double { .. }))
             .unwrap()
             .start;
-        assert!(l.reanchor(&pattern, k, Pose2::new(-1.0, 0.0, 0.0)).is_none());
+        assert!(
+            l.reanchor(&pattern, k, Pose2::new(-1.0, 0.0, 0.0))
+                .is_none()
+        );
         let r = l.report();
         assert_eq!((r.reanchors, r.refused), (0, 1));
         let why = r.last_refusal.unwrap();

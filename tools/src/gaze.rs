@@ -22,12 +22,12 @@ use std::time::Instant;
 use vigil_servo::controller::{
     GazeCommand, GazeController, GazeParams, GazeWalk, Schedule, ScheduleSample, Sighting,
 };
+use vigil_servo::localize::{DriftCorrection, DriftParams, Localizer, ReanchorParams};
 use vigil_servo::predict::PoseSource;
 use vigil_vision::GrayView;
 use vigil_vision::apriltag::{DetectorOptions, Family};
 use vigil_vision::track::{TagTracker, TrackOptions, TrackState, sight_landmark};
 use vigil_wholebody::nalgebra::Isometry3;
-use vigil_servo::localize::{DriftCorrection, DriftParams, Localizer, ReanchorParams};
 use vigil_wholebody::pattern::{PatternGenerator, PatternParams, SoleRectangle};
 use vigil_wholebody::walk::{
     EstimatorParams, GazeSlot, Sensed, StabilizerParams, Stepper, TrackingParams,

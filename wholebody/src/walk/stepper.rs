@@ -623,14 +623,20 @@ impl Stepper {
         let old = &self.pattern;
         let k = self.sample;
         let reason = if pattern.len() != old.len() {
-            Some(format!("{} samples, the walk has {}", pattern.len(), old.len()))
+            Some(format!(
+                "{} samples, the walk has {}",
+                pattern.len(),
+                old.len()
+            ))
         } else if pattern.sample_period != old.sample_period || pattern.phases != old.phases {
             Some("another sample period or phase schedule".to_string())
         } else if pattern.com[k] != old.com[k]
             || pattern.left_foot[k] != old.left_foot[k]
             || pattern.right_foot[k] != old.right_foot[k]
         {
-            Some(format!("it differs from the walk's at the current sample {k}"))
+            Some(format!(
+                "it differs from the walk's at the current sample {k}"
+            ))
         } else {
             None
         };
