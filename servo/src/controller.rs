@@ -470,6 +470,20 @@ pub struct GazeWalk {
     servo_q: Vec<f64>,
     /// The dynamic mode's drift correction, if set ([`GazeWalk::set_localizer`]).
     localizer: Option<Localizer>,
+    /// Seconds spent in the estimator, the stabiliser and the localizer so far.
+    stage_seconds: DynamicStageSeconds,
+}
+
+/// Wall-clock seconds of the dynamic mode's stages in [`GazeWalk::step_sensed`] (the stack of
+/// tasks' step is not in them).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DynamicStageSeconds {
+    /// The estimator's update.
+    pub estimator: f64,
+    /// The stabiliser's update and the deflection compensation.
+    pub stabilizer: f64,
+    /// The localizer's re-anchoring (the sightings' share is in [`GazeWalk::frame`]'s caller).
+    pub localizer: f64,
 }
 
 /// Heading of the floating base from its quaternion (w, x, y, z) in `q[3..7]` (MuJoCo's order).
@@ -519,6 +533,7 @@ impl GazeWalk {
             deflection: Vec::new(),
             servo_q: Vec::new(),
             localizer: None,
+            stage_seconds: DynamicStageSeconds::default(),
         };
         walk.guiding = walk.match_schedule();
         Ok(walk)
@@ -545,6 +560,11 @@ impl GazeWalk {
             ),
             _ => Pose2::identity(),
         }
+    }
+
+    /// Seconds spent so far in the dynamic mode's estimator, stabiliser and localizer.
+    pub fn stage_seconds(&self) -> DynamicStageSeconds {
+        self.stage_seconds
     }
 
     /// Sets the dynamic mode's drift correction (`None`: none, the default).
@@ -667,7 +687,9 @@ impl GazeWalk {
             unreachable!("built above");
         };
         let model = self.stepper.model();
+        let t0 = std::time::Instant::now();
         let estimate = estimator.update(model, sensed)?;
+        let t1 = std::time::Instant::now();
         let correction = stabilizer.update(estimate, self.stepper.pattern(), self.stepper.sample());
         // Deflection compensation: the servos' reference leads by the static deflection the
         // measured loads cause, Δq = τ/k, filtered over `deflection_time_constant`.
@@ -684,6 +706,7 @@ impl GazeWalk {
                 *deflection += a * (target - *deflection);
             }
         }
+        let t2 = std::time::Instant::now();
         // at a double support's first sample, the remaining footprints re-anchored onto the
         // plan by the estimated drift
         let drift = self.drift();
@@ -693,6 +716,11 @@ impl GazeWalk {
         {
             self.stepper.replace_pattern(next)?;
         }
+        let t3 = std::time::Instant::now();
+        let seconds = &mut self.stage_seconds;
+        seconds.estimator += (t1 - t0).as_secs_f64();
+        seconds.stabilizer += (t2 - t1).as_secs_f64();
+        seconds.localizer += (t3 - t2).as_secs_f64();
         if stabilize {
             self.stepper.step_with(&correction)?;
         } else {

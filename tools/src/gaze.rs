@@ -637,6 +637,17 @@ impl PyGazeWalk {
         Ok(Some(d))
     }
 
+    /// Seconds spent so far in the dynamic mode's `estimator`, `stabilizer` (with the
+    /// deflection compensation) and `localizer` (re-anchoring), inside `step_sensed`.
+    fn stage_seconds<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let s = self.walk.stage_seconds();
+        let d = PyDict::new(py);
+        d.set_item("estimator", s.estimator)?;
+        d.set_item("stabilizer", s.stabilizer)?;
+        d.set_item("localizer", s.localizer)?;
+        Ok(d)
+    }
+
     /// Signed distance (metres, positive inside) of ground points (N×2, one per sample) to each
     /// sample's support polygon.
     fn margins<'py>(

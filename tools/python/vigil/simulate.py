@@ -96,6 +96,12 @@ class StageTimes:
     sot: float = 0.0
     physics: float = 0.0
     """Dynamic mode's physics steps (``vigil.plant``)."""
+    estimator: float = 0.0
+    """Dynamic mode's state estimator (out of ``sot``, measured in Rust)."""
+    stabilizer: float = 0.0
+    """Dynamic mode's stabiliser and deflection compensation (out of ``sot``)."""
+    localizer: float = 0.0
+    """Dynamic mode's re-anchoring of the footprints (out of ``sot``)."""
     render: float = 0.0
     detect: float = 0.0
     servo: float = 0.0
@@ -565,6 +571,10 @@ def _loop(controller, recorder, w, scene, doc, goal, staging, opt, times, tags, 
         # the controller's own time, measured in Rust, out of the detection stage's
         times.servo = float(controller.walk.seconds)
         times.detect -= times.servo
+        if plant is not None:
+            for stage, seconds in controller.walk.stage_seconds().items():
+                setattr(times, stage, float(seconds))
+                times.sot -= float(seconds)
     finally:
         bar.close()
         renderer.close()
