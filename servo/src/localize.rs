@@ -427,7 +427,13 @@ impl Localizer {
             return None;
         }
         let heading = self.filter.drift().theta;
-        let measured = correction_from_landmark(w_m_o, c_m_o, w_m_c_estimated, heading);
+        let mut measured = correction_from_landmark(w_m_o, c_m_o, w_m_c_estimated, heading);
+        // a tag column's pose is the seen face's, a quarter turn from its neighbours about
+        // the vertical axis: the heading is taken modulo a quarter turn about the estimate's
+        // (whose error is degrees, never near 45°)
+        let quarter = std::f64::consts::FRAC_PI_2;
+        let off = measured.theta - heading;
+        measured.theta = heading + (off - quarter * (off / quarter).round());
         Some(self.filter.update(measured))
     }
 
@@ -696,6 +702,34 @@ mod tests {
             (w_m_o.translation.vector - (planar3(c) * w_m_c_est).translation.vector).norm();
         let moved = (off.x - c.x).hypot(off.y - c.y);
         assert!(moved > 0.0, "{moved}");
+        // a pose a quarter turn off about the vertical (a tag column's other face) measures
+        // the same correction through the localizer
+        let (generator, pattern) = walk();
+        let mut l = Localizer::new(
+            DriftCorrection::Landmark,
+            generator,
+            pattern.footsteps.clone(),
+            DriftParams {
+                gain: 1.0,
+                ..DriftParams::default()
+            },
+            ReanchorParams::default(),
+        )
+        .unwrap();
+        let face = nalgebra::UnitQuaternion::from_axis_angle(
+            &nalgebra::Vector3::z_axis(),
+            std::f64::consts::FRAC_PI_2,
+        );
+        let turned = planar3(c) * w_m_c_est;
+        let c_m_face = turned.inverse()
+            * (w_m_o
+                * Isometry3::from_parts(
+                    Default::default(),
+                    w_m_o.rotation.inverse() * face * w_m_o.rotation,
+                ));
+        let _ = l.sighting(&w_m_o, &c_m_face, &w_m_c_est);
+        let got = l.report().correction;
+        assert!((got.theta - c.theta).abs() < 1e-9, "{got:?} vs {c:?}");
         // the filter over such sightings converges to C
         let mut e = DriftEstimator::new(DriftParams::default()).unwrap();
         for _ in 0..300 {
