@@ -126,6 +126,10 @@ pub struct Sighting {
     /// from); an eye unsure of its pose (a model tracked with a large projection error) says
     /// false and the estimate stays the last confident one, or the map pose.
     pub confident: bool,
+    /// Whether the pose's orientation is good enough to measure the robot's heading by (the
+    /// drift correction, [`Localizer`]): a tag's is; a model tracker's, off by degrees on a
+    /// distant box, is not (its position still is).
+    pub heading: bool,
 }
 
 impl Sighting {
@@ -135,6 +139,7 @@ impl Sighting {
             centre,
             c_m_o,
             confident: true,
+            heading: true,
         }
     }
 }
@@ -632,7 +637,7 @@ impl GazeWalk {
             )
         {
             let w_m_c = estimator.data().camera_optical_pose(self.camera);
-            localizer.sighting(w_m_o, &c_m_o, &w_m_c);
+            localizer.sighting(w_m_o, &c_m_o, &w_m_c, seen.heading);
         }
         let w_m_c = self.camera_pose();
         let out = self

@@ -415,17 +415,20 @@ impl Localizer {
     }
 
     /// One confident sighting of a landmark: map pose `w_m_o`, measured `c_m_o`, the camera
-    /// at `w_m_c_estimated` by the estimate ([`correction_from_landmark`]). Ignored (None)
-    /// unless in `Landmark` mode.
+    /// at `w_m_c_estimated` by the estimate ([`correction_from_landmark`]); with `heading`
+    /// false the pose's orientation is not used (the heading's innovation is zero, only the
+    /// position corrects). Ignored (None) unless in `Landmark` mode.
     pub fn sighting(
         &mut self,
         w_m_o: &Isometry3<f64>,
         c_m_o: &Isometry3<f64>,
         w_m_c_estimated: &Isometry3<f64>,
+        heading: bool,
     ) -> Option<DriftUpdate> {
         if self.mode != DriftCorrection::Landmark {
             return None;
         }
+        let use_heading = heading;
         let heading = self.filter.drift().theta;
         let mut measured = correction_from_landmark(w_m_o, c_m_o, w_m_c_estimated, heading);
         // a tag column's pose is the seen face's, a quarter turn from its neighbours about
@@ -433,7 +436,11 @@ impl Localizer {
         // (whose error is degrees, never near 45°)
         let quarter = std::f64::consts::FRAC_PI_2;
         let off = measured.theta - heading;
-        measured.theta = heading + (off - quarter * (off / quarter).round());
+        measured.theta = if use_heading {
+            heading + (off - quarter * (off / quarter).round())
+        } else {
+            heading
+        };
         Some(self.filter.update(measured))
     }
 
@@ -727,7 +734,7 @@ mod tests {
                     Default::default(),
                     w_m_o.rotation.inverse() * face * w_m_o.rotation,
                 ));
-        let _ = l.sighting(&w_m_o, &c_m_face, &w_m_c_est);
+        let _ = l.sighting(&w_m_o, &c_m_face, &w_m_c_est, true);
         let got = l.report().correction;
         assert!((got.theta - c.theta).abs() < 1e-9, "{got:?} vs {c:?}");
         // the filter over such sightings converges to C

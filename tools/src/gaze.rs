@@ -219,10 +219,11 @@ impl PyGazeWalk {
     /// pixel-centre convention; their centroid in normalised coordinates is the feature unless
     /// `centre` gives it, e.g. a tag column's axis) and `c_m_o` (its pose, 4×4, or None). Not
     /// seen: no arguments. `confident=False`: the pose gives the depth but is not kept as the
-    /// landmark's estimate (an eye unsure of it). Returns `{"source": "measured" | "predicted" | "unknown",
+    /// landmark's estimate (an eye unsure of it); `heading=False`: its orientation does not
+    /// measure the robot's heading in the drift correction (a model tracker's). Returns `{"source": "measured" | "predicted" | "unknown",
     /// "predicted": bool, "error": ‖feature‖ or None, "feature", "depth", "command":
     /// "centering" | "hold" | "release"}`, the command applied to the gaze tasks.
-    #[pyo3(signature = (corners=None, c_m_o=None, centre=None, confident=true))]
+    #[pyo3(signature = (corners=None, c_m_o=None, centre=None, confident=true, heading=true))]
     fn frame<'py>(
         &mut self,
         py: Python<'py>,
@@ -230,6 +231,7 @@ impl PyGazeWalk {
         c_m_o: Option<PyReadonlyArray2<'_, f64>>,
         centre: Option<(f64, f64)>,
         confident: bool,
+        heading: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
         let t0 = Instant::now();
         let sighting = match (corners, centre) {
@@ -261,6 +263,7 @@ impl PyGazeWalk {
                     centre,
                     c_m_o,
                     confident,
+                    heading,
                 })
             }
         };
@@ -336,6 +339,7 @@ impl PyGazeWalk {
                 centre,
                 c_m_o: s.c_m_o,
                 confident: true,
+                heading: true,
             }
         });
         let out = self.walk.frame(sighting.as_ref()).map_err(value_error)?;

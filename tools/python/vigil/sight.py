@@ -60,10 +60,13 @@ class Sighting:
     (what it predicts from, and a lost model tracker restarts from); a model tracked with a
     projection error above half the tracker's lost threshold is servoed on (its depth too) but
     not kept."""
+    heading: bool = True
+    """Whether the pose's orientation may measure the robot's heading (the drift correction):
+    a model tracker's orientation of a distant box is off by degrees, its position is not."""
 
     def detection(self) -> dict[str, Any] | None:
-        """The servo's input: ``{"corners", "cMo", "centre", "confident"}`` when seen, else
-        None."""
+        """The servo's input: ``{"corners", "cMo", "centre", "confident", "heading"}`` when
+        seen, else None."""
         if not self.seen:
             return None
         return {
@@ -71,6 +74,7 @@ class Sighting:
             "cMo": self.c_m_o,
             "centre": self.centre,
             "confident": self.confident,
+            "heading": self.heading,
         }
 
 
@@ -173,4 +177,6 @@ class ModelEye:
         state = "reacquired" if how == "predicted" else "tracking"
         listed = [{"model": self.name, "state": state, "corners": corners.tolist()}]
         confident = error <= 0.5 * self.lost_threshold
-        return Sighting(True, corners, c_m_o, state, listed, model, confident=confident)
+        return Sighting(
+            True, corners, c_m_o, state, listed, model, confident=confident, heading=False
+        )

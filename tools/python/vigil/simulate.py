@@ -1222,6 +1222,7 @@ class _Controller:
                 c_m_o=None if c_m_o is None else np.ascontiguousarray(c_m_o, float),
                 centre=None if centre is None else (float(centre[0]), float(centre[1])),
                 confident=bool(detection.get("confident", True)),
+                heading=bool(detection.get("heading", True)),
             )
         self.predicted = bool(out["predicted"])
         return out["error"]
