@@ -288,3 +288,30 @@ def test_correction_options_need_dynamics_and_agree(tmp_path):
         assert res.returncode == 2, res.stderr
         assert message in res.stderr, res.stderr
         assert not (tmp_path / "x").exists()
+
+
+@pytest.mark.parametrize(
+    "scene", ["model_landmark", "obstacles", "fig10_wide_fov", "four_landmarks", "free_space"]
+)
+def test_every_closed_loop_scene_walks_to_its_goal_in_physics(tmp_path, scene):
+    """The closed-loop scenes in dynamic mode (the landmark's drift correction on): no fall,
+    the goal within 5 cm and 5°, a landmark in view, the contact ZMP inside the support
+    polygon (to 1 mm: a foot rolling on its edge puts it on the boundary)."""
+    out = tmp_path / scene
+    res = subprocess.run(
+        [sys.executable, "-m", "vigil", "simulate", f"datasets/scenes/{scene}.toml", "-o"]
+        + [str(out), "--dynamics", "--no-video", "--no-rerun", "--quiet"],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        timeout=900,
+        check=False,
+    )
+    assert res.returncode == 0, res.stderr + res.stdout
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["status"] == "completed"
+    assert m["goal"]["position_error"] < 0.05, m["goal"]
+    assert m["goal"]["heading_error_deg"] < 5.0, m["goal"]
+    assert m["in_view"]["any_share"] >= 0.95, m["in_view"]
+    assert m["zmp_margin"]["contacts_min_outside_pushes"] > -1e-3, m["zmp_margin"]
+    assert m["dynamics"]["drift_correction"]["refused"] == 0
