@@ -294,13 +294,17 @@ def test_correction_options_need_dynamics_and_agree(tmp_path):
     "scene", ["model_landmark", "obstacles", "fig10_wide_fov", "four_landmarks", "free_space"]
 )
 def test_every_closed_loop_scene_walks_to_its_goal_in_physics(tmp_path, scene):
-    """The closed-loop scenes in dynamic mode (the landmark's drift correction on): no fall,
+    """The closed-loop scenes in dynamic mode (the landmark's drift correction on), pushed
+    while walking by 100 N × 0.1 s along ±x and 60 N × 0.1 s along ±y (world frame): no fall,
     the goal within 5 cm and 5°, a landmark in view, the contact ZMP inside the support
-    polygon (to 1 mm: a foot rolling on its edge puts it on the boundary)."""
+    polygon outside the pushes (to 1 mm: a foot rolling on its edge puts it on the
+    boundary)."""
     out = tmp_path / scene
+    pushes = ["10,100,0,0,0.1", "20,0,60,0,0.1", "25,-100,0,0,0.1", "30,0,-60,0,0.1"]
     res = subprocess.run(
         [sys.executable, "-m", "vigil", "simulate", f"datasets/scenes/{scene}.toml", "-o"]
-        + [str(out), "--dynamics", "--no-video", "--no-rerun", "--quiet"],
+        + [str(out), "--dynamics", "--no-video", "--no-rerun", "--quiet"]
+        + [f"--push={p}" for p in pushes],
         cwd=REPO,
         capture_output=True,
         text=True,
@@ -315,3 +319,4 @@ def test_every_closed_loop_scene_walks_to_its_goal_in_physics(tmp_path, scene):
     assert m["in_view"]["any_share"] >= 0.95, m["in_view"]
     assert m["zmp_margin"]["contacts_min_outside_pushes"] > -1e-3, m["zmp_margin"]
     assert m["dynamics"]["drift_correction"]["refused"] == 0
+    assert len(m["dynamics"]["pushes"]) == 4
