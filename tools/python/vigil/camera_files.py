@@ -15,14 +15,13 @@ ViSP XML and is refused.
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from vigil._core import camera as _camera
 from vigil.errors import UserError
+from vigil.output import write_text
 
 FORMATS = ("visp", "opencv", "ros")
 BY_EXTENSION = {".xml": "visp", ".yml": "opencv", ".yaml": "ros"}
@@ -171,17 +170,5 @@ def write(cam, path: str | Path, fmt: str | None = None, name: str = "camera") -
     renamed when complete; returns the format written."""
     path = Path(path)
     fmt = format_of(path, fmt)
-    body = text(cam, fmt, name)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(body)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_text(path, text(cam, fmt, name))
     return fmt

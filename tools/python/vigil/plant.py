@@ -20,6 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from vigil.errors import finite_fields
+
 FALL_HEIGHT = 0.45
 """A fall: the pelvis below this height above the floor, metres (0.65 m walking; the pelvis
 of a robot kneeling or sitting is lower)."""
@@ -48,21 +50,7 @@ class Push:
     @staticmethod
     def parse(text: str) -> Push:
         """``T,FX,FY,FZ,DURATION`` (s, N, N, N, s). Raises ValueError naming the field."""
-        parts = [p.strip() for p in text.split(",")]
-        names = ("T", "FX", "FY", "FZ", "DURATION")
-        if len(parts) != 5:
-            raise ValueError(
-                f"--push {text}: expected T,FX,FY,FZ,DURATION (5 numbers), got {len(parts)}"
-            )
-        values = []
-        for name, p in zip(names, parts, strict=True):
-            try:
-                v = float(p)
-            except ValueError:
-                raise ValueError(f"--push {text}: {name} is not a number: {p!r}") from None
-            if not math.isfinite(v):
-                raise ValueError(f"--push {text}: {name} must be finite, got {p}")
-            values.append(v)
+        values = finite_fields("--push", text, ("T", "FX", "FY", "FZ", "DURATION"))
         t, fx, fy, fz, duration = values
         if t < 0:
             raise ValueError(f"--push {text}: T must be ≥ 0 s, got {t}")

@@ -35,6 +35,7 @@ from typing import Any, Self
 import numpy as np
 
 from vigil import render
+from vigil.errors import finite_fields
 
 ROBOT_ROOT = "pelvis"
 """Fallback name of the robot's root body when its MJCF names none (custom text
@@ -929,18 +930,7 @@ class FloorPatch:
     @staticmethod
     def parse(text: str) -> FloorPatch:
         """``X0,Y0,X1,Y1,MU``; raises ValueError naming the field."""
-        parts = [p.strip() for p in text.split(",")]
-        if len(parts) != 5:
-            raise ValueError(f"--slippery {text}: expected X0,Y0,X1,Y1,MU (5 numbers)")
-        values = []
-        for name, p in zip(("X0", "Y0", "X1", "Y1", "MU"), parts, strict=True):
-            try:
-                v = float(p)
-            except ValueError:
-                raise ValueError(f"--slippery {text}: {name} is not a number: {p!r}") from None
-            if not math.isfinite(v):
-                raise ValueError(f"--slippery {text}: {name} must be finite")
-            values.append(v)
+        values = finite_fields("--slippery", text, ("X0", "Y0", "X1", "Y1", "MU"))
         x0, y0, x1, y1, mu = values
         if not (x0 < x1 and y0 < y1):
             raise ValueError(f"--slippery {text}: expected X0 < X1 and Y0 < Y1")
